@@ -1,0 +1,8 @@
+//! Placeholder, replaced by the real reader in this same change.
+use super::ReadError;
+use crate::soup::TriangleSoup;
+pub(crate) fn read_stl(_bytes: &[u8]) -> Result<TriangleSoup, ReadError> {
+    Err(ReadError::Unsupported {
+        message: "stl reader not written yet".into(),
+    })
+}
