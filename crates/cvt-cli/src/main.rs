@@ -1,1 +1,39 @@
-fn main() {}
+//! `icvt`: exact geodesics, geodesic Voronoi diagrams and intrinsic CVT remeshing on
+//! triangle meshes. This binary is the only place the stages are glued together; each
+//! stage is a library crate usable on its own.
+
+mod info;
+mod input;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Exact geodesics and intrinsic centroidal Voronoi tessellation on triangle meshes.
+#[derive(Parser, Debug)]
+#[command(name = "icvt", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Mesh statistics and validation: vertices, faces, components, boundary loops,
+    /// genus, Euler characteristic, bounding box, edge lengths, and every problem found.
+    /// Exits with code 1 when the mesh is not a valid manifold triangle mesh.
+    Info(info::InfoArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info(args) => info::run(&args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -654,7 +654,7 @@ pub(crate) fn sorted_halfedges(faces: &[[u32; 3]], usable: &[bool]) -> Vec<(u64,
 }
 
 /// For every corner `3f + i`, a representative of its fan: the corners at one vertex that
-/// are connected through faces sharing an edge at that vertex. A vertex whose corners have
+/// are connected through faces sharing a two-face edge at that vertex. A vertex whose corners have
 /// more than one representative is non-manifold.
 pub(crate) fn corner_fans(faces: &[[u32; 3]], usable: &[bool], hes: &[(u64, u32)]) -> Vec<u32> {
     let mut uf = UnionFind::new(3 * faces.len());
@@ -669,9 +669,12 @@ pub(crate) fn corner_fans(faces: &[[u32; 3]], usable: &[bool], hes: &[(u64, u32)
             j += 1;
         }
         let (a, b) = ((hes[i].0 >> 32) as u32, hes[i].0 as u32);
-        for w in hes[i..j].windows(2) {
-            uf.union(corner_at(w[0].1, a), corner_at(w[1].1, a));
-            uf.union(corner_at(w[0].1, b), corner_at(w[1].1, b));
+        // Only a manifold edge (two faces) joins fans: the ends of an edge with three or
+        // more faces are non-manifold vertices too.
+        if j - i == 2 {
+            let (g, h) = (hes[i].1, hes[i + 1].1);
+            uf.union(corner_at(g, a), corner_at(h, a));
+            uf.union(corner_at(g, b), corner_at(h, b));
         }
         i = j;
     }
