@@ -1,1 +1,86 @@
-fn main() {}
+//! Project automation for the icvt workspace: `cargo xtask <command>`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Result, bail};
+
+mod fixtures;
+
+const HELP: &str = "\
+cargo xtask <command> [options]
+
+Commands:
+  fixtures [--out DIR] [--check]
+      Write the deterministic procedural test meshes into DIR (default: <workspace>/fixtures).
+      With --check, regenerate into a scratch directory and fail if DIR differs (byte for
+      byte, or in its set of files) instead of writing.
+  help, --help, -h
+      Print this text.
+";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &[String]) -> Result<()> {
+    match args.first().map(String::as_str) {
+        None | Some("help" | "--help" | "-h") => {
+            print!("{HELP}");
+            Ok(())
+        }
+        Some("fixtures") => fixtures_cmd(&args[1..]),
+        Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
+    }
+}
+
+fn fixtures_cmd(args: &[String]) -> Result<()> {
+    let mut out = fixtures::default_dir();
+    let mut check = false;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => match it.next() {
+                Some(dir) => out = PathBuf::from(dir),
+                None => bail!("--out needs a directory"),
+            },
+            "--check" => check = true,
+            "--help" | "-h" => {
+                print!("{HELP}");
+                return Ok(());
+            }
+            other => bail!("unknown option `{other}` for `fixtures`\n\n{HELP}"),
+        }
+    }
+    if check {
+        fixtures::check(&out)?;
+        println!("fixtures in {} are up to date", out.display());
+        return Ok(());
+    }
+    let extra = fixtures::write_all(&out)?;
+    for f in fixtures::generate() {
+        let size = f.bytes.len();
+        match f.stats {
+            Some(s) => println!(
+                "{:<28} {:>8} B  V={} E={} F={} chi={} genus={} boundary loops={}",
+                f.file, size, s.v, s.e, s.f, s.chi, s.genus, s.boundary_loops
+            ),
+            None => println!("{:<28} {:>8} B", f.file, size),
+        }
+    }
+    for e in extra {
+        eprintln!(
+            "warning: {} is not produced by the generator",
+            out.join(e).display()
+        );
+    }
+    println!("wrote fixtures to {}", out.display());
+    Ok(())
+}

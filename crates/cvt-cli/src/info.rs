@@ -125,9 +125,17 @@ fn print_text(r: &Value) {
         v => v.to_string(),
     };
     println!("file                  {}", r["file"].as_str().unwrap_or(""));
-    println!("vertices              {} (referenced {})", s("vertices"), s("referenced_vertices"));
+    println!(
+        "vertices              {} (referenced {})",
+        s("vertices"),
+        s("referenced_vertices")
+    );
     println!("faces                 {}", s("faces"));
-    println!("edges                 {} (boundary {})", s("edges"), s("boundary_edges"));
+    println!(
+        "edges                 {} (boundary {})",
+        s("edges"),
+        s("boundary_edges")
+    );
     println!("components            {}", s("components"));
     println!("boundary loops        {}", s("boundary_loops"));
     println!("euler characteristic  {}", s("euler_characteristic"));

@@ -2,8 +2,8 @@
 
 use halfedge::io::{ReadError, read_path};
 use halfedge::{
-    Inspection, IntrinsicGeometry, Mesh, Problem, ProblemKind, Repair, RepairOptions,
-    TriangleSoup, inspect, repair,
+    Inspection, IntrinsicGeometry, Mesh, Problem, ProblemKind, Repair, RepairOptions, TriangleSoup,
+    inspect, repair,
 };
 use std::path::Path;
 

@@ -92,7 +92,7 @@ impl IntrinsicGeometry {
             // l[i] is the length of half-edge 3f+i (corner i -> corner i+1).
             let l = [0, 1, 2].map(|i| edge_lengths[mesh.edge(f.halfedge(i)).idx()]);
             let area = triangle_area(l[0], l[1], l[2]);
-            if !(area > 0.0) {
+            if area.is_nan() || area <= 0.0 {
                 return Err(Error::DegenerateFace { face: f.idx() });
             }
             face_areas[f.idx()] = area;

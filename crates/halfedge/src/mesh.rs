@@ -85,7 +85,7 @@ impl Mesh {
         let out_of = |v: u32| &outgoing[start[v as usize] as usize..start[v as usize + 1] as usize];
 
         let mut twin = vec![NONE; n_he];
-        for h in 0..n_he {
+        for (h, twin_h) in twin.iter_mut().enumerate() {
             let (a, b) = (tail(h), tip(h));
             // Another half-edge a->b: two faces traverse the edge the same way.
             for &g in out_of(a) {
@@ -111,7 +111,7 @@ impl Mesh {
                     found = g;
                 }
             }
-            twin[h] = found;
+            *twin_h = found;
         }
 
         let mut he_edge = vec![NONE; n_he];

@@ -161,7 +161,7 @@ pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
                     distance(p[1], p[2]),
                     distance(p[2], p[0]),
                 );
-                (finite && !(area > 0.0)).then_some("zero_area")
+                (finite && (area.is_nan() || area <= 0.0)).then_some("zero_area")
             };
             if let Some(reason) = reason {
                 keep[f] = false;

@@ -479,7 +479,7 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
             distance(p[1], p[2]),
             distance(p[2], p[0]),
         );
-        if !(area > 0.0) {
+        if area.is_nan() || area <= 0.0 {
             tally(ProblemKind::ZeroAreaFace, f, &|| {
                 format!("has zero area (corners {face:?} are collinear or coincident)")
             });

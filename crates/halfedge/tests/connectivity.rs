@@ -69,7 +69,10 @@ fn one_ring_of_boundary_vertex_runs_from_boundary_edge_to_boundary_edge() {
     let v = VertexId(1);
     assert!(mesh.is_boundary_vertex(v));
     let first = mesh.vertex_halfedge(v).unwrap();
-    assert!(mesh.twin(first).is_none(), "first outgoing half-edge lies on the boundary");
+    assert!(
+        mesh.twin(first).is_none(),
+        "first outgoing half-edge lies on the boundary"
+    );
     let ring: Vec<u32> = mesh.vertex_neighbors(v).map(|v| v.0).collect();
     assert_eq!(ring, vec![2, 5, 4, 0]);
     assert_eq!(mesh.vertex_faces(v).count(), 3);
@@ -152,7 +155,11 @@ fn builder_rejects_non_manifold_edge_bowtie_vertex_and_flipped_face() {
     let faces = [[0, 1, 2], [1, 0, 3], [0, 1, 4]];
     assert!(matches!(
         Mesh::from_triangles(5, &faces),
-        Err(Error::NonManifoldEdge { edge: (0, 1), faces: 3, .. })
+        Err(Error::NonManifoldEdge {
+            edge: (0, 1),
+            faces: 3,
+            ..
+        })
     ));
     let bowtie = [[0, 1, 2], [0, 3, 4]];
     assert!(matches!(
@@ -162,11 +169,19 @@ fn builder_rejects_non_manifold_edge_bowtie_vertex_and_flipped_face() {
     let flipped = [[0, 1, 2], [0, 1, 3]];
     assert!(matches!(
         Mesh::from_triangles(4, &flipped),
-        Err(Error::InconsistentOrientation { faces: 0, other_face: 1, edge: (0, 1) })
+        Err(Error::InconsistentOrientation {
+            faces: 0,
+            other_face: 1,
+            edge: (0, 1)
+        })
     ));
     assert!(matches!(
         Mesh::from_triangles(3, &[[0, 1, 3]]),
-        Err(Error::IndexOutOfRange { face: 0, index: 3, vertices: 3 })
+        Err(Error::IndexOutOfRange {
+            face: 0,
+            index: 3,
+            vertices: 3
+        })
     ));
     assert!(matches!(
         Mesh::from_triangles(3, &[[0, 1, 1]]),
@@ -239,7 +254,10 @@ fn saddle_vertex_has_angle_sum_above_two_pi() {
     let g = IntrinsicGeometry::from_positions(&mesh, &dpos).unwrap();
     assert!(g.angle_sum(VertexId(0)) > 2.0 * PI);
     assert!(g.is_saddle(&mesh, VertexId(0)));
-    assert!(!g.is_saddle(&mesh, VertexId(1)), "boundary vertices are not saddles");
+    assert!(
+        !g.is_saddle(&mesh, VertexId(1)),
+        "boundary vertices are not saddles"
+    );
 }
 
 #[test]
@@ -259,7 +277,10 @@ fn geometry_rejects_degenerate_faces_and_bad_lengths() {
     ));
     assert!(matches!(
         IntrinsicGeometry::from_edge_lengths(&mesh, vec![1.0, 1.0]),
-        Err(Error::WrongLength { expected: 3, got: 2 })
+        Err(Error::WrongLength {
+            expected: 3,
+            got: 2
+        })
     ));
 }
 

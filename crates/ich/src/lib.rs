@@ -1,8 +1,639 @@
-//! `ich`: exact multi-source polyhedral geodesics by window propagation (ICH).
+//! `ich`: exact multi-source polyhedral geodesic distances by window propagation
+//! (Chen–Han windows with Xin–Wang's filtering rule, ordered by a priority queue).
 //!
-//! Input: a [`halfedge::Mesh`] with intrinsic geometry and a set of source
-//! [`halfedge::SurfacePoint`]s. Output: exact distances, nearest-source ids and the
-//! kept windows that answer distance queries at any surface point.
+//! Input: a [`halfedge::Mesh`] with its [`halfedge::IntrinsicGeometry`] (edge lengths
+//! only) and any number of sources given as [`halfedge::SurfacePoint`]s (vertex, edge or
+//! face points). One run of [`GeodesicSolver::solve`] propagates every source at once; each
+//! window carries its source's index, so each vertex gets the exact distance to its
+//! *nearest* source and that source's index ([`DistanceField`]). With
+//! [`Options::keep_windows`] the surviving windows are kept per face, and
+//! [`DistanceField::query`] answers the distance, nearest source and geodesic direction at
+//! any surface point exactly; [`DistanceField::path`] traces the geodesic back.
 //!
-//! Not built yet: see the project's issue on `ich`. Nothing in this crate is public
-//! until it is exact and tested.
+//! Pruning: a window entering face ABC is dropped only when one of the face's vertices
+//! provably reaches every point the window could light at least as fast (Xin–Wang's rule,
+//! applied across all sources). Saddle vertices (angle sum > 2π) and boundary vertices
+//! with angle sum > π become pseudo-sources, so geodesics bend around them.
+//!
+//! ```
+//! use halfedge::{TriangleSoup, SurfacePoint, VertexId};
+//! use ich::{GeodesicSolver, Options};
+//! // A flat unit square: distances are Euclidean.
+//! let soup = TriangleSoup::from_positions(
+//!     &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+//!     vec![[0, 1, 2], [0, 2, 3]],
+//! );
+//! let (mesh, geometry) = soup.to_mesh()?;
+//! let mut solver = GeodesicSolver::new(&mesh, &geometry);
+//! let source = SurfacePoint::at_vertex(&mesh, VertexId(0)).unwrap();
+//! let field = solver.solve(&[source], &Options::default())?;
+//! assert!((field.distance(VertexId(2)) - 2f64.sqrt()).abs() < 1e-15);
+//! assert_eq!(field.nearest_source(VertexId(2)), Some(0));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod query;
+mod window;
+
+use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use window::{Window, line_hit, to_frame};
+
+pub use query::{GeodesicPath, PointQuery};
+
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// Relative distance (to the edge length) within which a window's interval end or the
+/// ray through a face's apex counts as reaching the vertex. Rounding in the unfolding is
+/// about 1e-15 relative; the distance error this admits is at most `2 · SNAP · len`.
+const SNAP: f64 = 1e-11;
+
+/// What can go wrong when solving.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A source is not a valid point of the mesh.
+    #[error("source {index}: {reason}")]
+    InvalidSource {
+        /// Position of the source in the list.
+        index: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// No sources were given.
+    #[error("no sources given")]
+    NoSources,
+}
+
+/// Options of one propagation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Keep the windows of every face so that [`DistanceField::query`] and
+    /// [`DistanceField::path`] can answer at any surface point. Off: vertex distances only,
+    /// less memory.
+    pub keep_windows: bool,
+    /// Stop propagating beyond this distance; vertices farther away stay unreached
+    /// (infinite).
+    pub max_distance: f64,
+    /// Stop as soon as all these vertices have their final distance (empty: run to the
+    /// end). Other vertices may then hold upper bounds only.
+    pub targets: Vec<VertexId>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            keep_windows: false,
+            max_distance: f64::INFINITY,
+            targets: Vec::new(),
+        }
+    }
+}
+
+/// Counters of one propagation, for benchmarks and diagnostics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Windows created.
+    pub windows_created: usize,
+    /// Windows that passed the filter and were propagated.
+    pub windows_propagated: usize,
+    /// Pseudo-source vertices that emitted windows.
+    pub pseudo_sources: usize,
+}
+
+/// Result of one propagation: exact distance and nearest source per vertex, and the kept
+/// windows for point queries when asked for.
+#[derive(Clone, Debug)]
+pub struct DistanceField {
+    distance: Vec<f64>,
+    source: Vec<u32>,
+    sources: Vec<SurfacePoint>,
+    /// Kept windows (all of them when `keep_windows`), and per face the range of
+    /// `face_windows` listing the windows that light it.
+    windows: Vec<Window>,
+    face_start: Vec<u32>,
+    face_windows: Vec<u32>,
+    /// For path tracing: per vertex, the window or pseudo-source that set its distance.
+    vertex_via: Vec<Via>,
+    /// Per face, the sources lying in it (face or edge points), for point queries.
+    face_sources: std::collections::BTreeMap<u32, Vec<u32>>,
+    kept: bool,
+    /// Counters.
+    pub stats: Stats,
+}
+
+/// How a vertex got its distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Via {
+    /// Not reached.
+    None,
+    /// Directly from source `k` (in the same face, or the source itself).
+    Source(u32),
+    /// Lit by window `w`.
+    Window(u32),
+    /// Along an edge from vertex `v`.
+    Vertex(u32),
+}
+
+impl DistanceField {
+    /// Exact geodesic distance from `v` to its nearest source; infinite if unreached.
+    #[inline]
+    pub fn distance(&self, v: VertexId) -> f64 {
+        self.distance[v.idx()]
+    }
+    /// All vertex distances.
+    pub fn distances(&self) -> &[f64] {
+        &self.distance
+    }
+    /// Index (in the source list) of the nearest source of `v`; `None` if unreached.
+    #[inline]
+    pub fn nearest_source(&self, v: VertexId) -> Option<usize> {
+        let s = self.source[v.idx()];
+        (s != NONE).then_some(s as usize)
+    }
+    /// The sources, as given.
+    pub fn sources(&self) -> &[SurfacePoint] {
+        &self.sources
+    }
+    /// Whether windows were kept (point queries and paths available).
+    pub fn has_windows(&self) -> bool {
+        self.kept
+    }
+    /// Memory held by the field, in bytes.
+    pub fn memory_bytes(&self) -> usize {
+        self.distance.capacity() * 8
+            + self.source.capacity() * 4
+            + self.windows.capacity() * std::mem::size_of::<Window>()
+            + (self.face_start.capacity() + self.face_windows.capacity()) * 4
+            + self.vertex_via.capacity() * std::mem::size_of::<Via>()
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Event {
+    Window(u32),
+    Vertex(u32),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    key: f64,
+    seq: u64,
+    event: Event,
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Entry {
+    // Min-heap by key, ties broken by insertion order: deterministic, nothing dropped.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .key
+            .total_cmp(&self.key)
+            .then_with(|| other.seq.cmp(&self.seq))
+    }
+}
+
+/// A reusable exact geodesic solver for one mesh. Keeps its buffers between runs; every
+/// run starts from a clean state, so reuse gives the same result as a fresh solver.
+#[derive(Debug)]
+pub struct GeodesicSolver<'a> {
+    mesh: &'a Mesh,
+    geometry: &'a IntrinsicGeometry,
+    /// Vertices around which geodesics can bend.
+    pseudo: Vec<bool>,
+    /// Apex of each half-edge's face in the half-edge's frame.
+    apex: Vec<[f64; 2]>,
+    heap: BinaryHeap<Entry>,
+    seq: u64,
+}
+
+impl<'a> GeodesicSolver<'a> {
+    /// Prepares a solver: classifies saddle and reflex boundary vertices and lays out every
+    /// face once (O(n)).
+    pub fn new(mesh: &'a Mesh, geometry: &'a IntrinsicGeometry) -> Self {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let pseudo = mesh
+            .vertices()
+            .map(|v| {
+                let s = geometry.angle_sum(v);
+                if mesh.is_boundary_vertex(v) {
+                    s > std::f64::consts::PI
+                } else {
+                    s > two_pi
+                }
+            })
+            .collect();
+        let apex = mesh
+            .halfedges()
+            .map(|h| {
+                let l = geometry.halfedge_length(mesh, h);
+                let b = geometry.halfedge_length(mesh, h.prev());
+                let a = geometry.halfedge_length(mesh, h.next());
+                let cx = (l * l + b * b - a * a) / (2.0 * l);
+                let cy = 2.0 * geometry.face_area(h.face()) / l;
+                [cx, cy]
+            })
+            .collect();
+        GeodesicSolver {
+            mesh,
+            geometry,
+            pseudo,
+            apex,
+            heap: BinaryHeap::new(),
+            seq: 0,
+        }
+    }
+
+    /// The mesh this solver works on.
+    pub fn mesh(&self) -> &'a Mesh {
+        self.mesh
+    }
+
+    /// Whether geodesics may bend at `v` (saddle, or boundary vertex with angle > π).
+    pub fn is_pseudo_source_vertex(&self, v: VertexId) -> bool {
+        self.pseudo[v.idx()]
+    }
+
+    /// Exact distances from all `sources` at once.
+    ///
+    /// # Errors
+    /// [`Error::NoSources`], or [`Error::InvalidSource`] for a point outside the mesh or
+    /// with invalid barycentric coordinates.
+    pub fn solve(
+        &mut self,
+        sources: &[SurfacePoint],
+        options: &Options,
+    ) -> Result<DistanceField, Error> {
+        if sources.is_empty() {
+            return Err(Error::NoSources);
+        }
+        let mesh = self.mesh;
+        let mut checked = Vec::with_capacity(sources.len());
+        for (i, s) in sources.iter().enumerate() {
+            let p = SurfacePoint::new(mesh, s.face, s.bary).map_err(|e| Error::InvalidSource {
+                index: i,
+                reason: e.to_string(),
+            })?;
+            checked.push(p);
+        }
+        self.heap.clear();
+        self.seq = 0;
+        let mut run = Run {
+            solver: self,
+            distance: vec![f64::INFINITY; mesh.n_vertices()],
+            source: vec![NONE; mesh.n_vertices()],
+            via: vec![Via::None; mesh.n_vertices()],
+            windows: Vec::new(),
+            kept: Vec::new(),
+            stats: Stats::default(),
+            max_distance: options.max_distance,
+            keep: options.keep_windows,
+        };
+        for (k, p) in checked.iter().enumerate() {
+            run.seed(k as u32, p);
+        }
+        let mut remaining_targets: Vec<VertexId> = options.targets.clone();
+        while let Some(entry) = run.solver.heap.pop() {
+            if entry.key > run.max_distance {
+                break;
+            }
+            if !remaining_targets.is_empty() {
+                remaining_targets.retain(|&t| run.distance[t.idx()] > entry.key);
+                if remaining_targets.is_empty() {
+                    break;
+                }
+            }
+            match entry.event {
+                Event::Window(w) => run.propagate(w),
+                Event::Vertex(v) => {
+                    if entry.key == run.distance[v as usize] {
+                        run.emit_pseudo_source(v);
+                    }
+                }
+            }
+        }
+        run.solver.heap.clear();
+        Ok(run.finish(checked))
+    }
+}
+
+struct Run<'s, 'a> {
+    solver: &'s mut GeodesicSolver<'a>,
+    distance: Vec<f64>,
+    source: Vec<u32>,
+    via: Vec<Via>,
+    windows: Vec<Window>,
+    /// Indices of windows that passed the filter (they light their face).
+    kept: Vec<u32>,
+    stats: Stats,
+    max_distance: f64,
+    keep: bool,
+}
+
+impl Run<'_, '_> {
+    fn push(&mut self, key: f64, event: Event) {
+        let seq = self.solver.seq;
+        self.solver.seq += 1;
+        self.solver.heap.push(Entry { key, seq, event });
+    }
+
+    fn update_vertex(&mut self, v: u32, d: f64, source: u32, via: Via) {
+        if d < self.distance[v as usize] && d <= self.max_distance {
+            self.distance[v as usize] = d;
+            self.source[v as usize] = source;
+            self.via[v as usize] = via;
+            if self.solver.pseudo[v as usize] {
+                self.push(d, Event::Vertex(v));
+            }
+        }
+    }
+
+    /// Queues a window after updating the vertices its interval touches.
+    fn add_window(&mut self, w: Window) {
+        if !(w.b1 > w.b0) || !(w.sy <= 0.0) {
+            return;
+        }
+        let key = w.min_distance();
+        if !(key <= self.max_distance) {
+            return;
+        }
+        let h = HalfedgeId(w.he);
+        let len = self.solver.geometry.halfedge_length(self.solver.mesh, h);
+        let idx = self.windows.len() as u32;
+        // An interval end within rounding of a vertex lights the vertex: a ray exactly
+        // through a vertex otherwise falls between two windows and lights neither.
+        let snap = SNAP * len;
+        if w.b0 <= snap {
+            let d = w.distance_at(0.0, 0.0);
+            self.update_vertex(self.solver.mesh.tail(h).0, d, w.source, Via::Window(idx));
+        }
+        if w.b1 >= len - snap {
+            let d = w.distance_at(len, 0.0);
+            self.update_vertex(self.solver.mesh.tip(h).0, d, w.source, Via::Window(idx));
+        }
+        self.windows.push(w);
+        self.stats.windows_created += 1;
+        self.push(key, Event::Window(idx));
+    }
+
+    /// Starts the propagation from source `k`.
+    fn seed(&mut self, k: u32, p: &SurfacePoint) {
+        let mesh = self.solver.mesh;
+        match p.location(mesh) {
+            Location::Vertex(v) => {
+                if self.distance[v.idx()] == 0.0 {
+                    // Another source at the same vertex came first and wins the tie.
+                    return;
+                }
+                self.distance[v.idx()] = 0.0;
+                self.source[v.idx()] = k;
+                self.via[v.idx()] = Via::Source(k);
+                self.emit_from_vertex(v.0, 0.0, k, NONE);
+            }
+            Location::Edge(h, _) => {
+                let faces = [Some(h), mesh.twin(h)];
+                for g in faces.into_iter().flatten() {
+                    // Express the point in face(g).
+                    let t = if g == h {
+                        p.as_edge(mesh).map_or(0.0, |(_, t)| t)
+                    } else {
+                        1.0 - p.as_edge(mesh).map_or(0.0, |(_, t)| t)
+                    };
+                    let q = SurfacePoint::on_edge(g, t);
+                    self.seed_in_face(k, g.face(), q.bary);
+                }
+            }
+            Location::Face(f, bary) => self.seed_in_face(k, f, bary),
+        }
+    }
+
+    /// Windows from a point of face `f` (inside it or on its boundary) onto its edges.
+    fn seed_in_face(&mut self, k: u32, f: FaceId, bary: [f64; 3]) {
+        let mesh = self.solver.mesh;
+        let geom = self.solver.geometry;
+        // Layout in the frame of half-edge 3f.
+        let h0 = f.halfedge(0);
+        let l0 = geom.halfedge_length(mesh, h0);
+        let c = self.solver.apex[h0.idx()];
+        let corners = [[0.0, 0.0], [l0, 0.0], c];
+        let p = [bary[1] * l0 + bary[2] * c[0], bary[2] * c[1]];
+        for (v, corner) in mesh.face_vertices(f).into_iter().zip(corners) {
+            let d = (p[0] - corner[0]).hypot(p[1] - corner[1]);
+            self.update_vertex(v.0, d, k, Via::Source(k));
+        }
+        for i in 0..3 {
+            let h = f.halfedge(i);
+            if bary[(i + 2) % 3] == 0.0 {
+                // The point lies on this edge: no window crosses it.
+                continue;
+            }
+            let Some(g) = mesh.twin(h) else { continue };
+            let (a, b) = (corners[i], corners[(i + 1) % 3]);
+            // In h's frame (tail a, tip b) the point is above; g's frame is flipped.
+            let ph = to_frame(p, a, b);
+            let len = geom.halfedge_length(mesh, h);
+            self.add_window(Window {
+                he: g.0,
+                b0: 0.0,
+                b1: len,
+                sx: len - ph[0],
+                sy: (-ph[1]).min(0.0),
+                sigma: 0.0,
+                source: k,
+                parent: NONE,
+                pseudo: NONE,
+            });
+        }
+    }
+
+    /// A vertex at distance `d` emits windows onto the opposite edge of every face around it.
+    fn emit_from_vertex(&mut self, v: u32, d: f64, k: u32, pseudo: u32) {
+        let mesh = self.solver.mesh;
+        let geom = self.solver.geometry;
+        let outgoing: Vec<HalfedgeId> = mesh.outgoing(VertexId(v)).collect();
+        for &h0 in &outgoing {
+            let w = mesh.tip(h0);
+            let dw = d + geom.halfedge_length(mesh, h0);
+            self.update_vertex(w.0, dw, k, Via::Vertex(v));
+            // The far end of a boundary fan's last edge.
+            let opp = mesh.opposite_vertex(h0);
+            let dopp = d + geom.halfedge_length(mesh, h0.prev());
+            self.update_vertex(opp.0, dopp, k, Via::Vertex(v));
+            let e = h0.next();
+            let Some(g) = mesh.twin(e) else { continue };
+            let len = geom.halfedge_length(mesh, e);
+            let apex = self.solver.apex[e.idx()];
+            self.add_window(Window {
+                he: g.0,
+                b0: 0.0,
+                b1: len,
+                sx: len - apex[0],
+                sy: -apex[1],
+                sigma: d,
+                source: k,
+                parent: NONE,
+                pseudo: if pseudo == NONE { v } else { pseudo },
+            });
+        }
+    }
+
+    fn emit_pseudo_source(&mut self, v: u32) {
+        self.stats.pseudo_sources += 1;
+        let d = self.distance[v as usize];
+        let k = self.source[v as usize];
+        self.emit_from_vertex(v, d, k, v);
+    }
+
+    /// Filters window `wi` against the vertices of the face it enters, then splits it onto
+    /// the two far edges.
+    fn propagate(&mut self, wi: u32) {
+        let mesh = self.solver.mesh;
+        let geom = self.solver.geometry;
+        let w = self.windows[wi as usize];
+        let h = HalfedgeId(w.he);
+        let len = geom.halfedge_length(mesh, h);
+        let c = self.solver.apex[h.idx()];
+        let (va, vb, vc) = (mesh.tail(h), mesh.tip(h), mesh.opposite_vertex(h));
+        let (da, db, dc) = (
+            self.distance[va.idx()],
+            self.distance[vb.idx()],
+            self.distance[vc.idx()],
+        );
+        let d0 = w.distance_at(w.b0, 0.0);
+        let d1 = w.distance_at(w.b1, 0.0);
+        // Xin–Wang: a vertex that beats the window at the interval's far end from it beats
+        // it on the whole interval and everywhere the window lights (see docs/ICH.md).
+        if da + w.b1 < d1 || db + (len - w.b0) < d0 {
+            return;
+        }
+        let dist = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+        let c_far = dist(c, [w.b0, 0.0]).max(dist(c, [w.b1, 0.0]));
+        if dc + c_far < w.min_distance() {
+            return;
+        }
+        self.stats.windows_propagated += 1;
+        if self.keep {
+            self.kept.push(wi);
+        }
+
+        let s = [w.sx, w.sy];
+        let a = [0.0, 0.0];
+        let b = [len, 0.0];
+        // Where the ray from the source through the apex crosses the edge.
+        let xc = w.sx + (c[0] - w.sx) * (-w.sy) / (c[1] - w.sy);
+        let snap = SNAP * len;
+        if xc >= w.b0 - snap && xc <= w.b1 + snap {
+            let d = w.sigma + dist(s, c);
+            self.update_vertex(vc.0, d, w.source, Via::Window(wi));
+        }
+        // Left part: rays through [b0, min(b1, xc)] reach edge A -> C.
+        if w.b0 < xc {
+            let s0 = line_hit(s, [w.b0, 0.0], a, c);
+            let s1 = if w.b1 < xc {
+                line_hit(s, [w.b1, 0.0], a, c)
+            } else {
+                1.0
+            };
+            if let Some(g) = mesh.twin(h.prev()) {
+                self.child(&w, wi, g, a, c, s0, s1);
+            }
+        }
+        // Right part: rays through [max(b0, xc), b1] reach edge C -> B.
+        if w.b1 > xc {
+            let s0 = if w.b0 > xc {
+                line_hit(s, [w.b0, 0.0], c, b)
+            } else {
+                0.0
+            };
+            let s1 = line_hit(s, [w.b1, 0.0], c, b);
+            if let Some(g) = mesh.twin(h.next()) {
+                self.child(&w, wi, g, c, b, s0, s1);
+            }
+        }
+    }
+
+    /// The child of `w` on half-edge `g`, whose edge runs from `p` to `q` in `w`'s frame,
+    /// covering parameters `[s0, s1]` of it.
+    #[allow(clippy::too_many_arguments)]
+    fn child(
+        &mut self,
+        w: &Window,
+        wi: u32,
+        g: HalfedgeId,
+        p: [f64; 2],
+        q: [f64; 2],
+        s0: f64,
+        s1: f64,
+    ) {
+        if !(s0.is_finite() && s1.is_finite()) {
+            return;
+        }
+        let lg = self.solver.geometry.halfedge_length(self.solver.mesh, g);
+        let b0 = (s0.clamp(0.0, 1.0) * lg).min(lg);
+        let b1 = (s1.clamp(0.0, 1.0) * lg).min(lg);
+        let b1 = if s1 >= 1.0 { lg } else { b1 };
+        if !(b1 > b0) {
+            return;
+        }
+        let src = to_frame([w.sx, w.sy], p, q);
+        // In g's frame the far face is on the left; the source lies on our side (right).
+        self.add_window(Window {
+            he: g.0,
+            b0,
+            b1,
+            sx: src[0],
+            sy: src[1].min(0.0),
+            sigma: w.sigma,
+            source: w.source,
+            parent: wi,
+            pseudo: NONE,
+        });
+    }
+
+    fn finish(self, sources: Vec<SurfacePoint>) -> DistanceField {
+        let mesh = self.solver.mesh;
+        let (windows, face_start, face_windows) = if self.keep {
+            let mut count = vec![0u32; mesh.n_faces() + 1];
+            for &wi in &self.kept {
+                count[HalfedgeId(self.windows[wi as usize].he).face().idx() + 1] += 1;
+            }
+            for f in 0..mesh.n_faces() {
+                count[f + 1] += count[f];
+            }
+            let mut fill = count.clone();
+            let mut list = vec![0u32; self.kept.len()];
+            for &wi in &self.kept {
+                let f = HalfedgeId(self.windows[wi as usize].he).face().idx();
+                list[fill[f] as usize] = wi;
+                fill[f] += 1;
+            }
+            (self.windows, count, list)
+        } else {
+            (Vec::new(), Vec::new(), Vec::new())
+        };
+        let face_sources = query::face_sources(mesh, &sources);
+        DistanceField {
+            face_sources,
+            distance: self.distance,
+            source: self.source,
+            sources,
+            windows,
+            face_start,
+            face_windows,
+            vertex_via: if self.keep { self.via } else { Vec::new() },
+            kept: self.keep,
+            stats: self.stats,
+        }
+    }
+}

@@ -1,0 +1,317 @@
+//! Exact point queries and geodesic paths from the kept windows.
+
+use crate::window::{Window, from_frame, to_frame};
+use crate::{DistanceField, NONE, Via};
+use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
+use std::collections::BTreeMap;
+
+/// The answer at one surface point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointQuery {
+    /// Exact geodesic distance to the nearest source.
+    pub distance: f64,
+    /// Index of the nearest source.
+    pub source: usize,
+    /// Unit direction of the geodesic at the point, pointing away from the source (the
+    /// distance gradient), in the frame of the point's face: corner 0 at the origin,
+    /// corner 1 on the positive x axis, corner 2 at positive y. Zero at a source.
+    pub direction: [f64; 2],
+}
+
+/// A geodesic from a surface point back to its nearest source.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeodesicPath {
+    /// The points where the path crosses edges or passes vertices, from the query point
+    /// (first) to the source (last). Consecutive points share a face.
+    pub points: Vec<SurfacePoint>,
+    /// Length of the path (equals the queried distance up to rounding).
+    pub length: f64,
+    /// Index of the source reached.
+    pub source: usize,
+}
+
+/// The sources lying inside each face or on its edges (vertex sources are answered through
+/// the vertex distances).
+pub(crate) fn face_sources(mesh: &Mesh, sources: &[SurfacePoint]) -> BTreeMap<u32, Vec<u32>> {
+    let mut map: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
+    for (k, s) in sources.iter().enumerate() {
+        match s.location(mesh) {
+            Location::Vertex(_) => {}
+            Location::Edge(h, _) => {
+                map.entry(h.face().0).or_default().push(k as u32);
+                if let Some(t) = mesh.twin(h) {
+                    map.entry(t.face().0).or_default().push(k as u32);
+                }
+            }
+            Location::Face(f, _) => map.entry(f.0).or_default().push(k as u32),
+        }
+    }
+    map
+}
+
+/// Corners of face `f` in its own frame (that of half-edge `3f`).
+fn layout(mesh: &Mesh, geometry: &IntrinsicGeometry, f: FaceId) -> [[f64; 2]; 3] {
+    geometry.face_layout(mesh, f)
+}
+
+/// Barycentric coordinates of `s` as a point of face `f` (which must contain it).
+fn bary_in_face(mesh: &Mesh, s: &SurfacePoint, f: FaceId) -> Option<[f64; 3]> {
+    if s.face == f {
+        return Some(s.bary);
+    }
+    let fv = mesh.face_vertices(f);
+    let sv = mesh.face_vertices(s.face);
+    let mut b = [0.0; 3];
+    for (i, &v) in sv.iter().enumerate() {
+        if s.bary[i] != 0.0 {
+            let j = fv.iter().position(|&u| u == v)?;
+            b[j] = s.bary[i];
+        }
+    }
+    Some(b)
+}
+
+fn point_in_layout(c: &[[f64; 2]; 3], b: [f64; 3]) -> [f64; 2] {
+    [
+        b[0] * c[0][0] + b[1] * c[1][0] + b[2] * c[2][0],
+        b[0] * c[0][1] + b[1] * c[1][1] + b[2] * c[2][1],
+    ]
+}
+
+fn normalized(d: [f64; 2]) -> [f64; 2] {
+    let n = d[0].hypot(d[1]);
+    if n > 0.0 {
+        [d[0] / n, d[1] / n]
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// The winning candidate at a point.
+#[derive(Clone, Copy, Debug)]
+enum Best {
+    Source(u32),
+    Vertex(u32),
+    Window(u32, f64),
+}
+
+impl DistanceField {
+    fn best_at(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+    ) -> Option<(f64, usize, [f64; 2], Best)> {
+        let f = p.face;
+        let c = layout(mesh, geometry, f);
+        let x = point_in_layout(&c, p.bary);
+        let mut best: Option<(f64, usize, [f64; 2], Best)> = None;
+        let mut offer = |d: f64, k: u32, from: [f64; 2], how: Best| {
+            if k == NONE || !d.is_finite() {
+                return;
+            }
+            let better = match best {
+                None => true,
+                Some((bd, bk, _, _)) => d < bd || (d == bd && (k as usize) < bk),
+            };
+            if better {
+                best = Some((
+                    d,
+                    k as usize,
+                    normalized([x[0] - from[0], x[1] - from[1]]),
+                    how,
+                ));
+            }
+        };
+        if let Some(ks) = self.face_sources.get(&f.0) {
+            for &k in ks {
+                if let Some(b) = bary_in_face(mesh, &self.sources[k as usize], f) {
+                    let s = point_in_layout(&c, b);
+                    offer((x[0] - s[0]).hypot(x[1] - s[1]), k, s, Best::Source(k));
+                }
+            }
+        }
+        for (i, v) in mesh.face_vertices(f).into_iter().enumerate() {
+            let d = self.distance[v.idx()] + (x[0] - c[i][0]).hypot(x[1] - c[i][1]);
+            offer(d, self.source[v.idx()], c[i], Best::Vertex(v.0));
+        }
+        if self.kept {
+            let range = self.face_start[f.idx()] as usize..self.face_start[f.idx() + 1] as usize;
+            for &wi in &self.face_windows[range] {
+                let w: &Window = &self.windows[wi as usize];
+                let i = HalfedgeId(w.he).corner();
+                let (a, b) = (c[i], c[(i + 1) % 3]);
+                let xl = to_frame(x, a, b);
+                if let Some(xc) = w.sees(xl[0], xl[1].max(0.0)) {
+                    let d = w.distance_at(xl[0], xl[1].max(0.0));
+                    let s = from_frame([w.sx, w.sy], a, b);
+                    offer(d, w.source, s, Best::Window(wi, xc));
+                }
+            }
+        }
+        best
+    }
+
+    /// Distance, nearest source and geodesic direction at any surface point, exactly, from
+    /// the windows kept on its face (requires [`crate::Options::keep_windows`]; without
+    /// windows the answer is the upper bound through the face's vertices and sources).
+    /// `None` where no source is reachable.
+    pub fn query(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+    ) -> Option<PointQuery> {
+        if p.face.idx() >= mesh.n_faces() {
+            return None;
+        }
+        self.best_at(mesh, geometry, p)
+            .map(|(distance, source, direction, _)| PointQuery {
+                distance,
+                source,
+                direction,
+            })
+    }
+
+    /// The geodesic from `p` back to its nearest source, as edge crossings and vertices
+    /// (requires [`crate::Options::keep_windows`]). `None` where no source is reachable or
+    /// windows were not kept.
+    pub fn path(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+    ) -> Option<GeodesicPath> {
+        if !self.kept || p.face.idx() >= mesh.n_faces() {
+            return None;
+        }
+        let (distance, source, _, how) = self.best_at(mesh, geometry, p)?;
+        let mut points = vec![*p];
+        let mut step = Some(how);
+        let mut guard = self.windows.len() + 2 * mesh.n_vertices() + 8;
+        while let Some(s) = step {
+            guard = guard.checked_sub(1)?;
+            step = match s {
+                Best::Source(k) => {
+                    points.push(self.sources[k as usize]);
+                    None
+                }
+                Best::Vertex(v) => {
+                    let pt = SurfacePoint::at_vertex(mesh, VertexId(v))?;
+                    points.push(pt);
+                    match self.vertex_via[v as usize] {
+                        Via::None => return None,
+                        Via::Source(k) => {
+                            if self.distance[v as usize] > 0.0 {
+                                points.push(self.sources[k as usize]);
+                            }
+                            None
+                        }
+                        Via::Vertex(u) => Some(Best::Vertex(u)),
+                        Via::Window(wi) => {
+                            let w = &self.windows[wi as usize];
+                            let h = HalfedgeId(w.he);
+                            let len = geometry.halfedge_length(mesh, h);
+                            let at = if mesh.tail(h).0 == v {
+                                [0.0, 0.0]
+                            } else if mesh.tip(h).0 == v {
+                                [len, 0.0]
+                            } else {
+                                let c = geometry.face_layout(mesh, h.face());
+                                let i = h.corner();
+                                to_frame(c[(i + 2) % 3], c[i], c[(i + 1) % 3])
+                            };
+                            let xc = w.sees(at[0], at[1].max(0.0)).unwrap_or(at[0]);
+                            if at[1] == 0.0 {
+                                // The vertex is an end of the window's own interval.
+                                self.parent_step(mesh, geometry, wi, at[0], &mut points)
+                            } else {
+                                Some(Best::Window(wi, xc))
+                            }
+                        }
+                    }
+                }
+                Best::Window(wi, xc) => {
+                    let w = &self.windows[wi as usize];
+                    let h = HalfedgeId(w.he);
+                    let len = geometry.halfedge_length(mesh, h);
+                    let t = (xc / len).clamp(0.0, 1.0);
+                    points.push(SurfacePoint::on_edge(h, t));
+                    self.parent_step(mesh, geometry, wi, xc, &mut points)
+                }
+            };
+        }
+        let mut length = 0.0;
+        let positions = |q: &SurfacePoint, f: FaceId| -> Option<[f64; 2]> {
+            let b = bary_in_face(mesh, q, f)?;
+            Some(point_in_layout(&geometry.face_layout(mesh, f), b))
+        };
+        for pair in points.windows(2) {
+            let f = common_face(mesh, &pair[0], &pair[1]).unwrap_or(pair[0].face);
+            if let (Some(a), Some(b)) = (positions(&pair[0], f), positions(&pair[1], f)) {
+                length += (a[0] - b[0]).hypot(a[1] - b[1]);
+            }
+        }
+        let _ = distance;
+        Some(GeodesicPath {
+            points,
+            length,
+            source,
+        })
+    }
+
+    /// From the point at `x` on window `wi`'s edge, the next step back: into the parent
+    /// window, the pseudo-source vertex, or the source.
+    fn parent_step(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        wi: u32,
+        x: f64,
+        points: &mut Vec<SurfacePoint>,
+    ) -> Option<Best> {
+        let w = &self.windows[wi as usize];
+        if w.parent == NONE {
+            if w.pseudo != NONE {
+                return Some(Best::Vertex(w.pseudo));
+            }
+            points.push(self.sources[w.source as usize]);
+            return None;
+        }
+        let pw = &self.windows[w.parent as usize];
+        let ph = HalfedgeId(pw.he);
+        let len = geometry.halfedge_length(mesh, ph);
+        let c = geometry.face_layout(mesh, ph.face());
+        let i = ph.corner();
+        let apex = to_frame(c[(i + 2) % 3], c[i], c[(i + 1) % 3]);
+        let g = HalfedgeId(w.he);
+        let lg = geometry.halfedge_length(mesh, g);
+        let t = (x / lg).clamp(0.0, 1.0);
+        // g is the twin of prev(ph) (edge A -> C) or of next(ph) (edge C -> B).
+        let pos = if mesh.twin(ph.prev()) == Some(g) {
+            [apex[0] * t, apex[1] * t]
+        } else {
+            [apex[0] + (len - apex[0]) * t, apex[1] * (1.0 - t)]
+        };
+        let xc = pw.sees(pos[0], pos[1].max(0.0)).unwrap_or(pos[0]);
+        Some(Best::Window(w.parent, xc))
+    }
+}
+
+fn common_face(mesh: &Mesh, a: &SurfacePoint, b: &SurfacePoint) -> Option<FaceId> {
+    let faces_of = |p: &SurfacePoint| -> Vec<FaceId> {
+        match p.location(mesh) {
+            Location::Vertex(v) => mesh.vertex_faces(v).collect(),
+            Location::Edge(h, _) => {
+                let mut f = vec![h.face()];
+                if let Some(t) = mesh.twin(h) {
+                    f.push(t.face());
+                }
+                f
+            }
+            Location::Face(f, _) => vec![f],
+        }
+    };
+    let fb = faces_of(b);
+    faces_of(a).into_iter().find(|f| fb.contains(f))
+}

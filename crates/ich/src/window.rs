@@ -1,0 +1,103 @@
+//! Windows and the planar geometry of propagating them across one triangle.
+
+/// A window: an interval of a half-edge's edge lit by one (pseudo-)source, unfolded.
+///
+/// Coordinates are those of the half-edge's frame: its tail at the origin, its tip at
+/// `(len, 0)`, its face (the one the window propagates into) at `y > 0`, so the unfolded
+/// source lies at `y <= 0`. The distance at a point `p` the window lights is
+/// `sigma + |p - (sx, sy)|`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Window {
+    /// The half-edge whose face the window lights.
+    pub he: u32,
+    /// Interval start along the half-edge, from its tail.
+    pub b0: f64,
+    /// Interval end.
+    pub b1: f64,
+    /// Unfolded source, x.
+    pub sx: f64,
+    /// Unfolded source, y (≤ 0).
+    pub sy: f64,
+    /// Distance from the real source to the unfolded (pseudo-)source.
+    pub sigma: f64,
+    /// Index of the source (position in the caller's source list).
+    pub source: u32,
+    /// The window this one was propagated from, or [`crate::NONE`] if it starts at a
+    /// source or pseudo-source.
+    pub parent: u32,
+    /// The pseudo-source vertex the window starts at, or [`crate::NONE`] (a real source or
+    /// a propagated window).
+    pub pseudo: u32,
+}
+
+impl Window {
+    /// Distance lit at `(x, y)` in the half-edge's frame.
+    #[inline]
+    pub fn distance_at(&self, x: f64, y: f64) -> f64 {
+        self.sigma + (x - self.sx).hypot(y - self.sy)
+    }
+    /// Smallest distance over the interval.
+    #[inline]
+    pub fn min_distance(&self) -> f64 {
+        let x = self.sx.clamp(self.b0, self.b1);
+        self.sigma + (x - self.sx).hypot(self.sy)
+    }
+    /// Whether the point `(x, y)` (in the face, `y >= 0`) lies in the window's light cone:
+    /// on the ray from the source through a point of the interval.
+    pub fn sees(&self, x: f64, y: f64) -> Option<f64> {
+        // Where the line source -> p crosses y = 0.
+        let dy = y - self.sy;
+        if !(dy > 0.0) {
+            return None;
+        }
+        let t = -self.sy / dy;
+        let xc = self.sx + t * (x - self.sx);
+        let slack = 1e-12 * (self.b1 - self.b0).max(self.b1.abs());
+        (xc >= self.b0 - slack && xc <= self.b1 + slack).then_some(xc)
+    }
+}
+
+/// 2D cross product.
+#[inline]
+pub(crate) fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+#[inline]
+pub(crate) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+/// Parameter `s` along segment `p -> q` where the line through `s0` and `x` meets it.
+#[inline]
+pub(crate) fn line_hit(s0: [f64; 2], x: [f64; 2], p: [f64; 2], q: [f64; 2]) -> f64 {
+    let d = sub(x, s0);
+    let den = cross(sub(q, p), d);
+    if den == 0.0 {
+        return f64::NAN;
+    }
+    cross(sub(s0, p), d) / den
+}
+
+/// Coordinates of point `pt` in the frame with origin `p`, x axis towards `q`, and y axis
+/// the x axis turned counter-clockwise.
+#[inline]
+pub(crate) fn to_frame(pt: [f64; 2], p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
+    let d = sub(q, p);
+    let len = d[0].hypot(d[1]);
+    let u = [d[0] / len, d[1] / len];
+    let r = sub(pt, p);
+    [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]]
+}
+
+/// Inverse of [`to_frame`]: the point with frame coordinates `pt` in the outer frame.
+#[inline]
+pub(crate) fn from_frame(pt: [f64; 2], p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
+    let d = sub(q, p);
+    let len = d[0].hypot(d[1]);
+    let u = [d[0] / len, d[1] / len];
+    [
+        p[0] + pt[0] * u[0] - pt[1] * u[1],
+        p[1] + pt[0] * u[1] + pt[1] * u[0],
+    ]
+}
