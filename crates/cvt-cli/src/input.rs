@@ -89,3 +89,66 @@ pub fn load(path: &Path, with_repair: bool) -> Loaded {
         mesh,
     }
 }
+
+/// Loads a mesh that must be valid, for the commands that compute on it.
+pub fn load_valid(
+    path: &Path,
+    with_repair: bool,
+) -> anyhow::Result<(TriangleSoup, Mesh, IntrinsicGeometry)> {
+    let loaded = load(path, with_repair);
+    let lines = loaded.error_lines();
+    match (loaded.soup, loaded.mesh) {
+        (Some(soup), Some((mesh, geometry))) => Ok((soup, mesh, geometry)),
+        _ => anyhow::bail!(
+            "{}: not a valid manifold triangle mesh:\n  {}\n(`icvt info {}` lists every problem; \
+             `--repair` applies an explicit repair)",
+            path.display(),
+            lines.join("\n  "),
+            path.display()
+        ),
+    }
+}
+
+/// Parses a surface point: `v:INDEX` (a vertex) or `f:FACE:B0,B1,B2` (a face and
+/// barycentric coordinates in the order of the face's corners in the file).
+pub fn parse_point(mesh: &Mesh, spec: &str) -> anyhow::Result<halfedge::SurfacePoint> {
+    use anyhow::Context;
+    use halfedge::{FaceId, SurfacePoint, VertexId};
+    if let Some(rest) = spec.strip_prefix("v:") {
+        let v: usize = rest
+            .parse()
+            .with_context(|| format!("`{spec}`: `{rest}` is not a vertex index"))?;
+        anyhow::ensure!(
+            v < mesh.n_vertices(),
+            "`{spec}`: vertex {v} does not exist (the mesh has {} vertices)",
+            mesh.n_vertices()
+        );
+        return SurfacePoint::at_vertex(mesh, VertexId(v as u32))
+            .with_context(|| format!("`{spec}`: vertex {v} is used by no face"));
+    }
+    if let Some(rest) = spec.strip_prefix("f:") {
+        let (face, bary) = rest
+            .split_once(':')
+            .with_context(|| format!("`{spec}`: expected f:FACE:B0,B1,B2"))?;
+        let f: usize = face
+            .parse()
+            .with_context(|| format!("`{spec}`: `{face}` is not a face index"))?;
+        anyhow::ensure!(
+            f < mesh.n_faces(),
+            "`{spec}`: face {f} does not exist (the mesh has {} faces)",
+            mesh.n_faces()
+        );
+        let b: Vec<f64> = bary
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("`{spec}`: barycentric coordinates must be numbers"))?;
+        anyhow::ensure!(
+            b.len() == 3,
+            "`{spec}`: expected three barycentric coordinates"
+        );
+        return SurfacePoint::new(mesh, FaceId(f as u32), [b[0], b[1], b[2]])
+            .with_context(|| format!("`{spec}`"));
+    }
+    anyhow::bail!("`{spec}`: a point is `v:INDEX` or `f:FACE:B0,B1,B2`")
+}

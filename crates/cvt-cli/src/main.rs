@@ -2,6 +2,7 @@
 //! triangle meshes. This binary is the only place the stages are glued together; each
 //! stage is a library crate usable on its own.
 
+mod geodesic;
 mod info;
 mod input;
 
@@ -22,12 +23,16 @@ enum Command {
     /// genus, Euler characteristic, bounding box, edge lengths, and every problem found.
     /// Exits with code 1 when the mesh is not a valid manifold triangle mesh.
     Info(info::InfoArgs),
+    /// Exact geodesic distances from one or more surface points to every vertex (and to
+    /// any points asked with --at), each vertex labelled with its nearest source.
+    Geodesic(geodesic::GeodesicArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
+        Command::Geodesic(args) => geodesic::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -49,6 +49,13 @@ pub(crate) const NONE: u32 = u32::MAX;
 /// about 1e-15 relative; the distance error this admits is at most `2 · SNAP · len`.
 const SNAP: f64 = 1e-11;
 
+/// Relative difference within which two arrivals at a pseudo-source vertex count as a tie
+/// (both incoming directions then shape the region the vertex must light).
+const TIE: f64 = 1e-10;
+
+/// Angular slack (radians) added to a pseudo-source's shadow on each side.
+const ARC_SLACK: f64 = 1e-9;
+
 /// What can go wrong when solving.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -100,6 +107,8 @@ pub struct Stats {
     pub windows_propagated: usize,
     /// Pseudo-source vertices that emitted windows.
     pub pseudo_sources: usize,
+    /// Windows emitted by pseudo-source vertices.
+    pub pseudo_windows: usize,
 }
 
 /// Result of one propagation: exact distance and nearest source per vertex, and the kept
@@ -294,6 +303,7 @@ impl<'a> GeodesicSolver<'a> {
             distance: vec![f64::INFINITY; mesh.n_vertices()],
             source: vec![NONE; mesh.n_vertices()],
             via: vec![Via::None; mesh.n_vertices()],
+            ties: std::collections::HashMap::new(),
             windows: Vec::new(),
             kept: Vec::new(),
             stats: Stats::default(),
@@ -333,6 +343,8 @@ struct Run<'s, 'a> {
     distance: Vec<f64>,
     source: Vec<u32>,
     via: Vec<Via>,
+    /// Arrivals at pseudo-source vertices that tie with the recorded one.
+    ties: std::collections::HashMap<u32, Vec<Via>>,
     windows: Vec<Window>,
     /// Indices of windows that passed the filter (they light their face).
     kept: Vec<u32>,
@@ -349,13 +361,23 @@ impl Run<'_, '_> {
     }
 
     fn update_vertex(&mut self, v: u32, d: f64, source: u32, via: Via) {
-        if d < self.distance[v as usize] && d <= self.max_distance {
+        let cur = self.distance[v as usize];
+        if d < cur && d <= self.max_distance {
+            if self.solver.pseudo[v as usize] {
+                // Keep the replaced arrival if it ties: both directions bound the shadow.
+                let ties = self.ties.entry(v).or_default();
+                if cur - d <= TIE * d {
+                    ties.push(self.via[v as usize]);
+                } else {
+                    ties.clear();
+                }
+                self.push(d, Event::Vertex(v));
+            }
             self.distance[v as usize] = d;
             self.source[v as usize] = source;
             self.via[v as usize] = via;
-            if self.solver.pseudo[v as usize] {
-                self.push(d, Event::Vertex(v));
-            }
+        } else if self.solver.pseudo[v as usize] && d - cur <= TIE * cur && d.is_finite() {
+            self.ties.entry(v).or_default().push(via);
         }
     }
 
@@ -366,6 +388,11 @@ impl Run<'_, '_> {
         }
         let key = w.min_distance();
         if !(key <= self.max_distance) {
+            return;
+        }
+        // A useless window holds no shortest path to any point, its interval ends included
+        // (the filter is strict), so it need not even update them.
+        if self.useless(&w) {
             return;
         }
         let h = HalfedgeId(w.he);
@@ -399,7 +426,7 @@ impl Run<'_, '_> {
                 self.distance[v.idx()] = 0.0;
                 self.source[v.idx()] = k;
                 self.via[v.idx()] = Via::Source(k);
-                self.emit_from_vertex(v.0, 0.0, k, NONE);
+                self.emit_from_vertex(v.0, 0.0, k, NONE, None);
             }
             Location::Edge(h, _) => {
                 let faces = [Some(h), mesh.twin(h)];
@@ -458,11 +485,39 @@ impl Run<'_, '_> {
     }
 
     /// A vertex at distance `d` emits windows onto the opposite edge of every face around it.
-    fn emit_from_vertex(&mut self, v: u32, d: f64, k: u32, pseudo: u32) {
+    fn emit_from_vertex(
+        &mut self,
+        v: u32,
+        d: f64,
+        k: u32,
+        pseudo: u32,
+        arcs: Option<&[(f64, f64)]>,
+    ) {
         let mesh = self.solver.mesh;
         let geom = self.solver.geometry;
         let outgoing: Vec<HalfedgeId> = mesh.outgoing(VertexId(v)).collect();
+        let pseudo = if pseudo == NONE { v } else { pseudo };
+        let mut start = 0.0;
+        let mut pieces: Vec<(f64, f64)> = Vec::new();
         for &h0 in &outgoing {
+            let alpha = geom.corner_angle(h0);
+            let (lo, hi) = (start, start + alpha);
+            start = hi;
+            // The part of this corner inside the arcs, relative to the corner's first edge.
+            pieces.clear();
+            match arcs {
+                None => pieces.push((0.0, alpha)),
+                Some(arcs) => {
+                    for &(a, b) in arcs {
+                        let (p0, p1) = (a.max(lo) - lo, b.min(hi) - lo);
+                        if p1 >= p0 {
+                            pieces.push((p0.max(0.0), p1.min(alpha)));
+                        }
+                    }
+                }
+            }
+            // Paths along the fan's edges are valid upper bounds whatever the arcs; they
+            // make the filter bite early.
             let w = mesh.tip(h0);
             let dw = d + geom.halfedge_length(mesh, h0);
             self.update_vertex(w.0, dw, k, Via::Vertex(v));
@@ -470,21 +525,46 @@ impl Run<'_, '_> {
             let opp = mesh.opposite_vertex(h0);
             let dopp = d + geom.halfedge_length(mesh, h0.prev());
             self.update_vertex(opp.0, dopp, k, Via::Vertex(v));
+            if pieces.is_empty() {
+                continue;
+            }
             let e = h0.next();
             let Some(g) = mesh.twin(e) else { continue };
             let len = geom.halfedge_length(mesh, e);
             let apex = self.solver.apex[e.idx()];
-            self.add_window(Window {
-                he: g.0,
-                b0: 0.0,
-                b1: len,
-                sx: len - apex[0],
-                sy: -apex[1],
-                sigma: d,
-                source: k,
-                parent: NONE,
-                pseudo: if pseudo == NONE { v } else { pseudo },
-            });
+            // In e's frame (tip(h0) at 0, opp at len) v is the apex; a ray leaving v at
+            // angle phi from v -> tip(h0) meets the edge at x(phi).
+            let x_at = |phi: f64| -> f64 {
+                if phi <= 0.0 {
+                    return 0.0;
+                }
+                if phi >= alpha {
+                    return len;
+                }
+                let (ux, uy) = (-apex[0], -apex[1]);
+                let (sn, cs) = phi.sin_cos();
+                let (dx, dy) = (ux * cs - uy * sn, ux * sn + uy * cs);
+                if !(dy < 0.0) {
+                    return len;
+                }
+                (apex[0] - apex[1] / dy * dx).clamp(0.0, len)
+            };
+            for &(p0, p1) in &pieces {
+                let (x0, x1) = (x_at(p0), x_at(p1));
+                self.stats.pseudo_windows += 1;
+                // g runs the other way: x on e is len - x on g.
+                self.add_window(Window {
+                    he: g.0,
+                    b0: len - x1,
+                    b1: len - x0,
+                    sx: len - apex[0],
+                    sy: -apex[1],
+                    sigma: d,
+                    source: k,
+                    parent: NONE,
+                    pseudo,
+                });
+            }
         }
     }
 
@@ -492,7 +572,145 @@ impl Run<'_, '_> {
         self.stats.pseudo_sources += 1;
         let d = self.distance[v as usize];
         let k = self.source[v as usize];
-        self.emit_from_vertex(v, d, k, v);
+        let mut vias = vec![self.via[v as usize]];
+        if let Some(t) = self.ties.remove(&v) {
+            vias.extend(t);
+        }
+        let mesh = self.solver.mesh;
+        let geom = self.solver.geometry;
+        let total = geom.angle_sum(VertexId(v));
+        let boundary = mesh.is_boundary_vertex(VertexId(v));
+        let pi = std::f64::consts::PI;
+        let mut arcs = Vec::new();
+        for via in vias {
+            let Some(t) = self.incoming_angle(v, via) else {
+                // Unknown arrival direction: light everything (always correct).
+                self.emit_from_vertex(v, d, k, v, None);
+                return;
+            };
+            // Geodesics through v leave at least π away from the arrival on both sides.
+            if boundary {
+                arcs.push((f64::NEG_INFINITY, t - pi + ARC_SLACK));
+                arcs.push((t + pi - ARC_SLACK, f64::INFINITY));
+            } else {
+                let (a, b) = (t + pi - ARC_SLACK, t + total - pi + ARC_SLACK);
+                for shift in [-total, 0.0, total] {
+                    arcs.push((a + shift, b + shift));
+                }
+            }
+        }
+        // Ties often repeat a direction: merge overlapping arcs.
+        arcs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut merged: Vec<(f64, f64)> = Vec::with_capacity(arcs.len());
+        for (a, b) in arcs {
+            match merged.last_mut() {
+                Some(last) if a <= last.1 => last.1 = last.1.max(b),
+                _ => merged.push((a, b)),
+            }
+        }
+        self.emit_from_vertex(v, d, k, v, Some(&merged));
+    }
+
+    /// The angle around `v` (measured counter-clockwise from its first outgoing half-edge,
+    /// in `[0, angle sum]`) of the direction from `v` back along the geodesic that reached
+    /// it, or `None` if it cannot be told.
+    fn incoming_angle(&self, v: u32, via: Via) -> Option<f64> {
+        let mesh = self.solver.mesh;
+        let geom = self.solver.geometry;
+        // Start angle of the corner of face f at v.
+        let corner_start = |f: FaceId| -> Option<(f64, HalfedgeId)> {
+            let mut start = 0.0;
+            for h in mesh.outgoing(VertexId(v)) {
+                if h.face() == f {
+                    return Some((start, h));
+                }
+                start += geom.corner_angle(h);
+            }
+            None
+        };
+        let angle =
+            |e: [f64; 2], d: [f64; 2]| (e[0] * d[1] - e[1] * d[0]).atan2(e[0] * d[0] + e[1] * d[1]);
+        match via {
+            Via::None | Via::Source(_) => None,
+            Via::Vertex(u) => {
+                let mut start = 0.0;
+                let mut last = None;
+                for h in mesh.outgoing(VertexId(v)) {
+                    if mesh.tip(h).0 == u {
+                        return Some(start);
+                    }
+                    start += geom.corner_angle(h);
+                    last = Some(h);
+                }
+                // The far end of a boundary fan's last edge.
+                last.filter(|&h| mesh.opposite_vertex(h).0 == u)
+                    .map(|_| start)
+            }
+            Via::Window(wi) => {
+                let w = &self.windows[wi as usize];
+                let h = HalfedgeId(w.he);
+                let len = geom.halfedge_length(mesh, h);
+                let s = [w.sx, w.sy];
+                if mesh.opposite_vertex(h).0 == v {
+                    let c = self.solver.apex[h.idx()];
+                    let (start, _) = corner_start(h.face())?;
+                    // From C: ccw from C -> A.
+                    return Some(start + angle([-c[0], -c[1]], [s[0] - c[0], s[1] - c[1]]));
+                }
+                if mesh.tail(h).0 == v {
+                    // Arrives through the face across h, just clockwise of A -> B.
+                    let (start, _) = corner_start(h.face())?;
+                    return Some(start + s[1].atan2(s[0]));
+                }
+                if mesh.tip(h).0 == v {
+                    let (start, hb) = corner_start(h.face())?;
+                    let end = start + geom.corner_angle(hb);
+                    return Some(end + (-s[1]).atan2(len - s[0]));
+                }
+                None
+            }
+        }
+    }
+
+    /// Xin–Wang's filter: whether a vertex of the face the window enters reaches every point
+    /// the window could light at least as fast (so the window can be dropped).
+    ///
+    /// For the edge's ends A (tail) and B (tip) the test at the interval's far end from
+    /// the vertex suffices: `d(A) + x - (σ + |S − (x, 0)|)` is non-increasing in `x`, and a
+    /// path A → q → p along the window's ray is never longer than A's straight path plus
+    /// the ray. For the apex C the test uses the exact minimum over the interval of
+    /// `σ + |S q| − |C q|`, which is at an end or at the point where the line through S and
+    /// the mirror image C' of C meets the edge (value `σ − |S C'|`).
+    fn useless(&self, w: &Window) -> bool {
+        let mesh = self.solver.mesh;
+        let h = HalfedgeId(w.he);
+        let len = self.solver.geometry.halfedge_length(mesh, h);
+        let da = self.distance[mesh.tail(h).idx()];
+        let db = self.distance[mesh.tip(h).idx()];
+        let dc = self.distance[mesh.opposite_vertex(h).idx()];
+        let d0 = w.distance_at(w.b0, 0.0);
+        let d1 = w.distance_at(w.b1, 0.0);
+        if da + w.b1 < d1 || db + (len - w.b0) < d0 {
+            return true;
+        }
+        if dc.is_finite() {
+            let c = self.solver.apex[h.idx()];
+            let g = |x: f64| w.distance_at(x, 0.0) - (x - c[0]).hypot(c[1]);
+            let mut gmin = g(w.b0).min(g(w.b1));
+            // Mirror of C below the edge; S strictly between the edge and C' gives the minimum.
+            let (mx, my) = (c[0], -c[1]);
+            if w.sy > my && w.sy < 0.0 {
+                let t = -w.sy / (w.sy - my);
+                let xq = w.sx + t * (w.sx - mx);
+                if xq > w.b0 && xq < w.b1 {
+                    gmin = gmin.min(w.sigma - (w.sx - mx).hypot(w.sy - my));
+                }
+            }
+            if dc < gmin {
+                return true;
+            }
+        }
+        false
     }
 
     /// Filters window `wi` against the vertices of the face it enters, then splits it onto
@@ -504,24 +722,11 @@ impl Run<'_, '_> {
         let h = HalfedgeId(w.he);
         let len = geom.halfedge_length(mesh, h);
         let c = self.solver.apex[h.idx()];
-        let (va, vb, vc) = (mesh.tail(h), mesh.tip(h), mesh.opposite_vertex(h));
-        let (da, db, dc) = (
-            self.distance[va.idx()],
-            self.distance[vb.idx()],
-            self.distance[vc.idx()],
-        );
-        let d0 = w.distance_at(w.b0, 0.0);
-        let d1 = w.distance_at(w.b1, 0.0);
-        // Xin–Wang: a vertex that beats the window at the interval's far end from it beats
-        // it on the whole interval and everywhere the window lights (see docs/ICH.md).
-        if da + w.b1 < d1 || db + (len - w.b0) < d0 {
+        let vc = mesh.opposite_vertex(h);
+        if self.useless(&w) {
             return;
         }
         let dist = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
-        let c_far = dist(c, [w.b0, 0.0]).max(dist(c, [w.b1, 0.0]));
-        if dc + c_far < w.min_distance() {
-            return;
-        }
         self.stats.windows_propagated += 1;
         if self.keep {
             self.kept.push(wi);

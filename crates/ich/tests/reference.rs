@@ -48,7 +48,13 @@ fn distances_match_independent_exact_codes_on_every_shared_mesh() {
         .collect();
     dir.sort();
     for path in dir {
-        let r: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        // The files come from Python's json, which writes `Infinity`/`NaN` (only in
+        // diagnostics fields); JSON has no such tokens.
+        let text = std::fs::read_to_string(&path)
+            .unwrap()
+            .replace(": Infinity", ": null")
+            .replace(": NaN", ": null");
+        let r: Value = serde_json::from_str(&text).unwrap();
         let name = r["mesh"].as_str().unwrap().to_string();
         if r["single_source"].is_null() {
             continue; // suzanne_messy: no exact reference exists.

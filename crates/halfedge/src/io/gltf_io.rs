@@ -723,7 +723,7 @@ impl Gather<'_, '_> {
             let mut triangles: Vec<([u32; 3], usize)> = Vec::new();
             match mode {
                 Mode::Triangles => {
-                    if indices.len() % 3 != 0 {
+                    if !indices.len().is_multiple_of(3) {
                         return Err(self.err(format!(
                             "{what}: {} indices, not a multiple of 3",
                             indices.len()
@@ -831,7 +831,7 @@ impl Builder {
         target: json::buffer::Target,
         min_max: Option<(Vec<f32>, Vec<f32>)>,
     ) -> json::Index<json::Accessor> {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -1065,7 +1065,7 @@ pub(crate) fn gltf_bytes(
             mesh: Some(mesh),
             ..Default::default()
         }));
-        while b.bin.len() % 4 != 0 {
+        while !b.bin.len().is_multiple_of(4) {
             b.bin.push(0);
         }
         b.root.push(json::Buffer {

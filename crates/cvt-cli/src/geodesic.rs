@@ -1,0 +1,137 @@
+//! `icvt geodesic`: exact geodesic distances from surface points.
+
+use crate::input::{load_valid, parse_point};
+use anyhow::Context;
+use clap::Args;
+use halfedge::VertexId;
+use halfedge::io::{Attributes, Values, write_atomic, write_path};
+use ich::{GeodesicSolver, Options};
+use serde_json::json;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `icvt geodesic`.
+#[derive(Args, Debug)]
+pub struct GeodesicArgs {
+    /// Mesh file.
+    pub mesh: PathBuf,
+    /// A source point (repeatable): `v:INDEX` or `f:FACE:B0,B1,B2` (0-based, file order).
+    #[arg(long = "source", required = true)]
+    pub sources: Vec<String>,
+    /// Ask for the distance at a surface point (repeatable), same syntax as --source.
+    #[arg(long = "at")]
+    pub at: Vec<String>,
+    /// Write per-vertex distances: CSV `vertex,distance,source`, or a PLY with `distance`
+    /// and `source` vertex properties when the name ends in `.ply`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print a JSON summary (vertices, max_distance, time_s, at) on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Repair the mesh first (see `icvt info --repair`); indices then refer to the
+    /// repaired mesh.
+    #[arg(long)]
+    pub repair: bool,
+}
+
+/// Runs `icvt geodesic`.
+pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
+    let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
+    let sources = args
+        .sources
+        .iter()
+        .map(|s| parse_point(&mesh, s))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let at = args
+        .at
+        .iter()
+        .map(|s| parse_point(&mesh, s))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let start = std::time::Instant::now();
+    let mut solver = GeodesicSolver::new(&mesh, &geometry);
+    let options = Options {
+        keep_windows: !at.is_empty(),
+        ..Options::default()
+    };
+    let field = solver.solve(&sources, &options)?;
+    let answers: Vec<_> = at
+        .iter()
+        .map(|p| field.query(&mesh, &geometry, p))
+        .collect();
+    let time_s = start.elapsed().as_secs_f64();
+
+    if let Some(out) = &args.out {
+        let source_of = |v: VertexId| field.nearest_source(v).map_or(-1, |s| s as i64);
+        let is_ply = out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
+        if is_ply {
+            let attributes = Attributes {
+                vertex_values: vec![
+                    ("distance".into(), Values::F64(field.distances().to_vec())),
+                    (
+                        "source".into(),
+                        Values::I32(mesh.vertices().map(|v| source_of(v) as i32).collect()),
+                    ),
+                ],
+                ..Attributes::default()
+            };
+            write_path(out, &soup.positions(), mesh.triangles(), &attributes)?;
+        } else {
+            write_atomic(out, |w: &mut dyn Write| {
+                writeln!(w, "vertex,distance,source")?;
+                for v in mesh.vertices() {
+                    let d = field.distance(v);
+                    if d.is_finite() {
+                        writeln!(w, "{},{},{}", v.0, d, source_of(v))?;
+                    } else {
+                        writeln!(w, "{},inf,-1", v.0)?;
+                    }
+                }
+                Ok(())
+            })
+            .with_context(|| format!("writing {}", out.display()))?;
+        }
+    }
+
+    let max_distance = field
+        .distances()
+        .iter()
+        .copied()
+        .filter(|d| d.is_finite())
+        .fold(0.0, f64::max);
+    if args.json {
+        let at_json: Vec<_> = answers
+            .iter()
+            .map(|a| match a {
+                Some(q) => json!({"distance": q.distance, "source": q.source}),
+                None => json!({"distance": null, "source": -1}),
+            })
+            .collect();
+        let report = json!({
+            "vertices": mesh.n_vertices(),
+            "sources": sources.len(),
+            "max_distance": max_distance,
+            "unreached_vertices": field.distances().iter().filter(|d| !d.is_finite()).count(),
+            "time_s": time_s,
+            "windows": field.stats.windows_created,
+            "at": at_json,
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "{} vertices, {} sources, max distance {max_distance}, {:.3} s",
+            mesh.n_vertices(),
+            sources.len(),
+            time_s
+        );
+        for (spec, a) in args.at.iter().zip(&answers) {
+            match a {
+                Some(q) => println!("at {spec}: distance {} (source {})", q.distance, q.source),
+                None => println!("at {spec}: unreached"),
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

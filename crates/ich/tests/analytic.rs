@@ -1,0 +1,312 @@
+//! Exactness on analytic cases built from the committed fixtures (flat, cylinder, cone),
+//! multi-source labelling, point queries, unreachable components and solver reuse.
+
+use halfedge::io::read_path;
+use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, TriangleSoup, VertexId};
+use ich::{GeodesicSolver, Options};
+use std::path::Path;
+
+fn fixture(name: &str) -> (TriangleSoup, Mesh, IntrinsicGeometry) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name);
+    let soup = read_path(&path).unwrap();
+    let (mesh, geom) = soup.to_mesh().unwrap();
+    (soup, mesh, geom)
+}
+
+fn vertex(mesh: &Mesh, v: u32) -> SurfacePoint {
+    SurfacePoint::at_vertex(mesh, VertexId(v)).unwrap()
+}
+
+/// splitmix64, for reproducible random points.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn point(&mut self, mesh: &Mesh) -> SurfacePoint {
+        let f = ((self.next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
+        let (a, b) = (self.next(), self.next());
+        let (a, b) = if a + b > 1.0 {
+            (1.0 - a, 1.0 - b)
+        } else {
+            (a, b)
+        };
+        SurfacePoint::new(mesh, FaceId(f), [1.0 - a - b, a, b]).unwrap()
+    }
+}
+
+fn assert_close(what: &str, d: f64, want: f64, edge: f64, tol: f64) {
+    let scale = want.max(edge);
+    assert!(
+        (d - want).abs() <= tol * scale,
+        "{what}: {d} vs {want} (rel err {:.2e})",
+        (d - want).abs() / scale
+    );
+}
+
+#[test]
+fn flat_grids_give_euclidean_distances_from_vertex_edge_and_face_sources() {
+    for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
+        let (soup, mesh, geom) = fixture(name);
+        let pos = soup.positions();
+        let edge = geom.mean_edge_length();
+        let mut solver = GeodesicSolver::new(&mesh, &geom);
+        let mut rng = Rng(7);
+        let sources = [
+            vertex(&mesh, 0),
+            vertex(&mesh, 144),
+            vertex(&mesh, 8), // on the boundary
+            SurfacePoint::on_edge(halfedge::HalfedgeId(301), 0.37),
+            rng.point(&mesh),
+        ];
+        let keep = Options {
+            keep_windows: true,
+            ..Options::default()
+        };
+        for s in &sources {
+            let field = solver.solve(&[*s], &keep).unwrap();
+            let sp = s.position(&mesh, &pos);
+            for v in mesh.vertices() {
+                let want = pos[v.idx()].distance(sp);
+                assert_close(
+                    &format!("{name} vertex {v}"),
+                    field.distance(v),
+                    want,
+                    edge,
+                    1e-12,
+                );
+            }
+            for _ in 0..200 {
+                let p = rng.point(&mesh);
+                let q = field.query(&mesh, &geom, &p).unwrap();
+                let pp = p.position(&mesh, &pos);
+                assert_close(
+                    &format!("{name} point {p:?}"),
+                    q.distance,
+                    pp.distance(sp),
+                    edge,
+                    1e-12,
+                );
+                // The direction points away from the source: compare in 3D (z = 0 plane).
+                let [a, b, _] = mesh.face_vertices(p.face).map(|v| pos[v.idx()]);
+                let ex = (b - a).normalize();
+                let ey = glam::DVec3::Z.cross(ex);
+                let dir = ex * q.direction[0] + ey * q.direction[1];
+                let want = (pp - sp).normalize();
+                if pp.distance(sp) > 1e-9 {
+                    assert!(
+                        (dir - want).length() < 1e-9,
+                        "{name}: direction {dir} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn multi_source_labels_each_vertex_with_its_nearest_source() {
+    let (soup, mesh, geom) = fixture("flat_grid_jittered.obj");
+    let pos = soup.positions();
+    let edge = geom.mean_edge_length();
+    let mut rng = Rng(11);
+    let sources: Vec<SurfacePoint> = (0..12).map(|_| rng.point(&mesh)).collect();
+    let sp: Vec<glam::DVec3> = sources.iter().map(|s| s.position(&mesh, &pos)).collect();
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let field = solver.solve(&sources, &Options::default()).unwrap();
+    for v in mesh.vertices() {
+        let (k, want) = sp
+            .iter()
+            .map(|s| pos[v.idx()].distance(*s))
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert_close(&format!("vertex {v}"), field.distance(v), want, edge, 1e-12);
+        let got = field.nearest_source(v).unwrap();
+        let second = pos[v.idx()].distance(sp[got]);
+        assert!(
+            got == k || (second - want).abs() < 1e-12 * edge,
+            "vertex {v}: {got} vs {k}"
+        );
+    }
+}
+
+#[test]
+fn cylinder_distances_equal_the_unrolled_strip() {
+    let (soup, mesh, geom) = fixture("cylinder.obj");
+    let pos = soup.positions();
+    let edge = geom.mean_edge_length();
+    // Vertex j*32+k is at angle 2πk/32, height 2j/16; the 32-gon unrolls to a strip.
+    let chord = pos[0].distance(pos[1]);
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    for src in [0u32, 7 * 32 + 5, 16 * 32 + 31] {
+        let field = solver
+            .solve(&[vertex(&mesh, src)], &Options::default())
+            .unwrap();
+        let (k0, z0) = ((src % 32) as f64, pos[src as usize].z);
+        for v in mesh.vertices() {
+            let (k, z) = ((v.0 % 32) as f64, pos[v.idx()].z);
+            let want = [-32.0, 0.0, 32.0]
+                .iter()
+                .map(|w| (chord * (k - k0 + w)).hypot(z - z0))
+                .fold(f64::INFINITY, f64::min);
+            assert_close(
+                &format!("source {src} vertex {v}"),
+                field.distance(v),
+                want,
+                edge,
+                1e-12,
+            );
+        }
+    }
+}
+
+#[test]
+fn cone_distances_equal_the_unrolled_sector() {
+    let (soup, mesh, geom) = fixture("cone.obj");
+    let pos = soup.positions();
+    let edge = geom.mean_edge_length();
+    let apex = VertexId(mesh.n_vertices() as u32 - 1);
+    let total = geom.angle_sum(apex);
+    assert!(total < 2.0 * std::f64::consts::PI);
+    // Vertex j*32+k lies on generator k at distance r from the apex; the cone unrolls to a
+    // sector where generator k is at the summed apex angles of the panels before it (about
+    // k·Θ/32; the mesh's own angles, since fixture coordinates are rounded to 1e-12).
+    let r = |v: VertexId| pos[v.idx()].distance(pos[apex.idx()]);
+    let mut generator_angle = vec![0.0; 32];
+    let mut acc = 0.0;
+    for h in mesh.outgoing(apex) {
+        generator_angle[(mesh.tip(h).0 % 32) as usize] = acc;
+        acc += geom.corner_angle(h);
+    }
+    let phi = |v: VertexId| generator_angle[(v.0 % 32) as usize];
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    for src in [apex.0, 8 * 32 + 3, 3 * 32 + 20] {
+        let s = VertexId(src);
+        let field = solver
+            .solve(&[vertex(&mesh, src)], &Options::default())
+            .unwrap();
+        for v in mesh.vertices() {
+            let want = if s == apex {
+                r(v)
+            } else if v == apex {
+                r(s)
+            } else {
+                let dphi = (phi(v) - phi(s)).abs();
+                let dphi = dphi.min(total - dphi);
+                if dphi >= std::f64::consts::PI {
+                    r(v) + r(s)
+                } else {
+                    (r(v) * r(v) + r(s) * r(s) - 2.0 * r(v) * r(s) * dphi.cos())
+                        .max(0.0)
+                        .sqrt()
+                }
+            };
+            // The fixture's coordinates are rounded to 12 decimals, so its panels are not
+            // exactly the ideal cone's: the formula is off by up to ~2e-12 absolute.
+            assert_close(
+                &format!("source {src} vertex {v}"),
+                field.distance(v),
+                want,
+                edge,
+                1e-10,
+            );
+        }
+    }
+}
+
+#[test]
+fn unreachable_component_is_infinite_with_no_source() {
+    let (soup, _, _) = fixture("flat_grid.obj");
+    let n = soup.n_vertices() as u32;
+    let mut coords = soup.coords.clone();
+    coords.extend(
+        soup.coords
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| if i % 3 == 2 { c + 5.0 } else { c }),
+    );
+    let mut faces = soup.faces.clone();
+    faces.extend(soup.faces.iter().map(|f| f.map(|v| v + n)));
+    let two = TriangleSoup {
+        dim: 3,
+        coords,
+        faces,
+        provenance: None,
+    };
+    let (mesh, geom) = two.to_mesh().unwrap();
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let field = solver
+        .solve(&[vertex(&mesh, 0)], &Options::default())
+        .unwrap();
+    assert!(field.distance(VertexId(n + 3)).is_infinite());
+    assert_eq!(field.nearest_source(VertexId(n + 3)), None);
+    assert!(field.distance(VertexId(3)).is_finite());
+}
+
+#[test]
+fn reused_solver_gives_the_same_field_as_a_fresh_one() {
+    let (_, mesh, geom) = fixture("torus.obj");
+    let mut reused = GeodesicSolver::new(&mesh, &geom);
+    let _ = reused
+        .solve(
+            &[vertex(&mesh, 100), vertex(&mesh, 900)],
+            &Options::default(),
+        )
+        .unwrap();
+    let a = reused
+        .solve(&[vertex(&mesh, 5)], &Options::default())
+        .unwrap();
+    let b = GeodesicSolver::new(&mesh, &geom)
+        .solve(&[vertex(&mesh, 5)], &Options::default())
+        .unwrap();
+    assert_eq!(a.distances(), b.distances());
+}
+
+#[test]
+fn equidistant_vertices_and_adjacent_sources_are_all_reached() {
+    // The icosphere is full of exact ties; a queue ordered by distance alone drops them.
+    let (_, mesh, geom) = fixture("icosphere.obj");
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let field = solver
+        .solve(&[vertex(&mesh, 0)], &Options::default())
+        .unwrap();
+    assert!(field.distances().iter().all(|d| d.is_finite()));
+    // Symmetry: the antipode of vertex 0 is at the largest distance, below π.
+    let max = field.distances().iter().copied().fold(0.0, f64::max);
+    assert!(max < std::f64::consts::PI && max > 3.0, "{max}");
+    let n0: Vec<VertexId> = mesh.vertex_neighbors(VertexId(0)).collect();
+    let field = solver
+        .solve(
+            &[vertex(&mesh, 0), vertex(&mesh, n0[0].0)],
+            &Options::default(),
+        )
+        .unwrap();
+    assert_eq!(field.distance(VertexId(0)), 0.0);
+    assert_eq!(field.distance(n0[0]), 0.0);
+    assert_eq!(field.nearest_source(n0[0]), Some(1));
+    assert!(field.distances().iter().all(|d| d.is_finite()));
+}
+
+#[test]
+fn invalid_sources_are_errors_not_panics() {
+    let (_, mesh, geom) = fixture("flat_grid.obj");
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    assert!(solver.solve(&[], &Options::default()).is_err());
+    let bad = SurfacePoint {
+        face: FaceId(99_999),
+        bary: [1.0, 0.0, 0.0],
+    };
+    assert!(solver.solve(&[bad], &Options::default()).is_err());
+    let nan = SurfacePoint {
+        face: FaceId(0),
+        bary: [f64::NAN, 0.5, 0.5],
+    };
+    assert!(solver.solve(&[nan], &Options::default()).is_err());
+}
