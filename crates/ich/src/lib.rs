@@ -49,6 +49,13 @@ pub(crate) const NONE: u32 = u32::MAX;
 /// about 1e-15 relative; the distance error this admits is at most `2 · SNAP · len`.
 const SNAP: f64 = 1e-11;
 
+/// Length of a 2D vector. Mesh coordinates are far from overflow, so plain `sqrt` serves
+/// (libm's `hypot` was a tenth of the run time).
+#[inline]
+fn len2(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 /// Relative difference within which two arrivals at a pseudo-source vertex count as a tie
 /// (both incoming directions then shape the region the vertex must light).
 const TIE: f64 = 1e-10;
@@ -71,6 +78,12 @@ pub enum Error {
     /// No sources were given.
     #[error("no sources given")]
     NoSources,
+    /// A target vertex or face does not exist.
+    #[error("invalid target: {reason}")]
+    InvalidTarget {
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 /// Options of one propagation.
@@ -86,6 +99,10 @@ pub struct Options {
     /// Stop as soon as all these vertices have their final distance (empty: run to the
     /// end). Other vertices may then hold upper bounds only.
     pub targets: Vec<VertexId>,
+    /// Stop as soon as the distance at every point of these faces is final (with
+    /// `keep_windows`, point queries on them are then exact). Combined with `targets`:
+    /// both must be met.
+    pub target_faces: Vec<FaceId>,
 }
 
 impl Default for Options {
@@ -94,6 +111,7 @@ impl Default for Options {
             keep_windows: false,
             max_distance: f64::INFINITY,
             targets: Vec::new(),
+            target_faces: Vec::new(),
         }
     }
 }
@@ -296,6 +314,24 @@ impl<'a> GeodesicSolver<'a> {
             })?;
             checked.push(p);
         }
+        if let Some(f) = options
+            .target_faces
+            .iter()
+            .find(|f| f.idx() >= mesh.n_faces())
+        {
+            return Err(Error::InvalidTarget {
+                reason: format!("face {f} does not exist ({} faces)", mesh.n_faces()),
+            });
+        }
+        if let Some(v) = options
+            .targets
+            .iter()
+            .find(|v| v.idx() >= mesh.n_vertices())
+        {
+            return Err(Error::InvalidTarget {
+                reason: format!("vertex {v} does not exist ({} vertices)", mesh.n_vertices()),
+            });
+        }
         self.heap.clear();
         self.seq = 0;
         let mut run = Run {
@@ -318,9 +354,18 @@ impl<'a> GeodesicSolver<'a> {
             if entry.key > run.max_distance {
                 break;
             }
-            if !remaining_targets.is_empty() {
+            if !remaining_targets.is_empty() || !options.target_faces.is_empty() {
                 remaining_targets.retain(|&t| run.distance[t.idx()] > entry.key);
-                if remaining_targets.is_empty() {
+                // A point of face f is within the longest edge of a corner, so nothing
+                // popped at or beyond max corner distance + longest edge can improve it.
+                let faces_done = options.target_faces.iter().all(|&f| {
+                    let corners = mesh.face_vertices(f).map(|v| run.distance[v.idx()]);
+                    let longest = (0..3)
+                        .map(|i| run.solver.geometry.halfedge_length(mesh, f.halfedge(i)))
+                        .fold(0.0, f64::max);
+                    entry.key >= corners.iter().copied().fold(0.0, f64::max) + longest
+                });
+                if remaining_targets.is_empty() && faces_done {
                     break;
                 }
             }
@@ -392,7 +437,8 @@ impl Run<'_, '_> {
         }
         // A useless window holds no shortest path to any point, its interval ends included
         // (the filter is strict), so it need not even update them.
-        if self.useless(&w) {
+        let mut w = w;
+        if self.useless(&mut w) {
             return;
         }
         let h = HalfedgeId(w.he);
@@ -411,6 +457,15 @@ impl Run<'_, '_> {
         }
         self.windows.push(w);
         self.stats.windows_created += 1;
+        // Light the apex of the face the window enters now rather than when it is popped:
+        // earlier vertex distances make the filter bite on the windows created meanwhile.
+        let c = self.solver.apex[h.idx()];
+        let xc = w.sx + (c[0] - w.sx) * (-w.sy) / (c[1] - w.sy);
+        if xc >= w.b0 - snap && xc <= w.b1 + snap {
+            let d = w.sigma + len2(c[0] - w.sx, c[1] - w.sy);
+            let vc = self.solver.mesh.opposite_vertex(h).0;
+            self.update_vertex(vc, d, w.source, Via::Window(idx));
+        }
         self.push(key, Event::Window(idx));
     }
 
@@ -681,7 +736,12 @@ impl Run<'_, '_> {
     /// the ray. For the apex C the test uses the exact minimum over the interval of
     /// `σ + |S q| − |C q|`, which is at an end or at the point where the line through S and
     /// the mirror image C' of C meets the edge (value `σ − |S C'|`).
-    fn useless(&self, w: &Window) -> bool {
+    ///
+    /// The same monotonicity trims the interval: the part next to A where A's path is
+    /// strictly shorter (an interval `[b0, x*)`), and likewise next to B, hold no shortest
+    /// path (equality only at the crossing itself for a non-degenerate window), so the
+    /// window keeps only the rest (`w` is narrowed in place).
+    fn useless(&self, w: &mut Window) -> bool {
         let mesh = self.solver.mesh;
         let h = HalfedgeId(w.he);
         let len = self.solver.geometry.halfedge_length(mesh, h);
@@ -693,9 +753,27 @@ impl Run<'_, '_> {
         if da + w.b1 < d1 || db + (len - w.b0) < d0 {
             return true;
         }
+        let (sx, sy) = (w.sx, w.sy);
+        let r2 = sx * sx + sy * sy;
+        if da + w.b0 < d0 {
+            // dA + x = σ + |S − (x, 0)|  ⇔  x = (|S|² − k²) / (2 (k + sx)), k = dA − σ.
+            let k = da - w.sigma;
+            let x = (r2 - k * k) / (2.0 * (k + sx));
+            if x > w.b0 && x < w.b1 {
+                w.b0 = x;
+            }
+        }
+        if db + (len - w.b1) < d1 {
+            // dB + L − x = σ + |S − (x, 0)|  ⇔  x = (|S|² − m²) / (2 (sx − m)), m = dB + L − σ.
+            let m = db + len - w.sigma;
+            let x = (r2 - m * m) / (2.0 * (sx - m));
+            if x > w.b0 && x < w.b1 {
+                w.b1 = x;
+            }
+        }
         if dc.is_finite() {
             let c = self.solver.apex[h.idx()];
-            let g = |x: f64| w.distance_at(x, 0.0) - (x - c[0]).hypot(c[1]);
+            let g = |x: f64| w.distance_at(x, 0.0) - len2(x - c[0], c[1]);
             let mut gmin = g(w.b0).min(g(w.b1));
             // Mirror of C below the edge; S strictly between the edge and C' gives the minimum.
             let (mx, my) = (c[0], -c[1]);
@@ -703,7 +781,7 @@ impl Run<'_, '_> {
                 let t = -w.sy / (w.sy - my);
                 let xq = w.sx + t * (w.sx - mx);
                 if xq > w.b0 && xq < w.b1 {
-                    gmin = gmin.min(w.sigma - (w.sx - mx).hypot(w.sy - my));
+                    gmin = gmin.min(w.sigma - len2(w.sx - mx, w.sy - my));
                 }
             }
             if dc < gmin {
@@ -718,15 +796,17 @@ impl Run<'_, '_> {
     fn propagate(&mut self, wi: u32) {
         let mesh = self.solver.mesh;
         let geom = self.solver.geometry;
-        let w = self.windows[wi as usize];
+        let mut w = self.windows[wi as usize];
         let h = HalfedgeId(w.he);
         let len = geom.halfedge_length(mesh, h);
         let c = self.solver.apex[h.idx()];
         let vc = mesh.opposite_vertex(h);
-        if self.useless(&w) {
+        if self.useless(&mut w) {
             return;
         }
-        let dist = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+        // Point queries use the narrowed interval.
+        self.windows[wi as usize] = w;
+        let dist = |p: [f64; 2], q: [f64; 2]| len2(p[0] - q[0], p[1] - q[1]);
         self.stats.windows_propagated += 1;
         if self.keep {
             self.kept.push(wi);
@@ -738,15 +818,35 @@ impl Run<'_, '_> {
         // Where the ray from the source through the apex crosses the edge.
         let xc = w.sx + (c[0] - w.sx) * (-w.sy) / (c[1] - w.sy);
         let snap = SNAP * len;
-        if xc >= w.b0 - snap && xc <= w.b1 + snap {
-            let d = w.sigma + dist(s, c);
-            self.update_vertex(vc.0, d, w.source, Via::Window(wi));
+        // One angle, one split (Chen–Han): if another window on this edge reaches C
+        // strictly sooner, its path q1 -> C crosses the face, and any ray of this window
+        // crossing that segment is beaten there, so it is cut off on that side of q1.
+        let mut left_end = w.b1.min(xc);
+        let mut right_start = w.b0.max(xc);
+        let wc = w.sigma + dist(s, c);
+        if xc > w.b0
+            && xc < w.b1
+            && let Via::Window(w1i) = self.via[vc.idx()]
+            && w1i != wi
+        {
+            let w1 = self.windows[w1i as usize];
+            if w1.he == w.he && self.distance[vc.idx()] < wc {
+                let q1 = w1.sx + (c[0] - w1.sx) * (-w1.sy) / (c[1] - w1.sy);
+                if q1 < xc {
+                    left_end = left_end.min(q1);
+                } else {
+                    right_start = right_start.max(q1);
+                }
+            }
         }
-        // Left part: rays through [b0, min(b1, xc)] reach edge A -> C.
-        if w.b0 < xc {
+        if xc >= w.b0 - snap && xc <= w.b1 + snap {
+            self.update_vertex(vc.0, wc, w.source, Via::Window(wi));
+        }
+        // Left part: rays through [b0, left_end] reach edge A -> C.
+        if w.b0 < left_end {
             let s0 = line_hit(s, [w.b0, 0.0], a, c);
-            let s1 = if w.b1 < xc {
-                line_hit(s, [w.b1, 0.0], a, c)
+            let s1 = if left_end < xc {
+                line_hit(s, [left_end, 0.0], a, c)
             } else {
                 1.0
             };
@@ -754,10 +854,10 @@ impl Run<'_, '_> {
                 self.child(&w, wi, g, a, c, s0, s1);
             }
         }
-        // Right part: rays through [max(b0, xc), b1] reach edge C -> B.
-        if w.b1 > xc {
-            let s0 = if w.b0 > xc {
-                line_hit(s, [w.b0, 0.0], c, b)
+        // Right part: rays through [right_start, b1] reach edge C -> B.
+        if w.b1 > right_start {
+            let s0 = if right_start > xc {
+                line_hit(s, [right_start, 0.0], c, b)
             } else {
                 0.0
             };

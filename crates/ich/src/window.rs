@@ -34,13 +34,13 @@ impl Window {
     /// Distance lit at `(x, y)` in the half-edge's frame.
     #[inline]
     pub fn distance_at(&self, x: f64, y: f64) -> f64 {
-        self.sigma + (x - self.sx).hypot(y - self.sy)
+        self.sigma + ((x - self.sx) * (x - self.sx) + (y - self.sy) * (y - self.sy)).sqrt()
     }
     /// Smallest distance over the interval.
     #[inline]
     pub fn min_distance(&self) -> f64 {
         let x = self.sx.clamp(self.b0, self.b1);
-        self.sigma + (x - self.sx).hypot(self.sy)
+        self.sigma + ((x - self.sx) * (x - self.sx) + self.sy * self.sy).sqrt()
     }
     /// Whether the point `(x, y)` (in the face, `y >= 0`) lies in the window's light cone:
     /// on the ray from the source through a point of the interval.
@@ -84,7 +84,7 @@ pub(crate) fn line_hit(s0: [f64; 2], x: [f64; 2], p: [f64; 2], q: [f64; 2]) -> f
 #[inline]
 pub(crate) fn to_frame(pt: [f64; 2], p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
     let d = sub(q, p);
-    let len = d[0].hypot(d[1]);
+    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
     let u = [d[0] / len, d[1] / len];
     let r = sub(pt, p);
     [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]]
@@ -94,7 +94,7 @@ pub(crate) fn to_frame(pt: [f64; 2], p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
 #[inline]
 pub(crate) fn from_frame(pt: [f64; 2], p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
     let d = sub(q, p);
-    let len = d[0].hypot(d[1]);
+    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
     let u = [d[0] / len, d[1] / len];
     [
         p[0] + pt[0] * u[0] - pt[1] * u[1],

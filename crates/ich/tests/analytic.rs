@@ -310,3 +310,135 @@ fn invalid_sources_are_errors_not_panics() {
     };
     assert!(solver.solve(&[nan], &Options::default()).is_err());
 }
+
+#[test]
+fn fields_and_solvers_are_send_and_sync_and_parallel_queries_match_sequential_ones() {
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<ich::DistanceField>();
+    assert_send_sync::<GeodesicSolver<'static>>();
+    use rayon::prelude::*;
+    let (_, mesh, geom) = fixture("torus.obj");
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let keep = Options {
+        keep_windows: true,
+        ..Options::default()
+    };
+    let field = solver.solve(&[vertex(&mesh, 17)], &keep).unwrap();
+    let mut rng = Rng(3);
+    let points: Vec<SurfacePoint> = (0..500).map(|_| rng.point(&mesh)).collect();
+    let seq: Vec<f64> = points
+        .iter()
+        .map(|p| field.query(&mesh, &geom, p).unwrap().distance)
+        .collect();
+    let par: Vec<f64> = points
+        .par_iter()
+        .map(|p| field.query(&mesh, &geom, p).unwrap().distance)
+        .collect();
+    assert_eq!(seq, par);
+    // Independent solves in parallel, one solver per task.
+    let dists: Vec<Vec<f64>> = [1u32, 50, 300]
+        .par_iter()
+        .map(|&v| {
+            GeodesicSolver::new(&mesh, &geom)
+                .solve(&[vertex(&mesh, v)], &Options::default())
+                .unwrap()
+                .distances()
+                .to_vec()
+        })
+        .collect();
+    let again = solver
+        .solve(&[vertex(&mesh, 50)], &Options::default())
+        .unwrap();
+    assert_eq!(dists[1], again.distances());
+}
+
+#[test]
+fn point_queries_at_vertices_equal_vertex_distances_and_paths_have_the_queried_length() {
+    let (_, mesh, geom) = fixture("double_torus.obj");
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let keep = Options {
+        keep_windows: true,
+        ..Options::default()
+    };
+    let mut rng = Rng(5);
+    let src = rng.point(&mesh);
+    let field = solver.solve(&[src], &keep).unwrap();
+    let edge = geom.mean_edge_length();
+    for v in (0..mesh.n_vertices() as u32).step_by(37) {
+        let p = vertex(&mesh, v);
+        let q = field.query(&mesh, &geom, &p).unwrap();
+        assert_close(
+            &format!("vertex {v}"),
+            q.distance,
+            field.distance(VertexId(v)),
+            edge,
+            1e-12,
+        );
+    }
+    for _ in 0..50 {
+        let p = rng.point(&mesh);
+        let q = field.query(&mesh, &geom, &p).unwrap();
+        let path = field.path(&mesh, &geom, &p).unwrap();
+        assert_eq!(path.points.first(), Some(&p));
+        assert_eq!(path.source, 0);
+        assert_close("path length", path.length, q.distance, edge, 1e-9);
+    }
+}
+
+#[test]
+fn stopping_at_target_faces_and_vertices_keeps_their_answers_exact() {
+    let (_, mesh, geom) = fixture("genus3.obj");
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let mut rng = Rng(21);
+    let src = rng.point(&mesh);
+    let keep = Options {
+        keep_windows: true,
+        ..Options::default()
+    };
+    let full = solver.solve(&[src], &keep).unwrap();
+    for _ in 0..20 {
+        let p = rng.point(&mesh);
+        let early = solver
+            .solve(
+                &[src],
+                &Options {
+                    target_faces: vec![p.face],
+                    ..keep.clone()
+                },
+            )
+            .unwrap();
+        let a = full.query(&mesh, &geom, &p).unwrap().distance;
+        let b = early.query(&mesh, &geom, &p).unwrap().distance;
+        // The full run may answer from a window trimmed further: equal up to rounding.
+        assert_close(
+            &format!("point {p:?}"),
+            b,
+            a,
+            geom.mean_edge_length(),
+            1e-13,
+        );
+        assert!(early.stats.windows_created <= full.stats.windows_created);
+        let v = mesh.face_vertices(p.face)[0];
+        let early = solver
+            .solve(
+                &[src],
+                &Options {
+                    targets: vec![v],
+                    ..Options::default()
+                },
+            )
+            .unwrap();
+        assert_close(
+            "target vertex",
+            early.distance(v),
+            full.distance(v),
+            1.0,
+            1e-13,
+        );
+    }
+    let bad = Options {
+        target_faces: vec![FaceId(u32::MAX - 1)],
+        ..Options::default()
+    };
+    assert!(solver.solve(&[src], &bad).is_err());
+}

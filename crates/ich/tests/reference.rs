@@ -59,6 +59,7 @@ fn distances_match_independent_exact_codes_on_every_shared_mesh() {
         if r["single_source"].is_null() {
             continue; // suzanne_messy: no exact reference exists.
         }
+        let started = std::time::Instant::now();
         let (mesh, geom) = load(&shared.join("meshes").join(r["file"].as_str().unwrap()));
         let edge = geom.mean_edge_length();
         let targets: Vec<usize> = r["targets"]
@@ -144,7 +145,11 @@ fn distances_match_independent_exact_codes_on_every_shared_mesh() {
                 bary(&pp["dst_bary"]),
             )
             .unwrap();
-            let field = solver.solve(&[src], &keep).unwrap();
+            let early = Options {
+                target_faces: vec![dst.face],
+                ..keep.clone()
+            };
+            let field = solver.solve(&[src], &early).unwrap();
             let q = field.query(&mesh, &geom, &dst).unwrap();
             let confirmed = agreeing(&pp["independent_codes_agreeing"]) > 0;
             check(
@@ -155,7 +160,12 @@ fn distances_match_independent_exact_codes_on_every_shared_mesh() {
             );
             entries += 1;
         }
-        worst_report.push(format!("{name}: worst rel err {worst:.2e}"));
+        let line = format!(
+            "{name}: worst rel err {worst:.2e} ({:.1} s)",
+            started.elapsed().as_secs_f64()
+        );
+        eprintln!("{line}");
+        worst_report.push(line);
     }
     eprintln!("{}", worst_report.join("\n"));
     assert!(entries > 1000, "only {entries} entries checked");

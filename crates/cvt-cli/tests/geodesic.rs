@@ -1,0 +1,183 @@
+//! `icvt geodesic`: output formats, point queries and errors, on the committed fixtures.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name)
+}
+
+fn icvt(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_icvt"))
+        .args(args)
+        .output()
+        .expect("run icvt");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn geodesic_writes_csv_with_nearest_source_and_answers_point_queries_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("d.csv");
+    let grid = fixture("flat_grid.obj");
+    // Vertex j*17+i is (i/16, j/16, 0).
+    let (code, stdout, stderr) = icvt(&[
+        "geodesic",
+        grid.to_str().unwrap(),
+        "--source",
+        "v:0",
+        "--source",
+        "v:288",
+        "--at",
+        "v:16",
+        "--at",
+        "f:0:0.5,0.5,0",
+        "--json",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let r: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(r["vertices"], 289);
+    // The corners (1,0) and (0,1) are farthest from both sources.
+    assert!((r["max_distance"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    assert!(r["time_s"].as_f64().unwrap() >= 0.0);
+    let at = r["at"].as_array().unwrap();
+    assert_eq!(at.len(), 2);
+    assert!((at[0]["distance"].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    assert_eq!(at[0]["source"], 0); // (1,0): distance 1 to both; the lower index wins
+    assert!((at[1]["distance"].as_f64().unwrap() - 1.0 / 32.0).abs() < 1e-12);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("vertex,distance,source"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 289);
+    assert_eq!(rows[0], vec!["0", "0", "0"]);
+    assert_eq!(rows[288], vec!["288", "0", "1"]);
+    let d: f64 = rows[18][1].parse().unwrap(); // (1/16, 1/16)
+    assert!((d - 2f64.sqrt() / 16.0).abs() < 1e-15);
+}
+
+#[test]
+fn geodesic_writes_ply_with_distance_and_source_properties() {
+    let dir = tempfile::tempdir().unwrap();
+    let ply = dir.path().join("d.ply");
+    let (code, _, stderr) = icvt(&[
+        "geodesic",
+        fixture("icosphere.obj").to_str().unwrap(),
+        "--source",
+        "f:3:0.2,0.3,0.5",
+        "--out",
+        ply.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let bytes = std::fs::read(&ply).unwrap();
+    let header = String::from_utf8_lossy(&bytes[..400.min(bytes.len())]).into_owned();
+    assert!(header.contains("property double distance"), "{header}");
+    assert!(header.contains("property int source"), "{header}");
+    let soup = halfedge::io::read_path(&ply).unwrap();
+    assert_eq!(soup.n_vertices(), 642);
+}
+
+#[test]
+fn unreached_vertices_are_inf_with_source_minus_one() {
+    // Two copies of a tetrahedron-like patch: build a two-component OBJ.
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("two.obj");
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 0 0\nv 6 0 0\nv 5 1 0\nf 1 2 3\nf 4 5 6\n",
+    )
+    .unwrap();
+    let csv = dir.path().join("d.csv");
+    let (code, stdout, stderr) = icvt(&[
+        "geodesic",
+        obj.to_str().unwrap(),
+        "--source",
+        "v:0",
+        "--at",
+        "f:1:0.3,0.3,0.4",
+        "--json",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let r: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(r["at"][0]["distance"], Value::Null);
+    assert_eq!(r["at"][0]["source"], -1);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.contains("\n3,inf,-1\n"), "{text}");
+}
+
+#[test]
+fn bad_sources_and_broken_meshes_are_named_errors_without_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d.csv");
+    let grid = fixture("flat_grid.obj");
+    for spec in [
+        "v:999",
+        "f:0:0.5,0.6,0.2",
+        "x:1",
+        "f:0:a,b,c",
+        "f:5000:1,0,0",
+    ] {
+        let (code, _, stderr) = icvt(&[
+            "geodesic",
+            grid.to_str().unwrap(),
+            "--source",
+            spec,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "{spec}");
+        assert!(stderr.contains(spec), "{spec}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(!out.exists(), "no output on error");
+    }
+    let (code, _, stderr) = icvt(&[
+        "geodesic",
+        fixture("broken_nonmanifold_edge.obj").to_str().unwrap(),
+        "--source",
+        "v:0",
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("non manifold edge"), "{stderr}");
+}
+
+#[test]
+fn messy_suzanne_is_a_clear_error_and_runs_after_explicit_repair() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
+    let mesh = shared.join("meshes/suzanne_messy.obj");
+    if !mesh.is_file() {
+        if std::env::var("CI").as_deref() == Ok("true") {
+            panic!("../shared is missing and CI=true");
+        }
+        eprintln!("SKIPPED: ../shared not found at {}", shared.display());
+        return;
+    }
+    let (code, _, stderr) = icvt(&["geodesic", mesh.to_str().unwrap(), "--source", "v:0"]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("non manifold edge"), "{stderr}");
+    let (code, stdout, stderr) = icvt(&[
+        "geodesic",
+        mesh.to_str().unwrap(),
+        "--repair",
+        "--source",
+        "v:0",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stderr.contains("panicked"));
+    let r: Value = serde_json::from_str(&stdout).unwrap();
+    let max = r["max_distance"].as_f64().unwrap();
+    assert!(max > 0.0 && max < 10.0, "{max}");
+    // Several components after repair: the others are unreached, not at distance 0.
+    assert!(r["unreached_vertices"].as_u64().unwrap() > 0);
+}
