@@ -60,6 +60,9 @@ fn len2(x: f64, y: f64) -> f64 {
 /// (both incoming directions then shape the region the vertex must light).
 const TIE: f64 = 1e-10;
 
+/// How many of the latest windows on the same half-edge a new window is compared with.
+const EDGE_SCAN: usize = 6;
+
 /// Angular slack (radians) added to a pseudo-source's shadow on each side.
 const ARC_SLACK: f64 = 1e-9;
 
@@ -203,11 +206,23 @@ enum Event {
     Vertex(u32),
 }
 
+const VERTEX_BIT: u32 = 1 << 31;
+
+/// A queue entry: 16 bytes, the event packed into one `u32` (high bit: vertex event).
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     key: f64,
-    seq: u64,
-    event: Event,
+    code: u32,
+}
+
+impl Entry {
+    fn event(&self) -> Event {
+        if self.code & VERTEX_BIT != 0 {
+            Event::Vertex(self.code & !VERTEX_BIT)
+        } else {
+            Event::Window(self.code)
+        }
+    }
 }
 
 impl PartialEq for Entry {
@@ -222,12 +237,13 @@ impl PartialOrd for Entry {
     }
 }
 impl Ord for Entry {
-    // Min-heap by key, ties broken by insertion order: deterministic, nothing dropped.
+    // Min-heap by key, ties broken by the event code: deterministic, and a binary heap
+    // keeps equal keys (nothing is dropped, unlike a set ordered by distance alone).
     fn cmp(&self, other: &Self) -> Ordering {
         other
             .key
             .total_cmp(&self.key)
-            .then_with(|| other.seq.cmp(&self.seq))
+            .then_with(|| other.code.cmp(&self.code))
     }
 }
 
@@ -242,7 +258,6 @@ pub struct GeodesicSolver<'a> {
     /// Apex of each half-edge's face in the half-edge's frame.
     apex: Vec<[f64; 2]>,
     heap: BinaryHeap<Entry>,
-    seq: u64,
 }
 
 impl<'a> GeodesicSolver<'a> {
@@ -278,7 +293,6 @@ impl<'a> GeodesicSolver<'a> {
             pseudo,
             apex,
             heap: BinaryHeap::new(),
-            seq: 0,
         }
     }
 
@@ -333,13 +347,14 @@ impl<'a> GeodesicSolver<'a> {
             });
         }
         self.heap.clear();
-        self.seq = 0;
         let mut run = Run {
             solver: self,
             distance: vec![f64::INFINITY; mesh.n_vertices()],
             source: vec![NONE; mesh.n_vertices()],
             via: vec![Via::None; mesh.n_vertices()],
             ties: std::collections::HashMap::new(),
+            edge_head: vec![NONE; mesh.n_halfedges()],
+            next_on_edge: Vec::new(),
             windows: Vec::new(),
             kept: Vec::new(),
             stats: Stats::default(),
@@ -369,7 +384,7 @@ impl<'a> GeodesicSolver<'a> {
                     break;
                 }
             }
-            match entry.event {
+            match entry.event() {
                 Event::Window(w) => run.propagate(w),
                 Event::Vertex(v) => {
                     if entry.key == run.distance[v as usize] {
@@ -390,6 +405,10 @@ struct Run<'s, 'a> {
     via: Vec<Via>,
     /// Arrivals at pseudo-source vertices that tie with the recorded one.
     ties: std::collections::HashMap<u32, Vec<Via>>,
+    /// Per half-edge, the last window created on it; windows chain to the previous one
+    /// on the same half-edge through `next_on_edge`.
+    edge_head: Vec<u32>,
+    next_on_edge: Vec<u32>,
     windows: Vec<Window>,
     /// Indices of windows that passed the filter (they light their face).
     kept: Vec<u32>,
@@ -400,9 +419,11 @@ struct Run<'s, 'a> {
 
 impl Run<'_, '_> {
     fn push(&mut self, key: f64, event: Event) {
-        let seq = self.solver.seq;
-        self.solver.seq += 1;
-        self.solver.heap.push(Entry { key, seq, event });
+        let code = match event {
+            Event::Window(w) => w,
+            Event::Vertex(v) => v | VERTEX_BIT,
+        };
+        self.solver.heap.push(Entry { key, code });
     }
 
     fn update_vertex(&mut self, v: u32, d: f64, source: u32, via: Via) {
@@ -438,7 +459,11 @@ impl Run<'_, '_> {
         // A useless window holds no shortest path to any point, its interval ends included
         // (the filter is strict), so it need not even update them.
         let mut w = w;
-        if self.useless(&mut w) {
+        if self.useless(&mut w) || self.beaten_by_windows(&mut w) {
+            return;
+        }
+        if self.windows.len() >= VERTEX_BIT as usize {
+            // 2^31 windows (over 100 GB): far beyond any mesh this runs on.
             return;
         }
         let h = HalfedgeId(w.he);
@@ -455,6 +480,8 @@ impl Run<'_, '_> {
             let d = w.distance_at(len, 0.0);
             self.update_vertex(self.solver.mesh.tip(h).0, d, w.source, Via::Window(idx));
         }
+        self.next_on_edge.push(self.edge_head[w.he as usize]);
+        self.edge_head[w.he as usize] = idx;
         self.windows.push(w);
         self.stats.windows_created += 1;
         // Light the apex of the face the window enters now rather than when it is popped:
@@ -727,6 +754,64 @@ impl Run<'_, '_> {
         }
     }
 
+    /// Whether the other windows on the same half-edge together beat `w` strictly at every
+    /// point of its interval (then along every ray it lights as well: the other window's
+    /// path to the crossing point, then the ray); trims the beaten ends of `w` otherwise.
+    fn beaten_by_windows(&self, w: &mut Window) -> bool {
+        self.beaten_by_windows_except(w, NONE)
+    }
+
+    fn beaten_by_windows_except(&self, w: &mut Window, skip: u32) -> bool {
+        // At most three beaten pieces per other window: kept on the stack.
+        let mut buf = [(0.0, 0.0); 3 * EDGE_SCAN];
+        let mut n = 0;
+        let mut o = self.edge_head[w.he as usize];
+        // Only the latest few: comparing with every window on a busy edge is quadratic,
+        // and the latest ones, nearest in distance, do most of the beating.
+        let mut budget = EDGE_SCAN;
+        while o != NONE && budget > 0 {
+            budget -= 1;
+            if o != skip {
+                let other = &self.windows[o as usize];
+                beaten_parts(w, other, &mut buf, &mut n);
+            }
+            o = self.next_on_edge[o as usize];
+        }
+        if n == 0 {
+            return false;
+        }
+        let covered = &mut buf[..n];
+        covered.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        // Merge in place, then see what is left of [b0, b1].
+        let mut m = 0;
+        for i in 0..covered.len() {
+            let (a, b) = covered[i];
+            if m > 0 && a <= covered[m - 1].1 {
+                covered[m - 1].1 = covered[m - 1].1.max(b);
+            } else {
+                covered[m] = (a, b);
+                m += 1;
+            }
+        }
+        let merged = &covered[..m];
+        if merged.iter().any(|&(a, b)| a <= w.b0 && b >= w.b1) {
+            return true;
+        }
+        if let Some(&(a, b)) = merged.first()
+            && a <= w.b0
+            && b > w.b0
+        {
+            w.b0 = b;
+        }
+        if let Some(&(a, b)) = merged.last()
+            && b >= w.b1
+            && a < w.b1
+        {
+            w.b1 = a;
+        }
+        !(w.b1 > w.b0)
+    }
+
     /// Xin–Wang's filter: whether a vertex of the face the window enters reaches every point
     /// the window could light at least as fast (so the window can be dropped).
     ///
@@ -801,7 +886,7 @@ impl Run<'_, '_> {
         let len = geom.halfedge_length(mesh, h);
         let c = self.solver.apex[h.idx()];
         let vc = mesh.opposite_vertex(h);
-        if self.useless(&mut w) {
+        if self.useless(&mut w) || self.beaten_by_windows_except(&mut w, wi) {
             return;
         }
         // Point queries use the narrowed interval.
@@ -939,6 +1024,68 @@ impl Run<'_, '_> {
             vertex_via: if self.keep { self.via } else { Vec::new() },
             kept: self.keep,
             stats: self.stats,
+        }
+    }
+}
+
+/// Appends to `out` the parts of `w`'s interval where `other` (on the same half-edge) is
+/// strictly shorter. The two distance functions cross where `|S − X| − |S' − X| = σ' − σ`,
+/// at most two points of the edge (a hyperbola meets a line); between crossings the sign is
+/// read at the midpoint.
+fn beaten_parts(w: &Window, other: &Window, out: &mut [(f64, f64)], len: &mut usize) {
+    let lo = w.b0.max(other.b0);
+    let hi = w.b1.min(other.b1);
+    if !(hi > lo) {
+        return;
+    }
+    let k = other.sigma - w.sigma;
+    let alpha = -2.0 * (w.sx - other.sx);
+    let beta = w.sx * w.sx + w.sy * w.sy - other.sx * other.sx - other.sy * other.sy;
+    let bk = beta - k * k;
+    let qa = alpha * alpha - 4.0 * k * k;
+    let qb = 2.0 * alpha * bk + 8.0 * k * k * other.sx;
+    let qc = bk * bk - 4.0 * k * k * (other.sx * other.sx + other.sy * other.sy);
+    let mut cuts = [lo, hi, hi, hi];
+    let mut n = 1;
+    let add = |x: f64, cuts: &mut [f64; 4], n: &mut usize| {
+        if x > lo && x < hi {
+            cuts[*n] = x;
+            *n += 1;
+        }
+    };
+    if qa.abs() > 1e-300 {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let sq = disc.sqrt();
+            // Numerically stable pair of roots.
+            let q = -0.5 * (qb + qb.signum() * sq);
+            if q != 0.0 {
+                add(q / qa, &mut cuts, &mut n);
+                add(qc / q, &mut cuts, &mut n);
+            } else {
+                add(-qb / (2.0 * qa), &mut cuts, &mut n);
+            }
+        }
+    } else if qb != 0.0 {
+        add(-qc / qb, &mut cuts, &mut n);
+    }
+    cuts[n] = hi;
+    n += 1;
+    let cuts = &mut cuts[..n];
+    cuts.sort_by(f64::total_cmp);
+    for pair in cuts.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        if !(b > a) {
+            continue;
+        }
+        let m = 0.5 * (a + b);
+        if other.distance_at(m, 0.0) < w.distance_at(m, 0.0)
+            && other.distance_at(a, 0.0) <= w.distance_at(a, 0.0)
+            && other.distance_at(b, 0.0) <= w.distance_at(b, 0.0)
+            && *len < out.len()
+        {
+            out[*len] = (a, b);
+            *len += 1;
         }
     }
 }
