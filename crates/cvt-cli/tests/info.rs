@@ -245,3 +245,28 @@ fn missing_file_and_unknown_extension_are_clear_errors_not_panics() {
     assert_eq!(code, 1);
     assert!(problem(&r, "unknown_format").is_some());
 }
+
+#[test]
+fn repair_fixes_broken_fixtures_it_can_and_names_what_it_cannot() {
+    let fixtures = workspace_root().join("fixtures");
+    // (file, loads after repair, a word the change list or problems must contain)
+    let cases = [
+        ("broken_degenerate_face.obj", true, "zero_area"),
+        ("broken_repeated_index.obj", true, "repeated_index"),
+        (
+            "broken_nonmanifold_edge.obj",
+            true,
+            "split non-manifold vertex",
+        ),
+        ("broken_nan_vertex.obj", false, "non_finite_coordinate"),
+        ("broken_truncated.ply", false, "truncated_file"),
+    ];
+    for (file, loads, word) in cases {
+        let path = fixtures.join(file);
+        let (code, r, _) = icvt_info(&[path.to_str().unwrap(), "--json", "--repair"]);
+        assert_eq!(code == 0, loads, "{file}: {r}");
+        assert_eq!(r["manifold"], loads, "{file}");
+        let text = r.to_string();
+        assert!(text.contains(word), "{file}: no `{word}` in {text}");
+    }
+}
