@@ -33,11 +33,11 @@
 //! ```
 
 mod query;
+mod queue;
 mod window;
 
 use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use queue::{Entry, MonotoneQueue};
 use window::{Window, line_hit, to_frame};
 
 pub use query::{GeodesicPath, PointQuery};
@@ -208,42 +208,11 @@ enum Event {
 
 const VERTEX_BIT: u32 = 1 << 31;
 
-/// A queue entry: 16 bytes, the event packed into one `u32` (high bit: vertex event).
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    key: f64,
-    code: u32,
-}
-
-impl Entry {
-    fn event(&self) -> Event {
-        if self.code & VERTEX_BIT != 0 {
-            Event::Vertex(self.code & !VERTEX_BIT)
-        } else {
-            Event::Window(self.code)
-        }
-    }
-}
-
-impl PartialEq for Entry {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Entry {
-    // Min-heap by key, ties broken by the event code: deterministic, and a binary heap
-    // keeps equal keys (nothing is dropped, unlike a set ordered by distance alone).
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .key
-            .total_cmp(&self.key)
-            .then_with(|| other.code.cmp(&self.code))
+fn decode(code: u32) -> Event {
+    if code & VERTEX_BIT != 0 {
+        Event::Vertex(code & !VERTEX_BIT)
+    } else {
+        Event::Window(code)
     }
 }
 
@@ -257,7 +226,7 @@ pub struct GeodesicSolver<'a> {
     pseudo: Vec<bool>,
     /// Apex of each half-edge's face in the half-edge's frame.
     apex: Vec<[f64; 2]>,
-    heap: BinaryHeap<Entry>,
+    heap: MonotoneQueue,
 }
 
 impl<'a> GeodesicSolver<'a> {
@@ -292,7 +261,7 @@ impl<'a> GeodesicSolver<'a> {
             geometry,
             pseudo,
             apex,
-            heap: BinaryHeap::new(),
+            heap: MonotoneQueue::default(),
         }
     }
 
@@ -384,7 +353,7 @@ impl<'a> GeodesicSolver<'a> {
                     break;
                 }
             }
-            match entry.event() {
+            match decode(entry.code) {
                 Event::Window(w) => run.propagate(w),
                 Event::Vertex(v) => {
                     if entry.key == run.distance[v as usize] {
