@@ -25,8 +25,8 @@ pub(crate) struct Window {
     /// The window this one was propagated from, or [`crate::NONE`] if it starts at a
     /// source or pseudo-source.
     pub parent: u32,
-    /// The pseudo-source vertex the window starts at, or [`crate::NONE`] (a real source or
-    /// a propagated window).
+    /// The vertex the window starts at (a source vertex or a pseudo-source), or
+    /// [`crate::NONE`] (a face or edge source, or a propagated window).
     pub pseudo: u32,
 }
 
