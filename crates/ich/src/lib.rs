@@ -81,6 +81,12 @@ pub enum Error {
     /// No sources were given.
     #[error("no sources given")]
     NoSources,
+    /// An option is out of range (e.g. a negative or NaN maximum distance).
+    #[error("invalid option: {reason}")]
+    InvalidOption {
+        /// What is wrong.
+        reason: String,
+    },
     /// A target vertex or face does not exist.
     #[error("invalid target: {reason}")]
     InvalidTarget {
@@ -296,6 +302,11 @@ impl<'a> GeodesicSolver<'a> {
                 reason: e.to_string(),
             })?;
             checked.push(p);
+        }
+        if options.max_distance.is_nan() || options.max_distance < 0.0 {
+            return Err(Error::InvalidOption {
+                reason: format!("max_distance {} (must be >= 0)", options.max_distance),
+            });
         }
         if let Some(f) = options
             .target_faces
@@ -711,12 +722,13 @@ impl Run<'_, '_> {
                 if mesh.tail(h).0 == v {
                     // Arrives through the face across h, just clockwise of A -> B.
                     let (start, _) = corner_start(h.face())?;
-                    return Some(start + s[1].atan2(s[0]));
+                    // -|sy|: a source exactly on the edge line (+0.0) must not flip to +π.
+                    return Some(start + (-s[1].abs()).atan2(s[0]));
                 }
                 if mesh.tip(h).0 == v {
                     let (start, hb) = corner_start(h.face())?;
                     let end = start + geom.corner_angle(hb);
-                    return Some(end + (-s[1]).atan2(len - s[0]));
+                    return Some(end + s[1].abs().atan2(len - s[0]));
                 }
                 None
             }
@@ -785,7 +797,7 @@ impl Run<'_, '_> {
     /// the window could light at least as fast (so the window can be dropped).
     ///
     /// For the edge's ends A (tail) and B (tip) the test at the interval's far end from
-    /// the vertex suffices: `d(A) + x - (σ + |S − (x, 0)|)` is non-increasing in `x`, and a
+    /// the vertex suffices: `d(A) + x - (σ + |S − (x, 0)|)` is non-decreasing in `x`, and a
     /// path A → q → p along the window's ray is never longer than A's straight path plus
     /// the ray. For the apex C the test uses the exact minimum over the interval of
     /// `σ + |S q| − |C q|`, which is at an end or at the point where the line through S and
@@ -831,7 +843,8 @@ impl Run<'_, '_> {
             let mut gmin = g(w.b0).min(g(w.b1));
             // Mirror of C below the edge; S strictly between the edge and C' gives the minimum.
             let (mx, my) = (c[0], -c[1]);
-            if w.sy > my && w.sy < 0.0 {
+            // (`sy == 0`: the line meets the edge at S itself, t = 0.)
+            if w.sy > my && w.sy <= 0.0 {
                 let t = -w.sy / (w.sy - my);
                 let xq = w.sx + t * (w.sx - mx);
                 if xq > w.b0 && xq < w.b1 {

@@ -71,7 +71,9 @@ impl MonotoneQueue {
             if self.buckets[i].is_empty() {
                 self.buckets[i] = moved;
             }
-            // Equal keys pop in code order, whatever order they arrived in.
+            // Entries moved down together pop in code order; ones pushed later with a key
+            // at or below `last` pop last-in-first-out. Either way the order is
+            // deterministic.
             self.buckets[0].sort_unstable_by_key(|e| std::cmp::Reverse(e.code));
         }
         self.len -= 1;

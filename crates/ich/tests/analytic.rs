@@ -309,6 +309,13 @@ fn invalid_sources_are_errors_not_panics() {
         bary: [f64::NAN, 0.5, 0.5],
     };
     assert!(solver.solve(&[nan], &Options::default()).is_err());
+    for bad in [f64::NAN, -1.0] {
+        let options = Options {
+            max_distance: bad,
+            ..Options::default()
+        };
+        assert!(solver.solve(&[vertex(&mesh, 0)], &options).is_err());
+    }
 }
 
 #[test]
