@@ -201,6 +201,18 @@ pub(crate) fn distance(a: &[f64], b: &[f64]) -> f64 {
     scale * s.sqrt()
 }
 
+/// Whether the triangle with these corner coordinates (any dimension) has zero area by the
+/// same test [`IntrinsicGeometry`] applies (strict triangle inequality on the lengths).
+pub(crate) fn has_zero_area(a: &[f64], b: &[f64], c: &[f64]) -> bool {
+    let area = triangle_area(distance(a, b), distance(b, c), distance(c, a));
+    area.is_nan() || area <= 0.0
+}
+
+/// Whether a face uses one vertex twice.
+pub(crate) fn has_repeated_index(face: &[u32; 3]) -> bool {
+    face[0] == face[1] || face[1] == face[2] || face[0] == face[2]
+}
+
 /// Area of a triangle from its side lengths (Kahan's stable Heron formula). Returns 0 for
 /// lengths that violate the triangle inequality.
 pub fn triangle_area(a: f64, b: f64, c: f64) -> f64 {

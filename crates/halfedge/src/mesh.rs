@@ -56,7 +56,7 @@ impl Mesh {
                     });
                 }
             }
-            if face[0] == face[1] || face[1] == face[2] || face[0] == face[2] {
+            if crate::geometry::has_repeated_index(face) {
                 return Err(Error::RepeatedIndex { face: f });
             }
         }

@@ -1,7 +1,7 @@
 //! Opt-in repair of a [`TriangleSoup`] that lists every change it makes.
 
-use crate::geometry::{distance, triangle_area};
-use crate::soup::{Provenance, TriangleSoup, corner_fans, sorted_halfedges};
+use crate::geometry::{has_repeated_index, has_zero_area};
+use crate::soup::{Provenance, TriangleSoup, corner_fans, position_key, sorted_halfedges};
 use std::collections::HashMap;
 
 /// Which repairs to apply; all are on by default. Repair runs only when asked for.
@@ -126,7 +126,7 @@ pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
         let mut first: HashMap<Vec<u64>, u32> = HashMap::with_capacity(n_v);
         let mut map: Vec<u32> = (0..n_v as u32).collect();
         for v in 0..n_v {
-            let key: Vec<u64> = soup.vertex(v).iter().map(|x| x.to_bits()).collect();
+            let key = position_key(soup.vertex(v));
             let into = *first.entry(key).or_insert(v as u32);
             if into != v as u32 {
                 map[v] = into;
@@ -151,17 +151,12 @@ pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
         for (f, face) in faces.iter().enumerate() {
             let reason = if face.iter().any(|&v| v as usize >= n_v) {
                 Some("index_out_of_range")
-            } else if face[0] == face[1] || face[1] == face[2] || face[0] == face[2] {
+            } else if has_repeated_index(face) {
                 Some("repeated_index")
             } else {
                 let p = face.map(|v| &coords[v as usize * dim..(v as usize + 1) * dim]);
                 let finite = p.iter().all(|c| c.iter().all(|x| x.is_finite()));
-                let area = triangle_area(
-                    distance(p[0], p[1]),
-                    distance(p[1], p[2]),
-                    distance(p[2], p[0]),
-                );
-                (finite && (area.is_nan() || area <= 0.0)).then_some("zero_area")
+                (finite && has_zero_area(p[0], p[1], p[2])).then_some("zero_area")
             };
             if let Some(reason) = reason {
                 keep[f] = false;

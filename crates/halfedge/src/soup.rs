@@ -2,7 +2,7 @@
 //! [`inspect`], which lists every problem at once without assuming a manifold.
 
 use crate::error::Error;
-use crate::geometry::{IntrinsicGeometry, distance, triangle_area};
+use crate::geometry::{IntrinsicGeometry, distance, has_repeated_index, has_zero_area};
 use crate::mesh::Mesh;
 use std::collections::HashMap;
 
@@ -313,7 +313,7 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
             tally(ProblemKind::IndexOutOfRange, f, &|| {
                 format!("refers to vertex {v}, but there are {n_v} vertices")
             });
-        } else if face[0] == face[1] || face[1] == face[2] || face[0] == face[2] {
+        } else if has_repeated_index(face) {
             tally(ProblemKind::RepeatedIndex, f, &|| {
                 format!("uses vertex indices {face:?}")
             });
@@ -347,7 +347,7 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
     // Duplicate positions (bit-identical), over all vertices.
     let mut seen_pos: HashMap<Vec<u64>, usize> = HashMap::with_capacity(n_v);
     for v in 0..n_v {
-        let key: Vec<u64> = soup.vertex(v).iter().map(|x| x.to_bits()).collect();
+        let key = position_key(soup.vertex(v));
         if let Some(&u) = seen_pos.get(&key) {
             tally(ProblemKind::DuplicatePosition, v, &|| {
                 format!("is at the same position as vertex {u}")
@@ -470,16 +470,11 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
         if !good(f) || face.iter().any(|&v| !finite[v as usize]) {
             continue;
         }
-        if face[0] == face[1] || face[1] == face[2] || face[0] == face[2] {
+        if has_repeated_index(face) {
             continue;
         }
         let p = face.map(|v| soup.vertex(v as usize));
-        let area = triangle_area(
-            distance(p[0], p[1]),
-            distance(p[1], p[2]),
-            distance(p[2], p[0]),
-        );
-        if area.is_nan() || area <= 0.0 {
+        if has_zero_area(p[0], p[1], p[2]) {
             tally(ProblemKind::ZeroAreaFace, f, &|| {
                 format!("has zero area (corners {face:?} are collinear or coincident)")
             });
@@ -628,6 +623,11 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
         bbox,
         edge_lengths: edge_stats,
     }
+}
+
+/// A vertex's coordinates as bits: equal keys mean bit-identical positions.
+pub(crate) fn position_key(coords: &[f64]) -> Vec<u64> {
+    coords.iter().map(|x| x.to_bits()).collect()
 }
 
 /// The half-edges `(undirected key, 3f + i)` of the faces with `usable[f]`, sorted by key so

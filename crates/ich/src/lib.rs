@@ -490,16 +490,11 @@ impl Run<'_, '_> {
                 self.via[v.idx()] = Via::Source(k);
                 self.emit_from_vertex(v.0, 0.0, k, NONE, None);
             }
-            Location::Edge(h, _) => {
+            Location::Edge(h, t) => {
                 let faces = [Some(h), mesh.twin(h)];
                 for g in faces.into_iter().flatten() {
-                    // Express the point in face(g).
-                    let t = if g == h {
-                        p.as_edge(mesh).map_or(0.0, |(_, t)| t)
-                    } else {
-                        1.0 - p.as_edge(mesh).map_or(0.0, |(_, t)| t)
-                    };
-                    let q = SurfacePoint::on_edge(g, t);
+                    // Express the point in face(g); the twin runs the other way.
+                    let q = SurfacePoint::on_edge(g, if g == h { t } else { 1.0 - t });
                     self.seed_in_face(k, g.face(), q.bary);
                 }
             }
@@ -884,7 +879,6 @@ impl Run<'_, '_> {
         let b = [len, 0.0];
         // Where the ray from the source through the apex crosses the edge.
         let xc = w.sx + (c[0] - w.sx) * (-w.sy) / (c[1] - w.sy);
-        let snap = SNAP * len;
         // One angle, one split (Chen–Han): if another window on this edge reaches C
         // strictly sooner, its path q1 -> C crosses the face, and any ray of this window
         // crossing that segment is beaten there, so it is cut off on that side of q1.
@@ -906,9 +900,8 @@ impl Run<'_, '_> {
                 }
             }
         }
-        if xc >= w.b0 - snap && xc <= w.b1 + snap {
-            self.update_vertex(vc.0, wc, w.source, Via::Window(wi));
-        }
+        // The apex was already lit when the window was created (`add_window`), with this
+        // same value: trimming moves the interval, never the source.
         // Left part: rays through [b0, left_end] reach edge A -> C.
         if w.b0 < left_end {
             let s0 = line_hit(s, [w.b0, 0.0], a, c);

@@ -49,11 +49,6 @@ pub(crate) fn face_sources(mesh: &Mesh, sources: &[SurfacePoint]) -> BTreeMap<u3
     map
 }
 
-/// Corners of face `f` in its own frame (that of half-edge `3f`).
-fn layout(mesh: &Mesh, geometry: &IntrinsicGeometry, f: FaceId) -> [[f64; 2]; 3] {
-    geometry.face_layout(mesh, f)
-}
-
 /// Barycentric coordinates of `s` as a point of face `f` (which must contain it).
 fn bary_in_face(mesh: &Mesh, s: &SurfacePoint, f: FaceId) -> Option<[f64; 3]> {
     if s.face == f {
@@ -103,7 +98,7 @@ impl DistanceField {
         p: &SurfacePoint,
     ) -> Option<(f64, usize, [f64; 2], Best)> {
         let f = p.face;
-        let c = layout(mesh, geometry, f);
+        let c = geometry.face_layout(mesh, f);
         let x = point_in_layout(&c, p.bary);
         let mut best: Option<(f64, usize, [f64; 2], Best)> = None;
         let mut offer = |d: f64, k: u32, from: [f64; 2], how: Best| {
@@ -185,7 +180,7 @@ impl DistanceField {
         if !self.kept || p.face.idx() >= mesh.n_faces() {
             return None;
         }
-        let (distance, source, _, how) = self.best_at(mesh, geometry, p)?;
+        let (_, source, _, how) = self.best_at(mesh, geometry, p)?;
         let mut points = vec![*p];
         let mut step = Some(how);
         let mut guard = self.windows.len() + 2 * mesh.n_vertices() + 8;
@@ -252,7 +247,6 @@ impl DistanceField {
                 length += (a[0] - b[0]).hypot(a[1] - b[1]);
             }
         }
-        let _ = distance;
         Some(GeodesicPath {
             points,
             length,
