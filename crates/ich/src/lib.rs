@@ -32,6 +32,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod angles;
 mod query;
 mod queue;
 mod window;
@@ -40,7 +41,7 @@ use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoi
 use queue::{Entry, MonotoneQueue};
 use window::{Window, line_hit, to_frame};
 
-pub use query::{GeodesicPath, PointQuery};
+pub use query::{Candidate, GeodesicPath, LogQuery, PointQuery};
 
 pub(crate) const NONE: u32 = u32::MAX;
 
@@ -155,6 +156,8 @@ pub struct DistanceField {
     /// Per face, the sources lying in it (face or edge points), for point queries.
     face_sources: std::collections::BTreeMap<u32, Vec<u32>>,
     kept: bool,
+    /// Departure angles at the sources (log map), built with the kept windows.
+    angles: angles::Angles,
     /// Counters.
     pub stats: Stats,
 }
@@ -203,6 +206,7 @@ impl DistanceField {
             + self.windows.capacity() * std::mem::size_of::<Window>()
             + (self.face_start.capacity() + self.face_windows.capacity()) * 4
             + self.vertex_via.capacity() * std::mem::size_of::<Via>()
+            + self.angles.memory_bytes()
     }
 }
 
@@ -988,7 +992,21 @@ impl Run<'_, '_> {
             (Vec::new(), Vec::new(), Vec::new())
         };
         let face_sources = query::face_sources(mesh, &sources);
+        let angles = if self.keep {
+            angles::Angles::build(&angles::Ctx {
+                mesh,
+                geometry: self.solver.geometry,
+                apex: &self.solver.apex,
+                windows: &windows,
+                sources: &sources,
+                distance: &self.distance,
+                via: &self.via,
+            })
+        } else {
+            angles::Angles::default()
+        };
         DistanceField {
+            angles,
             face_sources,
             distance: self.distance,
             source: self.source,

@@ -18,6 +18,37 @@ pub struct PointQuery {
     pub direction: [f64; 2],
 }
 
+/// One source's shortest candidate distance at a point; see [`DistanceField::candidates`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    /// Index of the source.
+    pub source: usize,
+    /// Length of its shortest path to the point among the candidates.
+    pub distance: f64,
+    /// Unit direction of that path at the point (away from the source, the gradient of
+    /// the source's distance), in the point's face layout frame.
+    pub direction: [f64; 2],
+}
+
+/// The log map at one surface point; see [`DistanceField::log`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogQuery {
+    /// Geodesic distance to the source.
+    pub distance: f64,
+    /// Index of the source.
+    pub source: usize,
+    /// Departure angle of the geodesic at the source, in the source's tangent frame.
+    pub angle: f64,
+}
+
+impl LogQuery {
+    /// The point as a tangent vector at the source: `distance · (cos angle, sin angle)`.
+    pub fn vector(&self) -> [f64; 2] {
+        let (s, c) = self.angle.sin_cos();
+        [self.distance * c, self.distance * s]
+    }
+}
+
 /// A geodesic from a surface point back to its nearest source.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GeodesicPath {
@@ -50,7 +81,7 @@ pub(crate) fn face_sources(mesh: &Mesh, sources: &[SurfacePoint]) -> BTreeMap<u3
 }
 
 /// Barycentric coordinates of `s` as a point of face `f` (which must contain it).
-fn bary_in_face(mesh: &Mesh, s: &SurfacePoint, f: FaceId) -> Option<[f64; 3]> {
+pub(crate) fn bary_in_face(mesh: &Mesh, s: &SurfacePoint, f: FaceId) -> Option<[f64; 3]> {
     if s.face == f {
         return Some(s.bary);
     }
@@ -66,7 +97,7 @@ fn bary_in_face(mesh: &Mesh, s: &SurfacePoint, f: FaceId) -> Option<[f64; 3]> {
     Some(b)
 }
 
-fn point_in_layout(c: &[[f64; 2]; 3], b: [f64; 3]) -> [f64; 2] {
+pub(crate) fn point_in_layout(c: &[[f64; 2]; 3], b: [f64; 3]) -> [f64; 2] {
     [
         b[0] * c[0][0] + b[1] * c[1][0] + b[2] * c[2][0],
         b[0] * c[0][1] + b[1] * c[1][1] + b[2] * c[2][1],
@@ -91,33 +122,19 @@ enum Best {
 }
 
 impl DistanceField {
-    fn best_at(
+    /// Calls `offer(distance, source, from, how)` for every candidate path to `p`: sources
+    /// in its face, the face's corners, and the kept windows lighting the face. `from` is
+    /// where the last straight piece starts, in the face's layout; `x` is `p` there.
+    fn for_each_candidate(
         &self,
         mesh: &Mesh,
         geometry: &IntrinsicGeometry,
         p: &SurfacePoint,
-    ) -> Option<(f64, usize, [f64; 2], Best)> {
+        mut offer: impl FnMut(f64, u32, [f64; 2], Best),
+    ) -> [f64; 2] {
         let f = p.face;
         let c = geometry.face_layout(mesh, f);
         let x = point_in_layout(&c, p.bary);
-        let mut best: Option<(f64, usize, [f64; 2], Best)> = None;
-        let mut offer = |d: f64, k: u32, from: [f64; 2], how: Best| {
-            if k == NONE || !d.is_finite() {
-                return;
-            }
-            let better = match best {
-                None => true,
-                Some((bd, bk, _, _)) => d < bd || (d == bd && (k as usize) < bk),
-            };
-            if better {
-                best = Some((
-                    d,
-                    k as usize,
-                    normalized([x[0] - from[0], x[1] - from[1]]),
-                    how,
-                ));
-            }
-        };
         if let Some(ks) = self.face_sources.get(&f.0) {
             for &k in ks {
                 if let Some(b) = bary_in_face(mesh, &self.sources[k as usize], f) {
@@ -144,7 +161,181 @@ impl DistanceField {
                 }
             }
         }
-        best
+        x
+    }
+
+    /// The best candidate at `p`, over all sources or only source `only`. Ties go to the
+    /// smaller source index.
+    fn best_at_filtered(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+        only: Option<u32>,
+    ) -> Option<(f64, usize, [f64; 2], Best, [f64; 2])> {
+        let mut best: Option<(f64, usize, [f64; 2], Best)> = None;
+        let x = self.for_each_candidate(mesh, geometry, p, |d, k, from, how| {
+            if k == NONE || !d.is_finite() || only.is_some_and(|o| o != k) {
+                return;
+            }
+            let better = match best {
+                None => true,
+                Some((bd, bk, _, _)) => d < bd || (d == bd && (k as usize) < bk),
+            };
+            if better {
+                best = Some((d, k as usize, from, how));
+            }
+        });
+        best.map(|(d, k, from, how)| (d, k, normalized([x[0] - from[0], x[1] - from[1]]), how, x))
+    }
+
+    fn best_at(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+    ) -> Option<(f64, usize, [f64; 2], Best)> {
+        self.best_at_filtered(mesh, geometry, p, None)
+            .map(|(d, k, dir, how, _)| (d, k, dir, how))
+    }
+
+    /// The shortest candidate distance of every source that reaches `p` through its face
+    /// (its sources, corners and kept windows), in source order, appended to `out` after
+    /// clearing it. The nearest source's entry is the exact distance; another source's
+    /// entry is exact wherever that source is nearest or tied (on the bisectors), and an
+    /// upper bound elsewhere (its windows there may have been pruned). This is what the
+    /// Voronoi stage compares to find bisectors.
+    pub fn candidates(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+        out: &mut Vec<Candidate>,
+    ) {
+        out.clear();
+        if p.face.idx() >= mesh.n_faces() {
+            return;
+        }
+        let mut raw: Vec<(u32, f64, [f64; 2])> = Vec::new();
+        let x = self.for_each_candidate(mesh, geometry, p, |d, k, from, _| {
+            if k != NONE && d.is_finite() {
+                raw.push((k, d, from));
+            }
+        });
+        raw.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        raw.dedup_by_key(|e| e.0);
+        out.extend(raw.into_iter().map(|(k, d, from)| Candidate {
+            source: k as usize,
+            distance: d,
+            direction: normalized([x[0] - from[0], x[1] - from[1]]),
+        }));
+    }
+
+    /// The log map of the nearest source at `p`: distance, source and the departure angle
+    /// of the geodesic at the source, in the source's tangent frame ([`halfedge::tangent`]),
+    /// so that `distance · (cos angle, sin angle)` is `p`'s tangent vector at the source.
+    /// Requires kept windows; `None` where unreachable. A geodesic through a pseudo-source
+    /// vertex (saddle or boundary corner) gets that vertex's departure angle.
+    pub fn log(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+    ) -> Option<LogQuery> {
+        self.log_filtered(mesh, geometry, p, None)
+    }
+
+    /// [`DistanceField::log`] restricted to one source's paths: the log map of source
+    /// `source` at `p`, exact wherever that source is nearest or tied.
+    pub fn log_from(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+        source: usize,
+    ) -> Option<LogQuery> {
+        if source >= self.sources.len() {
+            return None;
+        }
+        self.log_filtered(mesh, geometry, p, Some(source as u32))
+    }
+
+    /// Departure angle at its nearest source of the geodesic to vertex `v` (kept windows
+    /// only; `None` at a source vertex or where unreached).
+    pub fn vertex_angle(&self, v: VertexId) -> Option<f64> {
+        self.angles
+            .vertex
+            .get(v.idx())
+            .copied()
+            .filter(|a| a.is_finite())
+    }
+
+    fn log_filtered(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        p: &SurfacePoint,
+        only: Option<u32>,
+    ) -> Option<LogQuery> {
+        if !self.kept || p.face.idx() >= mesh.n_faces() {
+            return None;
+        }
+        let (distance, source, _, how, x) = self.best_at_filtered(mesh, geometry, p, only)?;
+        let f = p.face;
+        let c = geometry.face_layout(mesh, f);
+        let angle = match how {
+            Best::Source(k) => {
+                let s = &self.sources[k as usize];
+                let b = bary_in_face(mesh, s, f)?;
+                let sp = point_in_layout(&c, b);
+                if distance == 0.0 {
+                    0.0
+                } else {
+                    (x[1] - sp[1]).atan2(x[0] - sp[0])
+                        + crate::angles::face_to_source(mesh, geometry, s, f)
+                }
+            }
+            Best::Vertex(v) => {
+                let vid = VertexId(v);
+                let k = self.source[v as usize] as usize;
+                if self.distance[v as usize] == 0.0 && self.sources[k].as_vertex(mesh) == Some(vid)
+                {
+                    // p is in a face around the source vertex: its direction there.
+                    let i = mesh.face_vertices(f).iter().position(|&u| u == vid)?;
+                    let h = f.halfedge(i);
+                    let e = [c[(i + 1) % 3][0] - c[i][0], c[(i + 1) % 3][1] - c[i][1]];
+                    let d = [x[0] - c[i][0], x[1] - c[i][1]];
+                    let inside = (e[0] * d[1] - e[1] * d[0]).atan2(e[0] * d[0] + e[1] * d[1]);
+                    if distance == 0.0 {
+                        0.0
+                    } else {
+                        (geometry.corner_start(mesh, h) + inside.max(0.0))
+                            * geometry.angle_scale(mesh, vid)
+                    }
+                } else {
+                    self.angles.vertex[v as usize]
+                }
+            }
+            Best::Window(wi, _) => {
+                let w = &self.windows[wi as usize];
+                let i = HalfedgeId(w.he).corner();
+                let xl = to_frame(x, c[i], c[(i + 1) % 3]);
+                self.angles.window_angle_in(
+                    mesh,
+                    geometry,
+                    &self.windows,
+                    &self.sources,
+                    wi,
+                    [xl[0], xl[1].max(0.0)],
+                )
+            }
+        };
+        let angle = if angle.is_finite() { angle } else { 0.0 };
+        Some(LogQuery {
+            distance,
+            source,
+            angle,
+        })
     }
 
     /// Distance, nearest source and geodesic direction at any surface point, exactly, from
