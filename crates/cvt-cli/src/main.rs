@@ -5,6 +5,7 @@
 mod geodesic;
 mod info;
 mod input;
+mod quality;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -26,6 +27,10 @@ enum Command {
     /// Exact geodesic distances from one or more surface points to every vertex (and to
     /// any points asked with --at), each vertex labelled with its nearest source.
     Geodesic(geodesic::GeodesicArgs),
+    /// Triangle quality: Q = 2√3·S/(p·h) (min and mean), smallest angles, the share of
+    /// triangles with an angle below 30° and the number of irregular (valence ≠ 6) interior
+    /// vertices. The mesh must be valid (see `icvt info`).
+    Quality(quality::QualityArgs),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +38,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
         Command::Geodesic(args) => geodesic::run(&args),
+        Command::Quality(args) => quality::run(&args),
     };
     match result {
         Ok(code) => code,

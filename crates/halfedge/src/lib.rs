@@ -50,9 +50,9 @@ pub use geometry::{IntrinsicGeometry, corner_angle, triangle_area};
 pub use ids::{EdgeId, FaceId, HalfedgeId, VertexId};
 pub use mesh::{ComponentTopology, Components, Mesh, Outgoing};
 pub use point::{Location, SurfacePoint};
-pub use tangent::TangentFrame;
 pub use repair::{Repair, RepairChange, RepairOptions, repair};
 pub use soup::{
     ComponentStats, Inspection, LengthStats, Problem, ProblemKind, Provenance, TriangleSoup,
     inspect,
 };
+pub use tangent::TangentFrame;

@@ -1,0 +1,60 @@
+//! `icvt quality`: triangle quality statistics of a mesh (the paper's Section 5.2 metrics).
+
+use crate::input::load_valid;
+use clap::Args;
+use cvt_opt::quality::mesh_quality;
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `icvt quality`.
+#[derive(Args, Debug)]
+pub struct QualityArgs {
+    /// Mesh file (.obj, .off, .ply, .stl, .gltf, .glb).
+    pub mesh: PathBuf,
+    /// Print one JSON object `{"quality": {...}, "vertices": N, "faces": M}` instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Repair the mesh first (see `icvt info --repair`) and measure the repaired mesh.
+    #[arg(long)]
+    pub repair: bool,
+}
+
+/// Runs `icvt quality`.
+pub fn run(args: &QualityArgs) -> anyhow::Result<ExitCode> {
+    let (soup, _mesh, _geometry) = load_valid(&args.mesh, args.repair)?;
+    let positions: Vec<[f64; 3]> = soup.positions().iter().map(|p| p.to_array()).collect();
+    let q = mesh_quality(&positions, &soup.faces);
+    if args.json {
+        let report = json!({
+            "quality": q,
+            "vertices": soup.n_vertices(),
+            "faces": soup.faces.len(),
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!("file                  {}", args.mesh.display());
+        println!(
+            "vertices              {} (faces {})",
+            soup.n_vertices(),
+            soup.faces.len()
+        );
+        println!("triangles             {}", q.triangles);
+        println!("Q min                 {:.6}", q.q_min);
+        println!("Q avg                 {:.6}", q.q_avg);
+        println!("min angle             {:.4} deg", q.angle_min_deg);
+        println!(
+            "avg min angle         {:.4} deg (mean of each triangle's smallest angle)",
+            q.angle_avg_deg
+        );
+        println!(
+            "min angle < 30 deg    {:.2}% of triangles",
+            q.pct_angle_below_30
+        );
+        println!(
+            "irregular vertices    {} (interior, valence != 6)",
+            q.irregular_vertices
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
