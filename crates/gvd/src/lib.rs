@@ -1,4 +1,581 @@
-//! `gvd`: the exact geodesic Voronoi diagram of surface sites (bisectors on edges,
-//! branch points in faces), its cells and the dual intrinsic Delaunay triangulation.
+//! `gvd`: the exact geodesic Voronoi diagram of sites on a triangle mesh, its cells as
+//! exact pieces of mesh triangles, and its dual (the intrinsic Delaunay triangulation of
+//! the sites).
 //!
-//! Not built yet: see the project's issue on `gvd`.
+//! Input: a [`halfedge::Mesh`] with its [`halfedge::IntrinsicGeometry`] and an
+//! [`ich::DistanceField`] from the sites, propagated in one run **with kept windows**
+//! ([`ich::Options::keep_windows`]). [`compute`] then:
+//!
+//! 1. labels every vertex with its nearest site;
+//! 2. on every edge where the nearest site changes, finds the bisector point by bisecting
+//!    the nearest-site label of the field's exact point distances to rounding (never by
+//!    interpolating vertex distances), sampling each edge so that a cell crossing an edge
+//!    between two same-labelled ends is found too;
+//! 3. inside each face, from the label sequence around its boundary: one cell (the face
+//!    is a piece), two cells (one bisector curve, a line or hyperbola piece per window
+//!    pair, represented by exact points on it refined until every chord is within
+//!    [`Options::chord_tolerance`] of the curve), or three cells (a branch point solved by
+//!    Newton's method on the three exact distance functions, and three curves to it). A face
+//!    holding more is split at its centroid into three triangles solved the same way
+//!    (never splitting the face's own edges, so neighbouring faces agree point for point);
+//! 4. assembles cells (area, pieces, boundary loops, Euler characteristic, disk test) and
+//!    offers the dual ([`Diagram::dual`]) with a typed validity report.
+//!
+//! Faces whose kept windows and corners all come from one site are one piece without any
+//! evaluation, so the cost is concentrated on the faces the bisectors cross.
+//!
+//! ```
+//! use halfedge::{FaceId, SurfacePoint, TriangleSoup};
+//! use ich::{GeodesicSolver, Options};
+//! // A flat 2 x 1 rectangle, two sites: the bisector is the line x = 1.
+//! let soup = TriangleSoup::from_positions(
+//!     &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0],
+//!       [0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [2.0, 1.0, 0.0]],
+//!     vec![[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]],
+//! );
+//! let (mesh, geometry) = soup.to_mesh()?;
+//! let sites = [
+//!     SurfacePoint::new(&mesh, FaceId(0), [0.5, 0.25, 0.25])?,
+//!     SurfacePoint::new(&mesh, FaceId(2), [0.25, 0.5, 0.25])?,
+//! ];
+//! let options = Options { keep_windows: true, ..Options::default() };
+//! let field = GeodesicSolver::new(&mesh, &geometry).solve(&sites, &options)?;
+//! let diagram = gvd::compute(&mesh, &geometry, &field, &gvd::Options::default())?;
+//! let total: f64 = diagram.cells.iter().map(|c| c.area).sum();
+//! assert!((total - 2.0).abs() < 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod dual;
+mod eval;
+mod face;
+
+pub use dual::{Dual, DualProblem};
+
+use eval::Eval;
+use face::{FaceCtx, FaceOut, Key, Pt, Switch};
+use halfedge::{EdgeId, FaceId, IntrinsicGeometry, Location, Mesh, SurfacePoint};
+use ich::DistanceField;
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// Label of a vertex, face or piece that no site reaches (another component).
+pub const UNREACHED: u32 = u32::MAX;
+
+/// Settings of the diagram extraction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Largest distance between a chord of a bisector polyline and the curve, relative to
+    /// the mesh's mean edge length.
+    pub chord_tolerance: f64,
+    /// Points sampled inside each edge (and each internal segment) when looking for label
+    /// changes, besides its ends and any site on it.
+    pub edge_samples: usize,
+    /// How many times a face may be split at a centroid before its remaining triangles are
+    /// labelled by their centroid (counted in [`Stats::approximate_triangles`]).
+    pub max_depth: u32,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            chord_tolerance: 1e-6,
+            edge_samples: 3,
+            max_depth: 6,
+        }
+    }
+}
+
+/// Why a diagram cannot be computed.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// The distance field was computed without kept windows.
+    NoWindows,
+    /// An option is out of range.
+    InvalidOption(String),
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::NoWindows => write!(
+                f,
+                "the distance field has no kept windows (propagate with keep_windows = true)"
+            ),
+            Error::InvalidOption(s) => write!(f, "invalid diagram option: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// A triangle inside one face and one cell: the unit the later stages integrate over.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Piece {
+    /// The mesh face it lies in.
+    pub face: FaceId,
+    /// Its corners' barycentric coordinates in that face, counter-clockwise.
+    pub bary: [[f64; 3]; 3],
+    /// Its corners as indices into [`Diagram::points`].
+    pub points: [u32; 3],
+    /// The cell (site index), or [`UNREACHED`].
+    pub cell: u32,
+    /// Its area.
+    pub area: f64,
+}
+
+/// A Voronoi vertex: a point equidistant to three (or more) sites.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BranchPoint {
+    /// Index into [`Diagram::points`].
+    pub point: u32,
+    /// The sites around it, counter-clockwise.
+    pub sites: Vec<u32>,
+    /// Whether it was solved exactly (false: a triangle at the split limit holding
+    /// several cells, placed at its centroid).
+    pub exact: bool,
+}
+
+/// A piece of bisector inside one face, as a polyline of diagram points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bisector {
+    /// The cell on its left (walking along `points`).
+    pub left: u32,
+    /// The cell on its right.
+    pub right: u32,
+    /// Indices into [`Diagram::points`]; the ends are on face edges or branch points.
+    pub points: Vec<u32>,
+}
+
+/// One site's region.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Cell {
+    /// Its area.
+    pub area: f64,
+    /// Indices into [`Diagram::pieces`].
+    pub pieces: Vec<u32>,
+    /// Its boundary loops, each counter-clockwise around the cell (the cell on the left),
+    /// as indices into [`Diagram::points`].
+    pub boundary: Vec<Vec<u32>>,
+    /// The branch points on its boundary (indices into [`Diagram::branch_points`]).
+    pub corners: Vec<u32>,
+    /// V − E + F of its pieces.
+    pub euler_characteristic: i64,
+    /// Whether the cell is a topological disk: one boundary loop and χ = 1.
+    pub is_disk: bool,
+}
+
+/// Counters of one extraction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stats {
+    /// Faces where more than one site has candidate paths.
+    pub mixed_faces: usize,
+    /// Centroid splits made.
+    pub splits: usize,
+    /// Triangles labelled by their centroid at the split limit (not exact).
+    pub approximate_triangles: usize,
+}
+
+/// The geodesic Voronoi diagram.
+#[derive(Clone, Debug)]
+pub struct Diagram {
+    /// The sites, as in the distance field.
+    pub sites: Vec<SurfacePoint>,
+    /// Every point the pieces, bisectors and branch points use.
+    pub points: Vec<SurfacePoint>,
+    /// Nearest site of every vertex ([`UNREACHED`] if none).
+    pub vertex_cell: Vec<u32>,
+    /// The cell holding the largest part of every face.
+    pub face_cell: Vec<u32>,
+    /// The pieces, face by face.
+    pub pieces: Vec<Piece>,
+    /// Voronoi vertices.
+    pub branch_points: Vec<BranchPoint>,
+    /// Bisector polylines, face by face.
+    pub bisectors: Vec<Bisector>,
+    /// One cell per site.
+    pub cells: Vec<Cell>,
+    /// Pairs of sites at the same location (the second has an empty cell).
+    pub coincident_sites: Vec<[u32; 2]>,
+    /// Counters.
+    pub stats: Stats,
+}
+
+impl Diagram {
+    /// Sites whose cell is empty (covered by a coincident or nearer site).
+    pub fn empty_cells(&self) -> Vec<u32> {
+        (0..self.cells.len() as u32)
+            .filter(|&i| self.cells[i as usize].pieces.is_empty())
+            .collect()
+    }
+
+    /// Sites whose non-empty cell is not a topological disk.
+    pub fn non_disk_cells(&self) -> Vec<u32> {
+        (0..self.cells.len() as u32)
+            .filter(|&i| {
+                let c = &self.cells[i as usize];
+                !c.pieces.is_empty() && !c.is_disk
+            })
+            .collect()
+    }
+
+    /// A cell's boundary loops as surface points.
+    pub fn boundary_points(&self, cell: u32) -> Vec<Vec<SurfacePoint>> {
+        self.cells[cell as usize]
+            .boundary
+            .iter()
+            .map(|l| l.iter().map(|&p| self.points[p as usize]).collect())
+            .collect()
+    }
+}
+
+fn edge_key(mesh: &Mesh, s: &SurfacePoint) -> Option<(EdgeId, f64)> {
+    let (h, t) = s.as_edge(mesh)?;
+    let e = mesh.edge(h);
+    let c = mesh.edge_halfedge(e);
+    Some((e, if c == h { t } else { 1.0 - t }))
+}
+
+/// Computes the diagram of the field's sources.
+///
+/// # Errors
+/// [`Error::NoWindows`] when the field has no kept windows; [`Error::InvalidOption`].
+pub fn compute(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    field: &DistanceField,
+    options: &Options,
+) -> Result<Diagram, Error> {
+    if !field.has_windows() {
+        return Err(Error::NoWindows);
+    }
+    if !(options.chord_tolerance > 0.0) || !options.chord_tolerance.is_finite() {
+        return Err(Error::InvalidOption(format!(
+            "chord_tolerance {} (must be > 0)",
+            options.chord_tolerance
+        )));
+    }
+    if options.max_depth > 12 {
+        return Err(Error::InvalidOption(format!(
+            "max_depth {} (at most 12)",
+            options.max_depth
+        )));
+    }
+    let sites = field.sources().to_vec();
+    let n_sites = sites.len();
+    let edge_len = geometry.mean_edge_length();
+    let chord_tol = options.chord_tolerance * edge_len;
+    let tie_tol = 1e-10 * edge_len;
+    let samples = options.edge_samples + 1;
+
+    let vertex_cell: Vec<u32> = mesh
+        .vertices()
+        .map(|v| field.nearest_source(v).map_or(UNREACHED, |k| k as u32))
+        .collect();
+
+    // Faces where more than one site has candidates.
+    let mixed: Vec<bool> = (0..mesh.n_faces())
+        .into_par_iter()
+        .map_init(Vec::new, |buf, f| {
+            field.face_candidate_sources(mesh, FaceId(f as u32), buf);
+            buf.len() > 1
+        })
+        .collect();
+
+    // Sites on edges and inside faces.
+    let mut edge_sites: HashMap<u32, Vec<f64>> = HashMap::new();
+    let mut face_sites: HashMap<u32, Vec<(u32, [f64; 3])>> = HashMap::new();
+    for (k, s) in sites.iter().enumerate() {
+        match s.location(mesh) {
+            Location::Edge(..) => {
+                if let Some((e, t)) = edge_key(mesh, s) {
+                    edge_sites.entry(e.0).or_default().push(t);
+                }
+            }
+            Location::Face(f, b) => face_sites.entry(f.0).or_default().push((k as u32, b)),
+            Location::Vertex(_) => {}
+        }
+    }
+
+    // Bisector points on every edge next to a mixed face, along its canonical half-edge.
+    let edge_switches: Vec<Vec<(f64, u32, u32)>> = (0..mesh.n_edges())
+        .into_par_iter()
+        .map(|e| {
+            let e = EdgeId(e as u32);
+            let h = mesh.edge_halfedge(e);
+            let twin = mesh.twin(h);
+            let any_mixed = mixed[h.face().idx()] || twin.is_some_and(|t| mixed[t.face().idx()]);
+            if !any_mixed {
+                return Vec::new();
+            }
+            let mut ev = Eval::new(mesh, geometry, field);
+            let mut label = |t: f64| -> u32 { ev.label_edge(h, twin, t) };
+            let la = vertex_cell[mesh.tail(h).idx()];
+            let lb = vertex_cell[mesh.tip(h).idx()];
+            let mut ts: Vec<f64> = (1..samples).map(|i| i as f64 / samples as f64).collect();
+            if let Some(extra) = edge_sites.get(&e.0) {
+                ts.extend(extra.iter().copied());
+            }
+            ts.sort_by(f64::total_cmp);
+            let mut pts: Vec<(f64, u32)> = vec![(0.0, la)];
+            pts.extend(ts.into_iter().map(|t| (t, label(t))));
+            pts.push((1.0, lb));
+            let mut out = Vec::new();
+            for w in pts.windows(2) {
+                let (mut lo, mut l0) = w[0];
+                let (hi, l1) = w[1];
+                for _ in 0..64 {
+                    if l0 == l1 {
+                        break;
+                    }
+                    let (l, hh, lab) = face::bisect(&mut label, lo, hi, l0, l1);
+                    out.push((0.5 * (l + hh), l0, lab));
+                    lo = hh;
+                    l0 = lab;
+                }
+            }
+            out
+        })
+        .collect();
+
+    // Every face, in order.
+    let outs: Vec<FaceOut> = (0..mesh.n_faces())
+        .into_par_iter()
+        .map(|fi| {
+            let f = FaceId(fi as u32);
+            let mut ev = Eval::new(mesh, geometry, field);
+            let corners_v = mesh.face_vertices(f);
+            let mut corners = [Pt {
+                bary: [0.0; 3],
+                key: Key::Vertex(0),
+            }; 3];
+            let mut labels = [UNREACHED; 3];
+            for k in 0..3 {
+                let mut b = [0.0; 3];
+                b[k] = 1.0;
+                corners[k] = Pt {
+                    bary: b,
+                    key: Key::Vertex(corners_v[k].0),
+                };
+                labels[k] = vertex_cell[corners_v[k].idx()];
+            }
+            let edges: [Vec<Switch>; 3] = std::array::from_fn(|k| {
+                let h = f.halfedge(k);
+                let e = mesh.edge(h);
+                let canonical = mesh.edge_halfedge(e) == h;
+                let list = &edge_switches[e.idx()];
+                let mut v: Vec<Switch> = list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &(t, before, after))| {
+                        let s = if canonical { t } else { 1.0 - t };
+                        let mut bary = [0.0; 3];
+                        bary[k] = 1.0 - s;
+                        bary[(k + 1) % 3] = s;
+                        let (before, after) = if canonical {
+                            (before, after)
+                        } else {
+                            (after, before)
+                        };
+                        Switch {
+                            s,
+                            pt: Pt {
+                                bary,
+                                key: Key::Edge(e.0, i as u32),
+                            },
+                            before,
+                            after,
+                        }
+                    })
+                    .collect();
+                if !canonical {
+                    v.reverse();
+                }
+                v
+            });
+            let mut ctx = FaceCtx {
+                ev: &mut ev,
+                f,
+                layout: geometry.face_layout(mesh, f),
+                chord_tol,
+                tie_tol,
+                max_depth: options.max_depth,
+                samples,
+                sites_inside: face_sites.get(&f.0).cloned().unwrap_or_default(),
+                out: FaceOut::default(),
+            };
+            ctx.triangle(corners, labels, edges, 0);
+            ctx.out
+        })
+        .collect();
+
+    // Assemble: intern points in face order (deterministic).
+    let mut ids: HashMap<Key, u32> = HashMap::new();
+    let mut points: Vec<SurfacePoint> = Vec::new();
+    let mut intern = |f: FaceId, p: &Pt| -> u32 {
+        *ids.entry(p.key).or_insert_with(|| {
+            points.push(SurfacePoint {
+                face: f,
+                bary: p.bary,
+            });
+            (points.len() - 1) as u32
+        })
+    };
+    let mut pieces = Vec::new();
+    let mut branch_points = Vec::new();
+    let mut bisectors = Vec::new();
+    let mut stats = Stats::default();
+    let mut face_cell = vec![UNREACHED; mesh.n_faces()];
+    for (fi, out) in outs.iter().enumerate() {
+        let f = FaceId(fi as u32);
+        stats.mixed_faces += usize::from(mixed[fi]);
+        stats.splits += out.splits;
+        stats.approximate_triangles += out.approximate;
+        let c = geometry.face_layout(mesh, f);
+        let at = |b: [f64; 3]| {
+            [
+                b[0] * c[0][0] + b[1] * c[1][0] + b[2] * c[2][0],
+                b[0] * c[0][1] + b[1] * c[1][1] + b[2] * c[2][1],
+            ]
+        };
+        let mut best = (-1.0, UNREACHED);
+        for p in &out.pieces {
+            let pts = p.corners.map(|q| intern(f, &q));
+            let [a, b, cc] = p.corners.map(|q| at(q.bary));
+            let area =
+                0.5 * ((b[0] - a[0]) * (cc[1] - a[1]) - (b[1] - a[1]) * (cc[0] - a[0])).abs();
+            if area > best.0 {
+                best = (area, p.cell);
+            }
+            pieces.push(Piece {
+                face: f,
+                bary: p.corners.map(|q| q.bary),
+                points: pts,
+                cell: p.cell,
+                area,
+            });
+        }
+        face_cell[fi] = best.1;
+        for b in &out.branches {
+            branch_points.push(BranchPoint {
+                point: intern(f, &b.pt),
+                sites: b.sites.clone(),
+                exact: b.exact,
+            });
+        }
+        for cv in &out.curves {
+            bisectors.push(Bisector {
+                left: cv.left,
+                right: cv.right,
+                points: cv.pts.iter().map(|q| intern(f, q)).collect(),
+            });
+        }
+    }
+
+    let mut cells = vec![Cell::default(); n_sites];
+    for (i, p) in pieces.iter().enumerate() {
+        if (p.cell as usize) < n_sites {
+            let c = &mut cells[p.cell as usize];
+            c.area += p.area;
+            c.pieces.push(i as u32);
+        }
+    }
+    let point_branch: HashMap<u32, u32> = branch_points
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (b.point, i as u32))
+        .collect();
+    cells.par_iter_mut().for_each(|cell| {
+        topology(cell, &pieces, &point_branch);
+    });
+
+    // Coincident sites: same location, by the same canonical keys as the points.
+    let mut seen: HashMap<(u8, u32, u64, u64), u32> = HashMap::new();
+    let mut coincident_sites = Vec::new();
+    for (k, s) in sites.iter().enumerate() {
+        let key = match s.location(mesh) {
+            Location::Vertex(v) => (0, v.0, 0, 0),
+            Location::Edge(..) => {
+                let (e, t) = edge_key(mesh, s).unwrap_or((EdgeId(0), 0.0));
+                (1, e.0, t.to_bits(), 0)
+            }
+            Location::Face(f, b) => (2, f.0, b[1].to_bits(), b[2].to_bits()),
+        };
+        if let Some(&first) = seen.get(&key) {
+            coincident_sites.push([first, k as u32]);
+        } else {
+            seen.insert(key, k as u32);
+        }
+    }
+    Ok(Diagram {
+        sites,
+        points,
+        vertex_cell,
+        face_cell,
+        pieces,
+        branch_points,
+        bisectors,
+        cells,
+        coincident_sites,
+        stats,
+    })
+}
+
+/// Boundary loops, Euler characteristic and disk test of one cell from its pieces.
+fn topology(cell: &mut Cell, pieces: &[Piece], point_branch: &HashMap<u32, u32>) {
+    use std::collections::{BTreeMap, BTreeSet};
+    if cell.pieces.is_empty() {
+        return;
+    }
+    let mut directed: BTreeSet<(u32, u32)> = BTreeSet::new();
+    let mut verts: BTreeSet<u32> = BTreeSet::new();
+    let mut faces = 0i64;
+    for &pi in &cell.pieces {
+        let p = &pieces[pi as usize].points;
+        if p[0] == p[1] || p[1] == p[2] || p[0] == p[2] {
+            continue;
+        }
+        faces += 1;
+        for k in 0..3 {
+            directed.insert((p[k], p[(k + 1) % 3]));
+            verts.insert(p[k]);
+        }
+    }
+    let mut undirected: BTreeSet<(u32, u32)> = BTreeSet::new();
+    for &(a, b) in &directed {
+        undirected.insert((a.min(b), a.max(b)));
+    }
+    let mut next: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
+    for &(a, b) in &directed {
+        if !directed.contains(&(b, a)) {
+            next.entry(a).or_default().push(b);
+        }
+    }
+    let mut loops = Vec::new();
+    while let Some((&start, _)) = next.iter().find(|(_, v)| !v.is_empty()) {
+        let mut lp = vec![start];
+        let mut cur = start;
+        while let Some(nx) = next.get_mut(&cur).and_then(|v| v.pop()) {
+            if nx == start {
+                break;
+            }
+            lp.push(nx);
+            cur = nx;
+            if lp.len() > directed.len() + 1 {
+                break;
+            }
+        }
+        loops.push(lp);
+    }
+    cell.euler_characteristic = verts.len() as i64 - undirected.len() as i64 + faces;
+    cell.is_disk = loops.len() == 1 && cell.euler_characteristic == 1;
+    let mut corners: Vec<u32> = loops
+        .iter()
+        .flatten()
+        .filter_map(|p| point_branch.get(p).copied())
+        .collect();
+    corners.dedup();
+    cell.corners = corners;
+    cell.boundary = loops;
+}

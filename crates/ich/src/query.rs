@@ -113,6 +113,9 @@ fn normalized(d: [f64; 2]) -> [f64; 2] {
     }
 }
 
+/// Distance, source, unit direction, winning candidate, and the point in the face layout.
+type BestAt = (f64, usize, [f64; 2], Best, [f64; 2]);
+
 /// The winning candidate at a point.
 #[derive(Clone, Copy, Debug)]
 enum Best {
@@ -172,7 +175,7 @@ impl DistanceField {
         geometry: &IntrinsicGeometry,
         p: &SurfacePoint,
         only: Option<u32>,
-    ) -> Option<(f64, usize, [f64; 2], Best, [f64; 2])> {
+    ) -> Option<BestAt> {
         let mut best: Option<(f64, usize, [f64; 2], Best)> = None;
         let x = self.for_each_candidate(mesh, geometry, p, |d, k, from, how| {
             if k == NONE || !d.is_finite() || only.is_some_and(|o| o != k) {
@@ -229,6 +232,35 @@ impl DistanceField {
             distance: d,
             direction: normalized([x[0] - from[0], x[1] - from[1]]),
         }));
+    }
+
+    /// Every source with a candidate path to some point of face `f` (its corners'
+    /// nearest sources, the sources lying in it, and the sources of the kept windows
+    /// lighting it), sorted and deduplicated into `out`. A face with a single entry lies
+    /// entirely inside that source's Voronoi cell.
+    pub fn face_candidate_sources(&self, mesh: &Mesh, f: FaceId, out: &mut Vec<usize>) {
+        out.clear();
+        if f.idx() >= mesh.n_faces() {
+            return;
+        }
+        for v in mesh.face_vertices(f) {
+            if self.source[v.idx()] != NONE {
+                out.push(self.source[v.idx()] as usize);
+            }
+        }
+        if let Some(ks) = self.face_sources.get(&f.0) {
+            out.extend(ks.iter().map(|&k| k as usize));
+        }
+        if self.kept {
+            let range = self.face_start[f.idx()] as usize..self.face_start[f.idx() + 1] as usize;
+            out.extend(
+                self.face_windows[range]
+                    .iter()
+                    .map(|&wi| self.windows[wi as usize].source as usize),
+            );
+        }
+        out.sort_unstable();
+        out.dedup();
     }
 
     /// The log map of the nearest source at `p`: distance, source and the departure angle
