@@ -1,8 +1,50 @@
-//! `cvt-opt`: intrinsic centroidal Voronoi tessellation by Lloyd iteration and
-//! L-BFGS on the CVT energy, sites moving as surface points.
+//! `cvt-opt`: intrinsic centroidal Voronoi tessellation by Lloyd iteration and L-BFGS on
+//! the CVT energy, sites moving as surface points.
 //!
-//! Built so far: [`quality`], the triangle-mesh quality metrics used to evaluate remeshing
-//! results (the paper's Section 5.2). The optimisation itself is not built yet: see the
-//! project's issue on `cvt-opt`.
+//! The energy of sites `x_i` is `F = Σ_i ∫_{Ω_i} ρ(y) d(y, x_i)² dσ(y)` with `Ω_i` the exact
+//! geodesic Voronoi cells ([`gvd`]) and `d` the exact geodesic distance ([`ich`]). Its
+//! gradient at `x_i`, in `x_i`'s tangent plane ([`halfedge::tangent`]), is
+//! `2·m_i·(x_i − c_i) = −2 ∫_{Ω_i} ρ log_{x_i}(y)`, with `c_i` the cell's tangent-plane
+//! centre of mass. Every step moves sites along geodesics with the exponential map
+//! ([`expmap::exp_map`]), so they cross faces, edges and vertices freely and are never
+//! snapped to vertices.
+//!
+//! - [`Method::Lloyd`] (paper Algorithm 1): `x_i ← exp_{x_i}(c_i)`, with `c_i` from the
+//!   log map of the cell's exact pieces (the area-weighted centre, see [`energy`]).
+//! - [`Method::Lbfgs`] (paper Algorithm 3): a Riemannian L-BFGS two-loop recursion on the
+//!   stacked tangent gradients, steps by the exponential map (retraction), stored pairs
+//!   carried along by parallel transport of each site's frame ([`expmap::Trace::transport`]),
+//!   and a backtracking (Armijo) line search along the retraction.
+//!
+//! Determinism: per-cell integrals are computed in parallel but each one sequentially over
+//! its pieces, and collected in site order; no reduction's order depends on scheduling.
+//!
+//! [`quality`] holds the triangle-mesh quality metrics of the paper's Section 5.2.
 
+pub mod energy;
+mod optimize;
 pub mod quality;
+
+pub use energy::{CellMoments, Evaluation, evaluate};
+pub use optimize::{Iteration, Method, Options, Outcome, optimize};
+
+/// Why an optimisation cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// No sites.
+    #[error("no sites given")]
+    NoSites,
+    /// The density has the wrong length or bad values.
+    #[error("density: {0}")]
+    Density(String),
+    /// An option is out of range.
+    #[error("invalid option: {0}")]
+    InvalidOption(String),
+    /// The geodesic propagation failed.
+    #[error("geodesic propagation: {0}")]
+    Geodesic(String),
+    /// The diagram failed.
+    #[error("Voronoi diagram: {0}")]
+    Diagram(String),
+}

@@ -1,0 +1,259 @@
+//! The intrinsic CVT against analytic expectations: on the flat square it is the Euclidean
+//! CVT (compared with a direct Euclidean Lloyd from the same start), Lloyd never raises the
+//! energy, L-BFGS gets lower in fewer evaluations, and results do not depend on the thread
+//! count.
+
+use cvt_opt::{Method, Options, optimize};
+use glam::DVec3;
+use halfedge::io::read_path;
+use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
+use std::path::Path;
+
+fn fixture(name: &str) -> (Vec<DVec3>, Mesh, IntrinsicGeometry) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name);
+    let soup = read_path(&path).unwrap();
+    let (mesh, geom) = soup.to_mesh().unwrap();
+    (soup.positions(), mesh, geom)
+}
+
+/// splitmix64, for reproducible random points.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn point(&mut self, mesh: &Mesh) -> SurfacePoint {
+        let f = ((self.next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
+        let (a, b) = (self.next(), self.next());
+        let (a, b) = if a + b > 1.0 {
+            (1.0 - a, 1.0 - b)
+        } else {
+            (a, b)
+        };
+        SurfacePoint::new(mesh, FaceId(f), [1.0 - a - b, a, b]).unwrap()
+    }
+}
+
+/// The Euclidean Voronoi cell of site `i` in the unit square, by half-plane clipping.
+fn euclidean_cell(sites: &[[f64; 2]], i: usize) -> Vec<[f64; 2]> {
+    let mut poly = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let p = sites[i];
+    for (j, q) in sites.iter().enumerate() {
+        if j == i {
+            continue;
+        }
+        // Keep x with (x - m) . (q - p) <= 0, m the midpoint.
+        let n = [q[0] - p[0], q[1] - p[1]];
+        let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+        let f = |x: [f64; 2]| (x[0] - m[0]) * n[0] + (x[1] - m[1]) * n[1];
+        let mut out = Vec::new();
+        for k in 0..poly.len() {
+            let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+            let (fa, fb) = (f(a), f(b));
+            if fa <= 0.0 {
+                out.push(a);
+            }
+            if (fa < 0.0) != (fb < 0.0) && fa != fb {
+                let t = fa / (fa - fb);
+                out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            }
+        }
+        poly = out;
+    }
+    poly
+}
+
+fn centroid(poly: &[[f64; 2]]) -> [f64; 2] {
+    let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for k in 0..poly.len() {
+        let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+        let c = p[0] * q[1] - q[0] * p[1];
+        a += c;
+        cx += (p[0] + q[0]) * c;
+        cy += (p[1] + q[1]) * c;
+    }
+    [cx / (3.0 * a), cy / (3.0 * a)]
+}
+
+#[test]
+fn flat_square_lloyd_equals_euclidean_lloyd_and_never_raises_the_energy() {
+    let (pos, mesh, geom) = fixture("flat_grid.obj");
+    let mut rng = Rng(21);
+    let start: Vec<SurfacePoint> = (0..10).map(|_| rng.point(&mesh)).collect();
+    let iters = 8;
+    let options = Options {
+        method: Method::Lloyd,
+        max_iterations: iters,
+        tolerance: Some(0.0),
+        ..Options::default()
+    };
+    let out = optimize(&mesh, &geom, &start, &options, |_| {}).unwrap();
+    assert_eq!(out.iterations.len(), iters + 1);
+    for w in out.iterations.windows(2) {
+        assert!(
+            w[1].energy <= w[0].energy * (1.0 + 1e-12),
+            "energy rose: {} -> {}",
+            w[0].energy,
+            w[1].energy
+        );
+    }
+    // Direct Euclidean Lloyd from the same start.
+    let mut e: Vec<[f64; 2]> = start
+        .iter()
+        .map(|s| {
+            let p = s.position(&mesh, &pos);
+            [p.x, p.y]
+        })
+        .collect();
+    for _ in 0..iters {
+        e = (0..e.len())
+            .map(|i| centroid(&euclidean_cell(&e, i)))
+            .collect();
+    }
+    let edge = geom.mean_edge_length();
+    let mut worst: f64 = 0.0;
+    for (s, want) in out.sites.iter().zip(&e) {
+        let p = s.position(&mesh, &pos);
+        worst = worst.max((p.x - want[0]).hypot(p.y - want[1]) / edge);
+    }
+    eprintln!(
+        "flat Lloyd vs Euclidean Lloyd after {iters} iterations: worst {worst:.2e} mean edges"
+    );
+    assert!(
+        worst < 1e-9,
+        "intrinsic Lloyd differs from Euclidean Lloyd by {worst:e} edges"
+    );
+}
+
+#[test]
+fn sphere_lloyd_never_raises_the_energy() {
+    let (_, mesh, geom) = fixture("icosphere.obj");
+    let mut rng = Rng(8);
+    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.point(&mesh)).collect();
+    let options = Options {
+        max_iterations: 15,
+        tolerance: Some(0.0),
+        ..Options::default()
+    };
+    let out = optimize(&mesh, &geom, &start, &options, |_| {}).unwrap();
+    for w in out.iterations.windows(2) {
+        assert!(
+            w[1].energy <= w[0].energy * (1.0 + 1e-12),
+            "energy rose: {} -> {}",
+            w[0].energy,
+            w[1].energy
+        );
+    }
+    let dual = out.last.diagram.dual();
+    assert!(dual.is_valid(), "{:?}", dual.problems);
+    assert_eq!(dual.genus, Some(0));
+}
+
+#[test]
+fn lbfgs_reaches_lloyds_energy_in_fewer_evaluations_on_the_torus() {
+    let (_, mesh, geom) = fixture("torus.obj");
+    let mut rng = Rng(4);
+    let start: Vec<SurfacePoint> = (0..80).map(|_| rng.point(&mesh)).collect();
+    let lloyd = optimize(
+        &mesh,
+        &geom,
+        &start,
+        &Options {
+            max_iterations: 40,
+            tolerance: Some(0.0),
+            ..Options::default()
+        },
+        |_| {},
+    )
+    .unwrap();
+    let target = lloyd.iterations.last().unwrap().energy * (1.0 + 1e-6);
+    let lbfgs = optimize(
+        &mesh,
+        &geom,
+        &start,
+        &Options {
+            method: Method::Lbfgs,
+            max_iterations: 60,
+            tolerance: Some(0.0),
+            ..Options::default()
+        },
+        |_| {},
+    )
+    .unwrap();
+    let reached = lbfgs.iterations.iter().find(|it| it.energy <= target);
+    eprintln!(
+        "Lloyd 40 iterations: energy {:.10e}; L-BFGS: {:?}",
+        target,
+        lbfgs
+            .iterations
+            .iter()
+            .map(|i| (i.evaluations, i.energy))
+            .collect::<Vec<_>>()
+    );
+    let it = reached.expect("L-BFGS reaches Lloyd's final energy");
+    assert!(
+        it.evaluations < lloyd.diagram_evaluations,
+        "{} vs {}",
+        it.evaluations,
+        lloyd.diagram_evaluations
+    );
+}
+
+#[test]
+fn results_are_bit_identical_with_one_three_and_eight_threads() {
+    let (_, mesh, geom) = fixture("double_torus.obj");
+    let mut rng = Rng(9);
+    let start: Vec<SurfacePoint> = (0..60).map(|_| rng.point(&mesh)).collect();
+    let mut results = Vec::new();
+    for threads in [1, 3, 8] {
+        for method in [Method::Lloyd, Method::Lbfgs] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let out = pool.install(|| {
+                optimize(
+                    &mesh,
+                    &geom,
+                    &start,
+                    &Options {
+                        method,
+                        max_iterations: 4,
+                        ..Options::default()
+                    },
+                    |_| {},
+                )
+                .unwrap()
+            });
+            let bits: Vec<u64> = out
+                .sites
+                .iter()
+                .flat_map(|s| {
+                    [
+                        s.face.0 as u64,
+                        s.bary[0].to_bits(),
+                        s.bary[1].to_bits(),
+                        s.bary[2].to_bits(),
+                    ]
+                })
+                .chain(out.iterations.iter().map(|i| i.energy.to_bits()))
+                .collect();
+            results.push((threads, method, bits));
+        }
+    }
+    for r in &results[2..] {
+        let base = results.iter().find(|b| b.1 == r.1).unwrap();
+        assert!(
+            base.2 == r.2,
+            "{:?} with {} threads differs from 1 thread",
+            r.1,
+            r.0
+        );
+    }
+}
