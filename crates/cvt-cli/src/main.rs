@@ -6,6 +6,9 @@ mod geodesic;
 mod info;
 mod input;
 mod quality;
+mod remesh;
+mod sites;
+mod voronoi;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,6 +34,17 @@ enum Command {
     /// triangles with an angle below 30° and the number of irregular (valence ≠ 6) interior
     /// vertices. The mesh must be valid (see `icvt info`).
     Quality(quality::QualityArgs),
+    /// The exact geodesic Voronoi diagram of sites (a sites file or a number of random
+    /// sites): the cells as coloured pieces (PLY with a per-face `cell` property), the dual
+    /// triangulation (OBJ), and a report of non-disk and empty cells, coincident sites and
+    /// the dual's genus and manifold problems. Exits 0 even when the dual is not a manifold.
+    Voronoi(voronoi::VoronoiArgs),
+    /// Isotropic (or density-adapted) remeshing by intrinsic CVT: sites optimised on the
+    /// surface by L-BFGS (default) or Lloyd on exact geodesic Voronoi cells, output the
+    /// dual triangulation. Exit code 0 when the output is a valid manifold dual, 3 when
+    /// it was written but has problems (non-disk cells, non-manifold edges: see the
+    /// report), 1 on errors.
+    Remesh(remesh::RemeshArgs),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +53,8 @@ fn main() -> ExitCode {
         Command::Info(args) => info::run(&args),
         Command::Geodesic(args) => geodesic::run(&args),
         Command::Quality(args) => quality::run(&args),
+        Command::Voronoi(args) => voronoi::run(&args),
+        Command::Remesh(args) => remesh::run(&args),
     };
     match result {
         Ok(code) => code,

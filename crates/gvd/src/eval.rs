@@ -10,6 +10,10 @@ pub(crate) struct Eval<'a> {
     pub geometry: &'a IntrinsicGeometry,
     pub field: &'a DistanceField,
     buf: Vec<Candidate>,
+    /// The two distances of the last `difference` / `difference_edge` call.
+    last_pair: (f64, f64),
+    /// The smallest distance of any site at the last evaluated point.
+    last_min: f64,
 }
 
 /// Site distances and gradients at a point (for the branch point solve).
@@ -26,6 +30,8 @@ impl<'a> Eval<'a> {
             geometry,
             field,
             buf: Vec::new(),
+            last_pair: (f64::NAN, f64::NAN),
+            last_min: f64::NAN,
         }
     }
 
@@ -33,6 +39,18 @@ impl<'a> Eval<'a> {
         let p = SurfacePoint { face, bary };
         self.field
             .candidates(self.mesh, self.geometry, &p, &mut self.buf);
+        self.last_min = self
+            .buf
+            .iter()
+            .map(|c| c.distance)
+            .fold(f64::INFINITY, f64::min);
+    }
+
+    /// Whether the last `difference` point is a true tie of the two sites as the nearest
+    /// ones (both within `tol` of the smallest distance of any site there).
+    pub fn last_is_tie(&self, tol: f64) -> bool {
+        let (da, db) = self.last_pair;
+        (da - self.last_min).abs() <= tol && (db - self.last_min).abs() <= tol
     }
 
     /// The nearest site at a point (ties to the smaller index); `u32::MAX` if none.
@@ -72,6 +90,7 @@ impl<'a> Eval<'a> {
                 db = c.distance;
             }
         }
+        self.last_pair = (da, db);
         if da.is_infinite() && db.is_infinite() {
             return f64::NAN;
         }
@@ -119,5 +138,43 @@ impl Eval<'_> {
             scan(self, g, 1.0 - t);
         }
         best.1
+    }
+
+    /// `d_a − d_b` at parameter `t` of half-edge `h`, each the smaller over both faces
+    /// along the edge (infinite when a site has no candidate there).
+    pub fn difference_edge(
+        &mut self,
+        h: halfedge::HalfedgeId,
+        twin: Option<halfedge::HalfedgeId>,
+        t: f64,
+        a: u32,
+        b: u32,
+    ) -> f64 {
+        let (mut da, mut db) = (f64::INFINITY, f64::INFINITY);
+        let mut lowest = f64::INFINITY;
+        let mut scan = |ev: &mut Self, g: halfedge::HalfedgeId, s: f64| {
+            let p = SurfacePoint::on_edge(g, s);
+            ev.fill(p.face, p.bary);
+            lowest = lowest.min(ev.last_min);
+            for c in &ev.buf {
+                if c.source == a as usize {
+                    da = da.min(c.distance);
+                } else if c.source == b as usize {
+                    db = db.min(c.distance);
+                }
+            }
+        };
+        scan(self, h, t);
+        if let Some(g) = twin {
+            scan(self, g, 1.0 - t);
+        }
+        self.last_pair = (da, db);
+        self.last_min = lowest;
+        match (da.is_finite(), db.is_finite()) {
+            (true, true) => da - db,
+            (true, false) => f64::NEG_INFINITY,
+            (false, true) => f64::INFINITY,
+            (false, false) => f64::NAN,
+        }
     }
 }

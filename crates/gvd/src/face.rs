@@ -170,7 +170,7 @@ impl FaceCtx<'_, '_> {
             if la == lb {
                 return;
             }
-            let (l, h, lab) = bisect(|s| self.ev.label(self.f, lerp(a, b, s)), lo, hi, la, lb);
+            let (l, h, lab) = self.switch_on_segment(a, b, lo, hi, la, lb);
             let s = 0.5 * (l + h);
             let bary = lerp(a, b, s);
             out.push(Switch {
@@ -186,6 +186,32 @@ impl FaceCtx<'_, '_> {
             lo = h;
             la = lab;
         }
+    }
+
+    /// The first label change on the segment `a -> b` between parameters `lo` (label
+    /// `la`) and `hi` (`lb`): a root of `d_la − d_lb` by false position when the change is
+    /// directly from `la` to `lb` (a few evaluations), else bisection on the label.
+    fn switch_on_segment(
+        &mut self,
+        a: [f64; 3],
+        b: [f64; 3],
+        lo: f64,
+        hi: f64,
+        la: u32,
+        lb: u32,
+    ) -> (f64, f64, u32) {
+        let f = self.f;
+        let ftol = 1e-5 * self.tie_tol;
+        let g = |ev: &mut Eval<'_>, t: f64| ev.difference(f, lerp(a, b, t), la, lb);
+        let (glo, ghi) = (g(self.ev, lo), g(self.ev, hi));
+        if glo <= 0.0 && ghi >= 0.0 {
+            let (l, h) = root(|t| g(self.ev, t), lo, hi, glo, ghi, 1e-16, ftol);
+            g(self.ev, 0.5 * (l + h));
+            if self.ev.last_is_tie(self.tie_tol) {
+                return (l, h, lb);
+            }
+        }
+        bisect(|t| self.ev.label(f, lerp(a, b, t)), lo, hi, la, lb)
     }
 
     /// Solves one triangle of the face: `corners` counter-clockwise with their labels,
@@ -515,43 +541,22 @@ impl FaceCtx<'_, '_> {
             return;
         }
         let xy: Vec<[f64; 2]> = pts.iter().map(|p| self.to2d(p.bary)).collect();
-        let signed = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
-            0.5 * cross2([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]])
-        };
-        let n = pts.len();
-        let area: f64 = (1..n - 1).map(|i| signed(xy[0], xy[i], xy[i + 1])).sum();
         let flat: Vec<f64> = xy.iter().flat_map(|p| *p).collect();
-        let tris = earcutr::earcut(&flat, &[], 2).unwrap_or_default();
-        let covered: f64 = tris
-            .chunks_exact(3)
-            .map(|t| signed(xy[t[0]], xy[t[1]], xy[t[2]]).abs())
-            .sum();
-        let good = tris.len() == 3 * (n - 2) && (covered - area).abs() <= 1e-12 * area.abs();
-        if good {
-            for t in tris.chunks_exact(3) {
-                let (a, b, c) = (pts[t[0]], pts[t[1]], pts[t[2]]);
-                let ccw = signed(xy[t[0]], xy[t[1]], xy[t[2]]) >= 0.0;
-                self.out.pieces.push(RawPiece {
-                    cell,
-                    corners: if ccw { [a, b, c] } else { [a, c, b] },
-                });
+        let mut tris = earcutr::earcut(&flat, &[], 2).unwrap_or_default();
+        if !valid_triangulation(&tris, &xy) {
+            // Earcut drops collinear points and can repeat slivers on the dense, nearly
+            // collinear chains of a curve; the pieces must tile exactly (their edges are
+            // shared with the neighbours), so fall back to plain ear clipping with the
+            // same orientation tests, which keeps every vertex.
+            tris = ear_clip(&xy);
+            if !valid_triangulation(&tris, &xy) {
+                self.out.approximate += 1;
             }
-            return;
         }
-        // Earcut gave up on a thin or collinear polygon: a fan from a point that sees the
-        // whole polygon (the regions here are star-shaped from some corner) is exact.
-        let fan_ok = |r: usize| {
-            (1..n - 1).all(|i| signed(xy[r], xy[(r + i) % n], xy[(r + i + 1) % n]) >= 0.0)
-        };
-        let root = (0..n).find(|&r| fan_ok(r));
-        if root.is_none() {
-            self.out.approximate += 1;
-        }
-        let r = root.unwrap_or(0);
-        for i in 1..n - 1 {
+        for t in tris.chunks_exact(3) {
             self.out.pieces.push(RawPiece {
                 cell,
-                corners: [pts[r], pts[(r + i) % n], pts[(r + i + 1) % n]],
+                corners: [pts[t[0]], pts[t[1]], pts[t[2]]],
             });
         }
     }
@@ -630,19 +635,14 @@ impl FaceCtx<'_, '_> {
         } else {
             return;
         };
-        let slo = g(self, lo).signum();
-        let (mut lo, mut hi) = (lo, hi);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            let v = g(self, mid);
-            if v.signum() == slo {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+        let (glo, ghi) = (g(self, lo), g(self, hi));
+        let xtol = 1e-15 * len;
+        let ftol = 1e-5 * self.tie_tol;
+        let (lo, hi) = root(|t| g(self, t), lo, hi, glo, ghi, xtol, ftol);
+        // Only a true tie of a and b as the nearest sites is a bisector point.
+        g(self, 0.5 * (lo + hi));
+        if !self.ev.last_is_tie(self.tie_tol) {
+            return;
         }
         let s = 0.5 * (lo + hi);
         let x = at(s);
@@ -831,4 +831,146 @@ pub(crate) fn bisect(
         }
     }
     (lo, hi, lh)
+}
+
+/// A root of the continuous `f` on `[lo, hi]`, where `f(lo)` and `f(hi)` (given) have
+/// opposite signs (infinities allowed): Illinois false position, falling back to halving
+/// when a value is infinite. Stops when `|f| <= ftol`, when the bracket is narrower than
+/// `xtol`, or when it cannot shrink. Returns the final bracket.
+pub(crate) fn root(
+    mut f: impl FnMut(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    flo: f64,
+    fhi: f64,
+    xtol: f64,
+    ftol: f64,
+) -> (f64, f64) {
+    let (mut lo, mut hi, mut flo, mut fhi) = (lo, hi, flo, fhi);
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if hi - lo <= xtol {
+            break;
+        }
+        let mut mid = 0.5 * (lo + hi);
+        if flo.is_finite() && fhi.is_finite() && flo != fhi {
+            let m = (lo * fhi - hi * flo) / (fhi - flo);
+            if m > lo && m < hi {
+                mid = m;
+            }
+        }
+        if !(mid > lo && mid < hi) {
+            break;
+        }
+        let fm = f(mid);
+        if fm.is_nan() {
+            // No information: halve towards the end with a finite value.
+            if flo.is_finite() {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+            side = 0;
+            continue;
+        }
+        if fm.abs() <= ftol {
+            return (mid, mid);
+        }
+        if (fm < 0.0) == (flo < 0.0) {
+            lo = mid;
+            flo = fm;
+            if side == -1 && fhi.is_finite() {
+                fhi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = mid;
+            fhi = fm;
+            if side == 1 && flo.is_finite() {
+                flo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    (lo, hi)
+}
+
+/// Whether `tris` (indices into the polygon `xy`, counter-clockwise) triangulates it
+/// exactly: `n − 2` triangles, none clockwise, every polygon edge used once in its own
+/// direction and every other edge twice in opposite directions.
+fn valid_triangulation(tris: &[usize], xy: &[[f64; 2]]) -> bool {
+    let n = xy.len();
+    if tris.len() != 3 * (n - 2) {
+        return false;
+    }
+    let mut edges: std::collections::HashMap<(usize, usize), i32> = std::collections::HashMap::new();
+    for t in tris.chunks_exact(3) {
+        let (a, b, c) = (xy[t[0]], xy[t[1]], xy[t[2]]);
+        if cross2([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]) < 0.0 {
+            return false;
+        }
+        for k in 0..3 {
+            *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
+        }
+    }
+    for (&(a, b), &count) in &edges {
+        if count != 1 {
+            return false;
+        }
+        let boundary = b == (a + 1) % n;
+        if !boundary && !edges.contains_key(&(b, a)) {
+            return false;
+        }
+        if boundary && edges.contains_key(&(b, a)) {
+            return false;
+        }
+    }
+    (0..n).all(|i| edges.contains_key(&(i, (i + 1) % n)))
+}
+
+/// Ear clipping of a simple counter-clockwise polygon, keeping every vertex: repeatedly
+/// cut a convex corner whose triangle holds no other remaining vertex (collinear corners
+/// are cut last, as zero-area ears).
+fn ear_clip(xy: &[[f64; 2]]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..xy.len()).collect();
+    let mut out = Vec::with_capacity(3 * xy.len());
+    let orient = |a: usize, b: usize, c: usize| {
+        let (p, q, r) = (xy[a], xy[b], xy[c]);
+        cross2([q[0] - p[0], q[1] - p[1]], [r[0] - p[0], r[1] - p[1]])
+    };
+    while idx.len() > 3 {
+        let m = idx.len();
+        let mut cut = None;
+        for strict in [true, false] {
+            for i in 0..m {
+                let (a, b, c) = (idx[(i + m - 1) % m], idx[i], idx[(i + 1) % m]);
+                let o = orient(a, b, c);
+                if (strict && !(o > 0.0)) || o < 0.0 {
+                    continue;
+                }
+                let blocked = idx.iter().any(|&v| {
+                    v != a
+                        && v != b
+                        && v != c
+                        && orient(a, b, v) >= 0.0
+                        && orient(b, c, v) >= 0.0
+                        && orient(c, a, v) >= 0.0
+                        && o > 0.0
+                });
+                if !blocked {
+                    cut = Some(i);
+                    break;
+                }
+            }
+            if cut.is_some() {
+                break;
+            }
+        }
+        let i = cut.unwrap_or(0);
+        let (a, b, c) = (idx[(i + m - 1) % m], idx[i], idx[(i + 1) % m]);
+        out.extend([a, b, c]);
+        idx.remove(i);
+    }
+    out.extend(idx);
+    out
 }

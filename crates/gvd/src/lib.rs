@@ -267,6 +267,7 @@ pub fn compute(
     let edge_len = geometry.mean_edge_length();
     let chord_tol = options.chord_tolerance * edge_len;
     let tie_tol = 1e-10 * edge_len;
+    let ftol = 1e-15 * edge_len;
     let samples = options.edge_samples + 1;
 
     let vertex_cell: Vec<u32> = mesh
@@ -310,6 +311,7 @@ pub fn compute(
                 return Vec::new();
             }
             let mut ev = Eval::new(mesh, geometry, field);
+            let mut ev2 = Eval::new(mesh, geometry, field);
             let mut label = |t: f64| -> u32 { ev.label_edge(h, twin, t) };
             let la = vertex_cell[mesh.tail(h).idx()];
             let lb = vertex_cell[mesh.tip(h).idx()];
@@ -329,7 +331,23 @@ pub fn compute(
                     if l0 == l1 {
                         break;
                     }
-                    let (l, hh, lab) = face::bisect(&mut label, lo, hi, l0, l1);
+                    // False position on d_l0 − d_l1 (a few evaluations), checked by the
+                    // labels; bisection on the label when a third cell lies between.
+                    let mut found = None;
+                    let g = |ev: &mut Eval<'_>, t: f64| ev.difference_edge(h, twin, t, l0, l1);
+                    let (glo, ghi) = (g(&mut ev2, lo), g(&mut ev2, hi));
+                    if glo <= 0.0 && ghi >= 0.0 {
+                        let (l, hh) = face::root(|t| g(&mut ev2, t), lo, hi, glo, ghi, 1e-16, ftol);
+                        // A true bisector point: both sites tie there as the nearest.
+                        g(&mut ev2, 0.5 * (l + hh));
+                        if ev2.last_is_tie(tie_tol) {
+                            found = Some((l, hh, l1));
+                        }
+                    }
+                    let (l, hh, lab) = match found {
+                        Some(f) => f,
+                        None => face::bisect(&mut label, lo, hi, l0, l1),
+                    };
                     out.push((0.5 * (l + hh), l0, lab));
                     lo = hh;
                     l0 = lab;

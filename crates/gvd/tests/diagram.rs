@@ -76,7 +76,8 @@ fn flat_grid_bisectors_branch_points_and_dual_match_the_euclidean_voronoi_diagra
                     (sp[b.left as usize] - x).length(),
                     (sp[b.right as usize] - x).length(),
                 );
-                worst = worst.max((dl - dr).abs()).max(dl - nearest(x));
+                let e = (dl - dr).abs().max(dl - nearest(x));
+                worst = worst.max(e);
             }
         }
         assert!(

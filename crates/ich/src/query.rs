@@ -219,19 +219,26 @@ impl DistanceField {
         if p.face.idx() >= mesh.n_faces() {
             return;
         }
-        let mut raw: Vec<(u32, f64, [f64; 2])> = Vec::new();
+        // `direction` holds the path's last start point until the sort.
         let x = self.for_each_candidate(mesh, geometry, p, |d, k, from, _| {
             if k != NONE && d.is_finite() {
-                raw.push((k, d, from));
+                out.push(Candidate {
+                    source: k as usize,
+                    distance: d,
+                    direction: from,
+                });
             }
         });
-        raw.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        raw.dedup_by_key(|e| e.0);
-        out.extend(raw.into_iter().map(|(k, d, from)| Candidate {
-            source: k as usize,
-            distance: d,
-            direction: normalized([x[0] - from[0], x[1] - from[1]]),
-        }));
+        out.sort_unstable_by(|a, b| {
+            a.source
+                .cmp(&b.source)
+                .then(a.distance.total_cmp(&b.distance))
+        });
+        out.dedup_by_key(|c| c.source);
+        for c in out.iter_mut() {
+            let from = c.direction;
+            c.direction = normalized([x[0] - from[0], x[1] - from[1]]);
+        }
     }
 
     /// Every source with a candidate path to some point of face `f` (its corners'

@@ -1,0 +1,438 @@
+//! `icvt remesh`: intrinsic CVT of the surface and its dual triangulation, the remeshing a
+//! user runs.
+
+use crate::input::load_valid;
+use crate::sites::{SitesArg, parse_sites_file, random_sites};
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use cvt_opt::{Iteration, Method, Options, Outcome, optimize};
+use halfedge::io::{Attributes, write_atomic, write_path};
+use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
+use serde_json::{Value, json};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// How initial sites are placed when `--sites` is a count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Init {
+    /// Uniform random by area (seeded).
+    Random,
+    /// Farthest-point sampling by exact geodesic distance, from one seeded random point.
+    Fps,
+}
+
+/// Which optimiser runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Lloyd iteration (paper Algorithm 1).
+    Lloyd,
+    /// Riemannian L-BFGS (paper Algorithm 3).
+    Lbfgs,
+    /// Both from the same start; both are reported, the output comes from L-BFGS.
+    Both,
+}
+
+/// Arguments of `icvt remesh`.
+#[derive(Args, Debug)]
+pub struct RemeshArgs {
+    /// Input mesh (OBJ, OFF, PLY, STL, glTF/GLB).
+    pub mesh: PathBuf,
+    /// Number of sites (placed by --init), or a CSV file of `face,b0,b1,b2` lines.
+    #[arg(long)]
+    pub sites: String,
+    /// Placement of a number of sites.
+    #[arg(long, value_enum, default_value = "random")]
+    pub init: Init,
+    /// Optimiser. L-BFGS is the default: it reaches Lloyd's energy in fewer diagram
+    /// evaluations (docs/BENCHMARKS.md).
+    #[arg(long, value_enum, default_value = "lbfgs")]
+    pub method: MethodArg,
+    /// Seed of the random placement.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Iteration cap.
+    #[arg(long = "max-iter", default_value_t = 100)]
+    pub max_iter: usize,
+    /// Stopping tolerance: Lloyd stops when the mean site displacement is below T times
+    /// the mean cell size sqrt(area/sites) (default 1e-4); L-BFGS when the gradient norm is
+    /// below T times its first value (default 1e-4).
+    #[arg(long)]
+    pub tol: Option<f64>,
+    /// Density: a file with one value per vertex (one per line, file order), or
+    /// `curvature[:EXP]`: (1 + |K|/mean|K|)^EXP with K the discrete Gaussian curvature
+    /// (angle defect over a third of the incident area), EXP 1 by default.
+    #[arg(long)]
+    pub density: Option<String>,
+    /// Insert sites where cells are not disks, until every cell is (at most 5 rounds);
+    /// the report says how many were added.
+    #[arg(long = "fix-topology")]
+    pub fix_topology: bool,
+    /// Output triangulation (OBJ, PLY or glTF/GLB by extension), written atomically.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Write a JSON report here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Write the final sites as CSV `face,b0,b1,b2`.
+    #[arg(long = "sites-out")]
+    pub sites_out: Option<PathBuf>,
+    /// Write the final cells as a PLY of pieces with a per-face `cell` property.
+    #[arg(long = "cells-out")]
+    pub cells_out: Option<PathBuf>,
+    /// No progress bar or summary on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Repair the mesh first (see `icvt info --repair`).
+    #[arg(long)]
+    pub repair: bool,
+}
+
+/// Farthest-point sampling: each new site is the centre of the face farthest (by the
+/// exact distance of its corners) from the sites so far; each step propagates only from
+/// the new site, within the current largest distance.
+fn farthest_point_sites(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    n: usize,
+    seed: u64,
+) -> anyhow::Result<Vec<SurfacePoint>> {
+    let mut sites = random_sites(mesh, geometry, 1, seed);
+    let mut dist = vec![f64::INFINITY; mesh.n_vertices()];
+    let mut solver = ich::GeodesicSolver::new(mesh, geometry);
+    while sites.len() < n {
+        let last = *sites.last().context("no site")?;
+        let radius = dist.iter().copied().filter(|d| d.is_finite()).fold(0.0, f64::max);
+        let options = ich::Options {
+            max_distance: if sites.len() == 1 { f64::INFINITY } else { radius },
+            ..ich::Options::default()
+        };
+        let field = solver.solve(&[last], &options)?;
+        for (d, &e) in dist.iter_mut().zip(field.distances()) {
+            *d = d.min(e);
+        }
+        let far = mesh
+            .faces()
+            .max_by(|&a, &b| {
+                let s = |f| -> f64 { mesh.face_vertices(f).iter().map(|v| dist[v.idx()]).sum() };
+                s(a).total_cmp(&s(b)).then(b.0.cmp(&a.0))
+            })
+            .context("the mesh has no face")?;
+        sites.push(SurfacePoint::face_centroid(far));
+    }
+    Ok(sites)
+}
+
+/// Per-vertex density from `--density`.
+fn density(
+    spec: &str,
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+) -> anyhow::Result<Vec<f64>> {
+    if let Some(rest) = spec.strip_prefix("curvature") {
+        let exp: f64 = match rest.strip_prefix(':') {
+            Some(e) => e
+                .parse()
+                .with_context(|| format!("--density {spec}: `{e}` is not a number"))?,
+            None if rest.is_empty() => 1.0,
+            None => anyhow::bail!("--density {spec}: expected curvature or curvature:EXP"),
+        };
+        anyhow::ensure!(exp.is_finite(), "--density {spec}: the exponent must be finite");
+        let mut area = vec![0.0; mesh.n_vertices()];
+        for f in mesh.faces() {
+            for v in mesh.face_vertices(f) {
+                area[v.idx()] += geometry.face_area(f) / 3.0;
+            }
+        }
+        let k: Vec<f64> = mesh
+            .vertices()
+            .map(|v| {
+                let a = area[v.idx()];
+                if a > 0.0 && !mesh.is_boundary_vertex(v) {
+                    (geometry.angle_defect(mesh, v) / a).abs()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let mean = k.iter().sum::<f64>() / k.len().max(1) as f64;
+        return Ok(k
+            .iter()
+            .map(|&x| (1.0 + if mean > 0.0 { x / mean } else { 0.0 }).powf(exp))
+            .collect());
+    }
+    let path = Path::new(spec);
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("--density {}: cannot read the file", path.display()))?;
+    let mut values = Vec::with_capacity(mesh.n_vertices());
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() {
+            continue;
+        }
+        let v: f64 = t.parse().with_context(|| {
+            format!("{}: line {}: `{t}` is not a number", path.display(), i + 1)
+        })?;
+        anyhow::ensure!(
+            v.is_finite() && v >= 0.0,
+            "{}: line {}: density {v} must be finite and >= 0",
+            path.display(),
+            i + 1
+        );
+        values.push(v);
+    }
+    anyhow::ensure!(
+        values.len() == mesh.n_vertices(),
+        "{}: {} density values for {} vertices",
+        path.display(),
+        values.len(),
+        mesh.n_vertices()
+    );
+    Ok(values)
+}
+
+/// JSON of one run.
+fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
+    let its = &out.iterations;
+    let sum = |k: usize| its.iter().map(|i| i.time_s[k]).sum::<f64>();
+    let n = its.len().max(1) as f64;
+    json!({
+        "method": method,
+        "iterations": its.len().saturating_sub(1),
+        "diagram_evaluations": out.diagram_evaluations,
+        "converged": out.converged,
+        "energy": its.iter().map(|i| i.energy).collect::<Vec<_>>(),
+        "grad_norm": its.iter().map(|i| i.grad_norm).collect::<Vec<_>>(),
+        "evaluations": its.iter().map(|i| i.evaluations).collect::<Vec<_>>(),
+        "time_s": {
+            "total": total_s,
+            "geodesic": sum(0),
+            "diagram": sum(1),
+            "centers": sum(2),
+            "per_iteration_mean": (sum(0) + sum(1) + sum(2)) / n,
+        },
+    })
+}
+
+/// Runs `icvt remesh`.
+pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
+    let t0 = Instant::now();
+    let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
+    anyhow::ensure!(args.max_iter <= 100_000, "--max-iter {} (at most 100000)", args.max_iter);
+    if let Some(t) = args.tol {
+        anyhow::ensure!(t.is_finite() && t >= 0.0, "--tol {t}: must be finite and >= 0");
+    }
+    let mut sites = match SitesArg::parse(&args.sites)? {
+        SitesArg::Count(n) => match args.init {
+            Init::Random => random_sites(&mesh, &geometry, n, args.seed),
+            Init::Fps => farthest_point_sites(&mesh, &geometry, n, args.seed)?,
+        },
+        SitesArg::File(path) => parse_sites_file(path, &mesh)?,
+    };
+    anyhow::ensure!(
+        sites.len() >= 2,
+        "--sites {}: at least 2 sites are needed for a tessellation",
+        args.sites
+    );
+    let density = args
+        .density
+        .as_deref()
+        .map(|d| density(d, &mesh, &geometry))
+        .transpose()?;
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(args.max_iter as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{prefix} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let methods: Vec<Method> = match args.method {
+        MethodArg::Lloyd => vec![Method::Lloyd],
+        MethodArg::Lbfgs => vec![Method::Lbfgs],
+        MethodArg::Both => vec![Method::Lloyd, Method::Lbfgs],
+    };
+    let mut added = 0usize;
+    let mut runs: Vec<(Method, Outcome, f64)> = Vec::new();
+    for round in 0..6 {
+        runs.clear();
+        for &method in &methods {
+            let options = Options {
+                method,
+                max_iterations: args.max_iter,
+                tolerance: args.tol,
+                density: density.clone(),
+                ..Options::default()
+            };
+            if let Some(b) = &bar {
+                b.reset();
+                b.set_prefix(format!("{method:?}"));
+            }
+            let t = Instant::now();
+            let out = optimize(&mesh, &geometry, &sites, &options, |it: &Iteration| {
+                if let Some(b) = &bar {
+                    b.set_position((it.evaluations as u64).min(args.max_iter as u64));
+                    b.set_message(format!(
+                        "energy {:.6e}  |g| {:.2e}  {:.2}s",
+                        it.energy,
+                        it.grad_norm,
+                        t.elapsed().as_secs_f64()
+                    ));
+                }
+            })?;
+            runs.push((method, out, t.elapsed().as_secs_f64()));
+        }
+        let last = &runs.last().context("no run")?.1;
+        let bad = last.last.diagram.non_disk_cells();
+        if !args.fix_topology || bad.is_empty() || round == 5 {
+            break;
+        }
+        // Closed-ball repair (Liu et al. 2015): a new site in every non-disk cell, at its
+        // piece farthest from the site, then optimise again from the current sites.
+        let d = &last.last.diagram;
+        let mut next = last.sites.clone();
+        for &c in &bad {
+            let far = d.cells[c as usize]
+                .pieces
+                .iter()
+                .map(|&p| &d.pieces[p as usize])
+                .max_by(|a, b| {
+                    let dist = |p: &gvd::Piece| {
+                        let q = SurfacePoint {
+                            face: p.face,
+                            bary: std::array::from_fn(|j| {
+                                (p.bary[0][j] + p.bary[1][j] + p.bary[2][j]) / 3.0
+                            }),
+                        };
+                        last.last
+                            .field
+                            .log_from(&mesh, &geometry, &q, c as usize)
+                            .map_or(0.0, |l| l.distance)
+                    };
+                    dist(a).total_cmp(&dist(b))
+                });
+            if let Some(p) = far {
+                next.push(SurfacePoint {
+                    face: p.face,
+                    bary: std::array::from_fn(|j| {
+                        (p.bary[0][j] + p.bary[1][j] + p.bary[2][j]) / 3.0
+                    }),
+                });
+                added += 1;
+            }
+        }
+        sites = next;
+    }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let (method, out, _) = runs.last().context("no run")?;
+    let diagram = &out.last.diagram;
+    let dual = diagram.dual();
+    let positions = soup.positions();
+    let site_pos: Vec<glam::DVec3> = out
+        .sites
+        .iter()
+        .map(|s| s.position(&mesh, &positions))
+        .collect();
+    write_path(&args.out, &site_pos, &dual.triangles, &Attributes::default())
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    if let Some(p) = &args.sites_out {
+        write_atomic(p, |w| {
+            writeln!(w, "face,b0,b1,b2")?;
+            for s in &out.sites {
+                writeln!(w, "{},{},{},{}", s.face.0, s.bary[0], s.bary[1], s.bary[2])?;
+            }
+            Ok(())
+        })
+        .with_context(|| format!("writing {}", p.display()))?;
+    }
+    if let Some(p) = &args.cells_out {
+        crate::voronoi::write_cells(p, &mesh, &positions, diagram)?;
+    }
+    let tri_pos: Vec<[f64; 3]> = site_pos.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let quality = cvt_opt::quality::mesh_quality(&tri_pos, &dual.triangles);
+    let topo = mesh.topology();
+    let total = t0.elapsed().as_secs_f64();
+    let method_name = |m: &Method| match m {
+        Method::Lloyd => "lloyd",
+        Method::Lbfgs => "lbfgs",
+    };
+    let mut report = run_json(out, method_name(method), total);
+    let obj = report.as_object_mut().context("report")?;
+    obj.insert(
+        "input".into(),
+        json!({
+            "path": args.mesh.display().to_string(),
+            "vertices": mesh.n_vertices(),
+            "faces": mesh.n_faces(),
+            "genus": topo.iter().map(|c| c.genus()).sum::<i64>(),
+            "components": topo.len(),
+        }),
+    );
+    obj.insert("sites".into(), json!(out.sites.len()));
+    obj.insert("seed".into(), json!(args.seed));
+    obj.insert("sites_added".into(), json!(added));
+    obj.insert("quality".into(), serde_json::to_value(&quality)?);
+    obj.insert(
+        "output".into(),
+        json!({
+            "path": args.out.display().to_string(),
+            "vertices": dual.vertices,
+            "faces": dual.triangles.len(),
+            "genus": dual.genus,
+            "manifold": dual.manifold,
+            "closed": dual.closed,
+            "non_disk_cells": diagram.non_disk_cells(),
+            "empty_cells": diagram.empty_cells(),
+            "problems": dual.problems.len(),
+        }),
+    );
+    if runs.len() > 1 {
+        let all: serde_json::Map<String, Value> = runs
+            .iter()
+            .map(|(m, o, t)| (method_name(m).to_string(), run_json(o, method_name(m), *t)))
+            .collect();
+        obj.insert("runs".into(), Value::Object(all));
+    }
+    if let Some(p) = &args.report {
+        let text = serde_json::to_string_pretty(&report)?;
+        write_atomic(p, |w| writeln!(w, "{text}"))
+            .with_context(|| format!("writing {}", p.display()))?;
+    }
+    if !args.quiet {
+        eprintln!(
+            "{} sites, {} iterations ({} diagram evaluations, {}), energy {:.6e}; output {} \
+             vertices, {} faces, genus {}, {}; Q_avg {:.3}, min angle {:.1}°; {:.2}s",
+            out.sites.len(),
+            out.iterations.len().saturating_sub(1),
+            out.diagram_evaluations,
+            if out.converged { "converged" } else { "iteration cap" },
+            out.iterations.last().map_or(f64::NAN, |i| i.energy),
+            dual.vertices,
+            dual.triangles.len(),
+            dual.genus.map_or("-".to_string(), |g| g.to_string()),
+            if dual.manifold { "manifold" } else { "NOT manifold" },
+            quality.q_avg,
+            quality.angle_min_deg,
+            total
+        );
+        if !dual.problems.is_empty() {
+            eprintln!(
+                "warning: the dual is not a valid manifold: {} problem(s), e.g. {:?}; non-disk \
+                 cells {:?} (try more sites or --fix-topology)",
+                dual.problems.len(),
+                dual.problems.first(),
+                diagram.non_disk_cells()
+            );
+        }
+    }
+    Ok(if dual.problems.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}

@@ -1,0 +1,361 @@
+//! Sites for the Voronoi and remeshing commands: reading a sites file, drawing random
+//! sites uniformly by area, and the `--sites FILE_OR_COUNT` argument that chooses between
+//! the two.
+//!
+//! A sites file is CSV, one site a line, `face,b0,b1,b2`: a 0-based face index in file
+//! order and barycentric coordinates weighting that face's corners in the order the file
+//! lists them. An optional header line (the first non-blank line, when its first field
+//! starts with a letter, e.g. `face,b0,b1,b2`), blank lines and lines starting with `#`
+//! are ignored.
+
+use anyhow::Context;
+use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
+use std::path::Path;
+
+/// Largest number of random sites `--sites COUNT` accepts.
+pub(crate) const MAX_RANDOM_SITES: usize = 10_000_000;
+
+/// How far from 1 the barycentric coordinates of a sites-file line may sum before the
+/// line is refused (within it they are divided by their sum).
+pub(crate) const BARY_SUM_TOLERANCE: f64 = 1e-9;
+
+/// splitmix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators",
+/// OOPSLA 2014; the constants of Vigna's reference `splitmix64.c`): a 64-bit counter
+/// advanced by the golden-ratio increment and passed through a bijective mixer. Small,
+/// fast, good enough for sampling, and fully specified here so that a seed gives the same
+/// sites on every platform and in every version of this program (no external RNG crate
+/// whose stream could change).
+#[derive(Clone, Debug)]
+pub(crate) struct SplitMix64 {
+    state: u64,
+}
+
+impl SplitMix64 {
+    /// A generator whose stream is a pure function of `seed`.
+    pub(crate) fn new(seed: u64) -> Self {
+        SplitMix64 { state: seed }
+    }
+
+    /// The next 64 random bits.
+    pub(crate) fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// A uniform number in [0, 1) with 53 random bits.
+    pub(crate) fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// `n` sites drawn uniformly by area, deterministically for `seed`.
+///
+/// A face is chosen with probability proportional to its (intrinsic) area by a binary
+/// search in the cumulative face areas, then a point uniform in that triangle by the
+/// square-root trick: with `u, v` uniform in [0, 1) and `r = √u`, the barycentric
+/// coordinates `(1 − r, r·(1 − v), r·v)`. Each site uses three numbers of one
+/// [`SplitMix64`] stream seeded with `seed`, so the same mesh and seed always give the
+/// same sites. (Should every face have zero area, faces are chosen uniformly.)
+pub(crate) fn random_sites(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    n: usize,
+    seed: u64,
+) -> Vec<SurfacePoint> {
+    let n_faces = mesh.n_faces();
+    if n_faces == 0 {
+        return Vec::new();
+    }
+    let mut cumulative = Vec::with_capacity(n_faces);
+    let mut total = 0.0;
+    for f in mesh.faces() {
+        let a = geometry.face_area(f);
+        if a.is_finite() && a > 0.0 {
+            total += a;
+        }
+        cumulative.push(total);
+    }
+    let by_area = total.is_finite() && total > 0.0;
+    let mut rng = SplitMix64::new(seed);
+    (0..n)
+        .map(|_| {
+            let pick = rng.next_f64();
+            let f = if by_area {
+                let target = pick * total;
+                // The first face whose cumulative area exceeds the target; faces of zero
+                // area (equal cumulative values) are never chosen.
+                cumulative.partition_point(|&c| c <= target)
+            } else {
+                (pick * n_faces as f64) as usize
+            }
+            .min(n_faces - 1);
+            let r = rng.next_f64().sqrt();
+            let v = rng.next_f64();
+            SurfacePoint {
+                face: FaceId(f as u32),
+                bary: [1.0 - r, r * (1.0 - v), r * v],
+            }
+        })
+        .collect()
+}
+
+/// Reads a sites file (see the module documentation for the format).
+///
+/// # Errors
+/// When the file cannot be read or holds no site, and for the first bad line, naming
+/// the file, the line number (1-based) and the problem: a wrong number of fields, a face
+/// index that is not a number or does not exist, a coordinate that is not a number, not
+/// finite or negative, or coordinates whose sum is not within [`BARY_SUM_TOLERANCE`] of
+/// 1 (they are normalised to sum to 1 otherwise).
+pub(crate) fn parse_sites_file(path: &Path, mesh: &Mesh) -> anyhow::Result<Vec<SurfacePoint>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read sites file {}", path.display()))?;
+    let mut sites = Vec::new();
+    let mut seen_content = false;
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let first = !seen_content;
+        seen_content = true;
+        if first && line.starts_with(|c: char| c.is_ascii_alphabetic()) {
+            continue; // header
+        }
+        let site = parse_site_line(line, mesh)
+            .with_context(|| format!("{}: line {}: `{line}`", path.display(), i + 1))?;
+        sites.push(site);
+    }
+    anyhow::ensure!(
+        !sites.is_empty(),
+        "{}: the sites file holds no site (expected lines `face,b0,b1,b2`)",
+        path.display()
+    );
+    Ok(sites)
+}
+
+/// One `face,b0,b1,b2` line.
+fn parse_site_line(line: &str, mesh: &Mesh) -> anyhow::Result<SurfacePoint> {
+    let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    anyhow::ensure!(
+        fields.len() == 4,
+        "expected 4 comma-separated fields `face,b0,b1,b2`, found {}",
+        fields.len()
+    );
+    let face: usize = fields[0]
+        .parse()
+        .map_err(|_| anyhow::anyhow!("face index `{}` is not a whole number", fields[0]))?;
+    anyhow::ensure!(
+        face < mesh.n_faces(),
+        "face {face} does not exist (the mesh has {} faces, 0..{})",
+        mesh.n_faces(),
+        mesh.n_faces()
+    );
+    let mut bary = [0.0; 3];
+    for k in 0..3 {
+        let s = fields[k + 1];
+        let b: f64 = s
+            .parse()
+            .map_err(|_| anyhow::anyhow!("barycentric coordinate b{k} `{s}` is not a number"))?;
+        anyhow::ensure!(
+            b.is_finite(),
+            "barycentric coordinate b{k} is {b} (must be finite)"
+        );
+        // The same rounding allowance as `SurfacePoint::new`; clamped to 0 below.
+        anyhow::ensure!(b >= -1e-12, "barycentric coordinate b{k} = {b} is negative");
+        bary[k] = b.max(0.0);
+    }
+    let sum: f64 = bary.iter().sum();
+    anyhow::ensure!(
+        (sum - 1.0).abs() <= BARY_SUM_TOLERANCE,
+        "barycentric coordinates sum to {sum}, not 1 (allowed within {BARY_SUM_TOLERANCE})"
+    );
+    let bary = bary.map(|b| b / sum);
+    SurfacePoint::new(mesh, FaceId(face as u32), bary).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// What a `--sites` argument names.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum SitesArg<'a> {
+    /// That many random sites (see [`random_sites`]).
+    Count(usize),
+    /// A sites file (see [`parse_sites_file`]).
+    File(&'a Path),
+}
+
+impl<'a> SitesArg<'a> {
+    /// Classifies `arg`: a string of ASCII digits (optionally with a leading `+` or `-`)
+    /// is a count, anything else a path. A file whose name is all digits can still be
+    /// given as `./123`.
+    ///
+    /// # Errors
+    /// A count of 0, a negative count, or more than [`MAX_RANDOM_SITES`].
+    pub(crate) fn parse(arg: &'a str) -> anyhow::Result<Self> {
+        let t = arg.trim();
+        let digits = t.strip_prefix(['+', '-']).unwrap_or(t);
+        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return Ok(SitesArg::File(Path::new(arg)));
+        }
+        anyhow::ensure!(
+            !t.starts_with('-'),
+            "--sites {arg}: the number of random sites must be at least 1"
+        );
+        let n: usize = digits.parse().unwrap_or(usize::MAX);
+        anyhow::ensure!(
+            n >= 1,
+            "--sites {arg}: the number of random sites must be at least 1 \
+             (or give a sites file of `face,b0,b1,b2` lines)"
+        );
+        anyhow::ensure!(
+            n <= MAX_RANDOM_SITES,
+            "--sites {arg}: at most {MAX_RANDOM_SITES} random sites"
+        );
+        Ok(SitesArg::Count(n))
+    }
+}
+
+/// The sites a `--sites FILE_OR_COUNT` argument asks for: `seed` is used for a count only.
+///
+/// # Errors
+/// As [`SitesArg::parse`] and [`parse_sites_file`].
+pub(crate) fn parse_sites_arg(
+    arg: &str,
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    seed: u64,
+) -> anyhow::Result<Vec<SurfacePoint>> {
+    match SitesArg::parse(arg)? {
+        SitesArg::Count(n) => Ok(random_sites(mesh, geometry, n, seed)),
+        SitesArg::File(path) => parse_sites_file(path, mesh),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use halfedge::TriangleSoup;
+
+    fn square() -> (Mesh, IntrinsicGeometry) {
+        // A 3 x 1 rectangle in two faces of area 0.5 and one quad-half of area 1.
+        TriangleSoup::from_positions(
+            &[
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [3.0, 0.0, 0.0],
+            ],
+            vec![[0, 1, 3], [0, 3, 2], [1, 4, 3]],
+        )
+        .to_mesh()
+        .unwrap()
+    }
+
+    #[test]
+    fn splitmix64_matches_the_reference_stream() {
+        // Vigna's splitmix64.c with x = 1234567.
+        let mut r = SplitMix64::new(1234567);
+        assert_eq!(r.next_u64(), 6457827717110365317);
+        assert_eq!(r.next_u64(), 3203168211198807973);
+        let x = SplitMix64::new(7).next_f64();
+        assert!((0.0..1.0).contains(&x));
+    }
+
+    #[test]
+    fn random_sites_are_valid_deterministic_and_spread_by_area() {
+        let (mesh, geom) = square();
+        let a = random_sites(&mesh, &geom, 20_000, 3);
+        assert_eq!(a, random_sites(&mesh, &geom, 20_000, 3));
+        assert_ne!(a, random_sites(&mesh, &geom, 20_000, 4));
+        let mut per_face = [0usize; 3];
+        for s in &a {
+            let p = SurfacePoint::new(&mesh, s.face, s.bary).unwrap();
+            assert!((p.bary.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+            per_face[s.face.idx()] += 1;
+        }
+        // Areas 0.5, 0.5, 1 of 2.
+        let share = |k: usize| per_face[k] as f64 / a.len() as f64;
+        assert!((share(0) - 0.25).abs() < 0.02, "{per_face:?}");
+        assert!((share(2) - 0.5).abs() < 0.02, "{per_face:?}");
+        // Uniform in a triangle: the mean of the barycentrics is the centroid.
+        let mean: Vec<f64> = (0..3)
+            .map(|k| a.iter().map(|s| s.bary[k]).sum::<f64>() / a.len() as f64)
+            .collect();
+        for m in mean {
+            assert!((m - 1.0 / 3.0).abs() < 0.01);
+        }
+    }
+
+    #[test]
+    fn sites_file_lines_header_blank_and_normalisation() {
+        let (mesh, _) = square();
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.csv");
+        std::fs::write(
+            &p,
+            "face,b0,b1,b2\n\n0,1,0,0\n# comment\n 2 , 0.2, 0.3 ,0.5000000001\n1,-0,0.5,0.5\n",
+        )
+        .unwrap();
+        let s = parse_sites_file(&p, &mesh).unwrap();
+        assert_eq!(s.len(), 3);
+        assert_eq!(s[0].bary, [1.0, 0.0, 0.0]);
+        assert_eq!(s[1].face, FaceId(2));
+        assert!((s[1].bary.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_sites_files_name_the_line_and_problem() {
+        let (mesh, _) = square();
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.csv");
+        for (body, line, what) in [
+            ("0,1,0,0\n0,x,0,0\n", 2, "not a number"),
+            ("0,1,0,0\n\n7,1,0,0\n", 3, "face 7 does not exist"),
+            ("-1,1,0,0\n", 1, "not a whole number"),
+            ("0,1.5,-0.5,0\n", 1, "negative"),
+            ("0,NaN,0,0\n", 1, "finite"),
+            ("0,inf,0,0\n", 1, "finite"),
+            ("0,0.5,0.5,0.1\n", 1, "sum to"),
+            ("0,0.5,0.5\n", 1, "4 comma-separated"),
+            ("face,b0,b1,b2\nface,b0,b1,b2\n", 2, "not a whole number"),
+        ] {
+            std::fs::write(&p, body).unwrap();
+            let e = format!("{:#}", parse_sites_file(&p, &mesh).unwrap_err());
+            assert!(e.contains(&format!("line {line}:")), "{body:?}: {e}");
+            assert!(e.contains(what), "{body:?}: {e}");
+            assert!(e.contains("s.csv"), "{e}");
+        }
+        std::fs::write(&p, "face,b0,b1,b2\n\n").unwrap();
+        let e = format!("{:#}", parse_sites_file(&p, &mesh).unwrap_err());
+        assert!(e.contains("no site"), "{e}");
+        let e = format!(
+            "{:#}",
+            parse_sites_file(&dir.path().join("none"), &mesh).unwrap_err()
+        );
+        assert!(e.contains("cannot read"), "{e}");
+    }
+
+    #[test]
+    fn sites_argument_is_a_count_or_a_path() {
+        assert_eq!(SitesArg::parse("60").unwrap(), SitesArg::Count(60));
+        assert_eq!(SitesArg::parse("+2").unwrap(), SitesArg::Count(2));
+        assert_eq!(
+            SitesArg::parse("./60").unwrap(),
+            SitesArg::File(Path::new("./60"))
+        );
+        assert_eq!(
+            SitesArg::parse("s.csv").unwrap(),
+            SitesArg::File(Path::new("s.csv"))
+        );
+        for bad in ["0", "-3", "10000001", "99999999999999999999999"] {
+            assert!(SitesArg::parse(bad).is_err(), "{bad}");
+        }
+        assert_eq!(
+            SitesArg::parse("10000000").unwrap(),
+            SitesArg::Count(MAX_RANDOM_SITES)
+        );
+    }
+}

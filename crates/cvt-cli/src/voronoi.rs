@@ -1,0 +1,437 @@
+//! `icvt voronoi`: the exact geodesic Voronoi diagram of sites, written as coloured cell
+//! pieces, with its dual triangulation and a validity report.
+
+use crate::input::load_valid;
+use crate::sites::parse_sites_arg;
+use anyhow::Context;
+use clap::Args;
+use halfedge::io::{Attributes, Format, Values, write_path};
+use halfedge::Mesh;
+use serde_json::json;
+use std::collections::{BTreeSet, HashMap};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Arguments of `icvt voronoi`.
+#[derive(Args, Debug)]
+pub struct VoronoiArgs {
+    /// Mesh file.
+    pub mesh: PathBuf,
+    /// The sites: a whole number N for N random sites uniform by area (see --seed), or a
+    /// CSV file of `face,b0,b1,b2` lines (0-based face in file order, barycentric
+    /// coordinates of its corners in file order; an optional header line, blank lines and
+    /// `#` comments are ignored). A file named only by digits can be given as `./NAME`.
+    #[arg(long, value_name = "FILE_OR_COUNT", allow_hyphen_values = true)]
+    pub sites: String,
+    /// Seed of the random sites (splitmix64; the same seed gives the same sites).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Write the cells: every piece of the diagram as a triangle, with a per-face `cell`
+    /// property (site index, -1 where no site reaches) and per-face colours that differ
+    /// between neighbouring cells. PLY keeps both (glTF keeps the colours and `_cell`;
+    /// OBJ only the geometry).
+    #[arg(long, value_name = "CELLS.ply")]
+    pub out: PathBuf,
+    /// Write the dual triangulation: one vertex per site in site order (at the site's
+    /// position) and one triangle per Voronoi vertex, as OBJ (or .ply, .gltf, .glb).
+    #[arg(long, value_name = "DUAL.obj")]
+    pub dual: Option<PathBuf>,
+    /// Print a JSON report on stdout instead of the text summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Repair the mesh first (see `icvt info --repair`); face indices of a sites file
+    /// then refer to the repaired mesh.
+    #[arg(long)]
+    pub repair: bool,
+}
+
+/// Twelve well-separated colours for the cells (Tableau 10 without its grey, and two of
+/// its lighter companions).
+const PALETTE: [[u8; 3]; 12] = [
+    [31, 119, 180],
+    [255, 127, 14],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [188, 189, 34],
+    [23, 190, 207],
+    [174, 199, 232],
+    [255, 187, 120],
+    [152, 223, 138],
+];
+
+/// Colour of pieces that no site reaches.
+const UNREACHED_COLOR: [u8; 3] = [96, 96, 96];
+
+/// The `k`-th colour: the palette, then (only when a cell has twelve or more neighbours
+/// that already took every palette colour) further hues by the golden angle, made distinct
+/// from every colour before them.
+fn color(k: usize, extra: &mut Vec<[u8; 3]>) -> [u8; 3] {
+    if k < PALETTE.len() {
+        return PALETTE[k];
+    }
+    while extra.len() <= k - PALETTE.len() {
+        let i = PALETTE.len() + extra.len();
+        let mut hue = (i as f64 * 0.618_033_988_749_895).fract();
+        let c = loop {
+            let c = hsv(hue, 0.55, 0.85);
+            if !PALETTE.contains(&c) && !extra.contains(&c) && c != UNREACHED_COLOR {
+                break c;
+            }
+            hue = (hue + 0.001).fract();
+        };
+        extra.push(c);
+    }
+    extra[k - PALETTE.len()]
+}
+
+fn hsv(h: f64, s: f64, v: f64) -> [u8; 3] {
+    let h6 = h * 6.0;
+    let f = h6.fract();
+    let (p, q, t) = (v * (1.0 - s), v * (1.0 - s * f), v * (1.0 - s * (1.0 - f)));
+    let (r, g, b) = match h6 as u32 % 6 {
+        0 => (v, t, p),
+        1 => (q, v, p),
+        2 => (p, v, t),
+        3 => (p, q, v),
+        4 => (t, p, v),
+        _ => (v, p, q),
+    };
+    [r, g, b].map(|x| (x * 255.0).round() as u8)
+}
+
+/// Which cells touch: along a bisector (its left and right cells), or where two pieces of
+/// different cells share an edge (this also catches a bisector running exactly along a
+/// mesh edge).
+fn cell_adjacency(diagram: &gvd::Diagram) -> Vec<BTreeSet<u32>> {
+    let n = diagram.sites.len();
+    let mut adj = vec![BTreeSet::new(); n];
+    let mut link = |a: u32, b: u32| {
+        if a != b && (a as usize) < n && (b as usize) < n {
+            adj[a as usize].insert(b);
+            adj[b as usize].insert(a);
+        }
+    };
+    for b in &diagram.bisectors {
+        link(b.left, b.right);
+    }
+    let mut edge_cell: HashMap<(u32, u32), u32> = HashMap::new();
+    for p in &diagram.pieces {
+        for k in 0..3 {
+            let (a, b) = (p.points[k], p.points[(k + 1) % 3]);
+            if a == b {
+                continue;
+            }
+            match edge_cell.entry((a.min(b), a.max(b))) {
+                std::collections::hash_map::Entry::Occupied(e) => link(*e.get(), p.cell),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(p.cell);
+                }
+            }
+        }
+    }
+    adj
+}
+
+/// Greedy colouring in site order: each cell takes the first colour index none of its
+/// already coloured neighbours has. Deterministic, and neighbours never share a colour.
+fn greedy_coloring(adj: &[BTreeSet<u32>]) -> Vec<usize> {
+    let mut colors = vec![usize::MAX; adj.len()];
+    for i in 0..adj.len() {
+        let taken: BTreeSet<usize> = adj[i]
+            .iter()
+            .map(|&j| colors[j as usize])
+            .filter(|&c| c != usize::MAX)
+            .collect();
+        colors[i] = (0..).find(|c| !taken.contains(c)).unwrap_or(0);
+    }
+    colors
+}
+
+fn check_writable(path: &Path, what: &str) -> anyhow::Result<()> {
+    match Format::from_path(path) {
+        Some(Format::Obj | Format::Ply | Format::Gltf | Format::Glb) => Ok(()),
+        _ => anyhow::bail!(
+            "{what} {}: unknown output format (expected .ply, .obj, .gltf or .glb)",
+            path.display()
+        ),
+    }
+}
+
+/// The cells as a triangle mesh: one triangle per piece (pieces with a repeated point are
+/// skipped), vertices shared by diagram point, with `cell` and colours per face.
+fn cells_mesh(
+    mesh: &Mesh,
+    positions: &[glam::DVec3],
+    diagram: &gvd::Diagram,
+    colors: &[usize],
+) -> (Vec<glam::DVec3>, Vec<[u32; 3]>, Attributes) {
+    let mut index = vec![u32::MAX; diagram.points.len()];
+    let mut out_positions = Vec::new();
+    let mut faces = Vec::with_capacity(diagram.pieces.len());
+    let mut cells = Vec::with_capacity(diagram.pieces.len());
+    let mut face_colors = Vec::with_capacity(diagram.pieces.len());
+    let mut extra = Vec::new();
+    for p in &diagram.pieces {
+        let [a, b, c] = p.points;
+        if a == b || b == c || a == c {
+            continue;
+        }
+        let tri = p.points.map(|q| {
+            let slot = &mut index[q as usize];
+            if *slot == u32::MAX {
+                *slot = out_positions.len() as u32;
+                out_positions.push(diagram.points[q as usize].position(mesh, positions));
+            }
+            *slot
+        });
+        faces.push(tri);
+        if p.cell == gvd::UNREACHED || p.cell as usize >= colors.len() {
+            cells.push(-1);
+            face_colors.push(UNREACHED_COLOR);
+        } else {
+            cells.push(p.cell as i32);
+            face_colors.push(color(colors[p.cell as usize], &mut extra));
+        }
+    }
+    let attributes = Attributes {
+        face_colors: Some(face_colors),
+        face_values: vec![("cell".into(), Values::I32(cells))],
+        ..Attributes::default()
+    };
+    (out_positions, faces, attributes)
+}
+
+/// What [`write_cells`] wrote.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct CellsWritten {
+    /// Triangles (pieces) written.
+    pub pieces: usize,
+    /// Distinct colours used.
+    pub colors: usize,
+}
+
+/// Writes a diagram's cells atomically to `path` (format by extension; PLY keeps
+/// everything): every piece as a triangle at its 3D position interpolated in `positions`
+/// (the mesh file's vertex positions), vertices shared by diagram point, a per-face `cell`
+/// property (the site index, -1 where no site reaches) and per-face colours from a greedy
+/// colouring of the cell adjacency in site order, so that neighbouring cells never share a
+/// colour. Deterministic: the same diagram gives the same bytes.
+///
+/// # Errors
+/// When the file cannot be written (the target is then untouched) or the extension names
+/// no writable format.
+pub(crate) fn write_cells(
+    path: &Path,
+    mesh: &Mesh,
+    positions: &[glam::DVec3],
+    diagram: &gvd::Diagram,
+) -> anyhow::Result<CellsWritten> {
+    let colors = greedy_coloring(&cell_adjacency(diagram));
+    let (cell_positions, faces, attributes) = cells_mesh(mesh, positions, diagram, &colors);
+    write_path(path, &cell_positions, &faces, &attributes)
+        .with_context(|| format!("writing the cells to {}", path.display()))?;
+    Ok(CellsWritten {
+        pieces: faces.len(),
+        colors: colors.iter().map(|&c| c + 1).max().unwrap_or(0),
+    })
+}
+
+/// Runs `icvt voronoi`.
+pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
+    check_writable(&args.out, "--out")?;
+    if let Some(d) = &args.dual {
+        check_writable(d, "--dual")?;
+    }
+    let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
+    let sites = parse_sites_arg(&args.sites, &mesh, &geometry, args.seed)?;
+
+    let start = std::time::Instant::now();
+    let options = ich::Options {
+        keep_windows: true,
+        ..Default::default()
+    };
+    let field = ich::GeodesicSolver::new(&mesh, &geometry)
+        .solve(&sites, &options)
+        .context("propagating distances from the sites")?;
+    let propagation_s = start.elapsed().as_secs_f64();
+    let diagram = gvd::compute(&mesh, &geometry, &field, &gvd::Options::default())
+        .context("extracting the Voronoi diagram")?;
+    let time_s = start.elapsed().as_secs_f64();
+    drop(field);
+    let dual = diagram.dual();
+
+    let positions = soup.positions();
+    let written = write_cells(&args.out, &mesh, &positions, &diagram)?;
+    if let Some(path) = &args.dual {
+        let site_positions: Vec<_> = diagram
+            .sites
+            .iter()
+            .map(|s| s.position(&mesh, &positions))
+            .collect();
+        write_path(
+            path,
+            &site_positions,
+            &dual.triangles,
+            &Attributes::default(),
+        )
+        .with_context(|| format!("writing the dual to {}", path.display()))?;
+    }
+
+    let areas: Vec<f64> = diagram.cells.iter().map(|c| c.area).collect();
+    let area_min = areas.iter().copied().fold(f64::INFINITY, f64::min);
+    let area_max = areas.iter().copied().fold(0.0, f64::max);
+    let area_sum: f64 = areas.iter().sum();
+    let non_disk = diagram.non_disk_cells();
+    let empty = diagram.empty_cells();
+    let problem_details: Vec<String> = dual
+        .problems
+        .iter()
+        .take(20)
+        .map(|p| format!("{p:?}"))
+        .collect();
+
+    if args.json {
+        let report = json!({
+            "sites": sites.len(),
+            "time_s": time_s,
+            "propagation_s": propagation_s,
+            "diagram_s": time_s - propagation_s,
+            "non_disk_cells": non_disk,
+            "empty_cells": empty,
+            "coincident_sites": diagram.coincident_sites,
+            "dual": {
+                "vertices": dual.vertices,
+                "faces": dual.triangles.len(),
+                "edges": dual.edges,
+                "genus": dual.genus,
+                "manifold": dual.manifold,
+                "closed": dual.closed,
+                "components": dual.components,
+                "euler_characteristic": dual.euler_characteristic,
+                "problems": dual.problems.len(),
+                "problem_details": problem_details,
+            },
+            "cells": {
+                "count": diagram.cells.len(),
+                "area_min": area_min,
+                "area_max": area_max,
+                "area_sum": area_sum,
+                "mesh_area": geometry.total_area(),
+            },
+            "stats": {
+                "mixed_faces": diagram.stats.mixed_faces,
+                "splits": diagram.stats.splits,
+                "approximate_triangles": diagram.stats.approximate_triangles,
+            },
+            "pieces": written.pieces,
+            "branch_points": diagram.branch_points.len(),
+            "colors": written.colors,
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        let list = |v: &[u32]| {
+            let shown: Vec<String> = v.iter().take(10).map(u32::to_string).collect();
+            let more = if v.len() > 10 { ", ..." } else { "" };
+            format!("{}{more}", shown.join(", "))
+        };
+        println!(
+            "{}: {} sites on {} vertices, {} faces",
+            args.mesh.display(),
+            sites.len(),
+            mesh.n_vertices(),
+            mesh.n_faces()
+        );
+        println!(
+            "cells       area min {area_min:.6e}, max {area_max:.6e}, sum {area_sum:.6e} \
+             (mesh {:.6e})",
+            geometry.total_area()
+        );
+        if !empty.is_empty() {
+            println!("empty cells {} ({})", empty.len(), list(&empty));
+        }
+        if !non_disk.is_empty() {
+            println!("not disks   {} ({})", non_disk.len(), list(&non_disk));
+        }
+        if !diagram.coincident_sites.is_empty() {
+            println!(
+                "coincident  {} pairs of sites",
+                diagram.coincident_sites.len()
+            );
+        }
+        let shape = match (dual.manifold, dual.closed, dual.genus) {
+            (true, true, Some(g)) => format!("closed manifold, genus {g}"),
+            (true, false, _) => "manifold with boundary".to_string(),
+            (true, true, None) => "manifold".to_string(),
+            (false, ..) => "NOT a manifold".to_string(),
+        };
+        println!(
+            "dual        {} vertices, {} triangles, {} edges: {shape}",
+            dual.vertices,
+            dual.triangles.len(),
+            dual.edges
+        );
+        if !dual.problems.is_empty() {
+            println!("problems    {}:", dual.problems.len());
+            for p in problem_details.iter().take(5) {
+                println!("  {p}");
+            }
+        }
+        println!(
+            "time        {time_s:.3} s (propagation {propagation_s:.3} s, diagram {:.3} s; \
+             {} mixed faces, {} splits, {} approximate triangles)",
+            time_s - propagation_s,
+            diagram.stats.mixed_faces,
+            diagram.stats.splits,
+            diagram.stats.approximate_triangles
+        );
+        println!(
+            "wrote       {} ({} pieces, {} colours)",
+            args.out.display(),
+            written.pieces,
+            written.colors
+        );
+        if let Some(d) = &args.dual {
+            println!("wrote       {}", d.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn greedy_coloring_separates_neighbours_even_beyond_the_palette() {
+        // A wheel: hub 0 adjacent to 20 rim cells in a cycle, plus a 14-clique.
+        let n = 21 + 14;
+        let mut adj = vec![BTreeSet::new(); n];
+        let mut link = |a: usize, b: usize| {
+            adj[a].insert(b as u32);
+            adj[b].insert(a as u32);
+        };
+        for i in 1..=20 {
+            link(0, i);
+            link(i, if i == 20 { 1 } else { i + 1 });
+        }
+        for a in 21..n {
+            for b in a + 1..n {
+                link(a, b);
+            }
+        }
+        let c = greedy_coloring(&adj);
+        assert_eq!(c, greedy_coloring(&adj));
+        let mut extra = Vec::new();
+        let rgb: Vec<[u8; 3]> = c.iter().map(|&k| color(k, &mut extra)).collect();
+        for (a, ns) in adj.iter().enumerate() {
+            for &b in ns {
+                assert_ne!(rgb[a], rgb[b as usize], "{a} {b}");
+            }
+        }
+        assert_eq!(c[0], 0);
+        assert!(c.iter().max().copied() == Some(13));
+    }
+}
