@@ -903,29 +903,28 @@ fn valid_triangulation(tris: &[usize], xy: &[[f64; 2]]) -> bool {
     if tris.len() != 3 * (n - 2) {
         return false;
     }
-    let mut edges: std::collections::HashMap<(usize, usize), i32> = std::collections::HashMap::new();
+    let mut edges: Vec<(usize, usize)> = Vec::with_capacity(tris.len());
     for t in tris.chunks_exact(3) {
         let (a, b, c) = (xy[t[0]], xy[t[1]], xy[t[2]]);
         if cross2([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]) < 0.0 {
             return false;
         }
         for k in 0..3 {
-            *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
+            edges.push((t[k], t[(k + 1) % 3]));
         }
     }
-    for (&(a, b), &count) in &edges {
-        if count != 1 {
-            return false;
-        }
+    edges.sort_unstable();
+    if edges.windows(2).any(|w| w[0] == w[1]) {
+        return false;
+    }
+    let has = |e: (usize, usize)| edges.binary_search(&e).is_ok();
+    for &(a, b) in &edges {
         let boundary = b == (a + 1) % n;
-        if !boundary && !edges.contains_key(&(b, a)) {
-            return false;
-        }
-        if boundary && edges.contains_key(&(b, a)) {
+        if boundary == has((b, a)) {
             return false;
         }
     }
-    (0..n).all(|i| edges.contains_key(&(i, (i + 1) % n)))
+    (0..n).all(|i| has((i, (i + 1) % n)))
 }
 
 /// Ear clipping of a simple counter-clockwise polygon, keeping every vertex: repeatedly

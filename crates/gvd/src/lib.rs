@@ -542,12 +542,10 @@ pub fn compute(
 
 /// Boundary loops, Euler characteristic and disk test of one cell from its pieces.
 fn topology(cell: &mut Cell, pieces: &[Piece], point_branch: &HashMap<u32, u32>) {
-    use std::collections::{BTreeMap, BTreeSet};
     if cell.pieces.is_empty() {
         return;
     }
-    let mut directed: BTreeSet<(u32, u32)> = BTreeSet::new();
-    let mut verts: BTreeSet<u32> = BTreeSet::new();
+    let mut directed: Vec<(u32, u32)> = Vec::with_capacity(3 * cell.pieces.len());
     let mut faces = 0i64;
     for &pi in &cell.pieces {
         let p = &pieces[pi as usize].points;
@@ -556,33 +554,44 @@ fn topology(cell: &mut Cell, pieces: &[Piece], point_branch: &HashMap<u32, u32>)
         }
         faces += 1;
         for k in 0..3 {
-            directed.insert((p[k], p[(k + 1) % 3]));
-            verts.insert(p[k]);
+            directed.push((p[k], p[(k + 1) % 3]));
         }
     }
-    let mut undirected: BTreeSet<(u32, u32)> = BTreeSet::new();
-    for &(a, b) in &directed {
-        undirected.insert((a.min(b), a.max(b)));
-    }
-    let mut next: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
-    for &(a, b) in &directed {
-        if !directed.contains(&(b, a)) {
-            next.entry(a).or_default().push(b);
-        }
-    }
+    directed.sort_unstable();
+    directed.dedup();
+    let has = |e: (u32, u32)| directed.binary_search(&e).is_ok();
+    let mut verts: Vec<u32> = directed.iter().flat_map(|&(a, b)| [a, b]).collect();
+    verts.sort_unstable();
+    verts.dedup();
+    let mut undirected: Vec<(u32, u32)> = directed.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+    undirected.sort_unstable();
+    undirected.dedup();
+    // Boundary edges (no reverse), grouped by their start.
+    let mut boundary: Vec<(u32, u32)> = directed.iter().copied().filter(|&(a, b)| !has((b, a))).collect();
+    boundary.sort_unstable();
+    let mut used = vec![false; boundary.len()];
     let mut loops = Vec::new();
-    while let Some((&start, _)) = next.iter().find(|(_, v)| !v.is_empty()) {
+    for first in 0..boundary.len() {
+        if used[first] {
+            continue;
+        }
+        used[first] = true;
+        let start = boundary[first].0;
         let mut lp = vec![start];
-        let mut cur = start;
-        while let Some(nx) = next.get_mut(&cur).and_then(|v| v.pop()) {
-            if nx == start {
+        let mut cur = boundary[first].1;
+        let mut guard = 0;
+        while cur != start && guard <= boundary.len() {
+            guard += 1;
+            lp.push(cur);
+            let lo = boundary.partition_point(|e| e.0 < cur);
+            let Some(k) = (lo..boundary.len())
+                .take_while(|&k| boundary[k].0 == cur)
+                .find(|&k| !used[k])
+            else {
                 break;
-            }
-            lp.push(nx);
-            cur = nx;
-            if lp.len() > directed.len() + 1 {
-                break;
-            }
+            };
+            used[k] = true;
+            cur = boundary[k].1;
         }
         loops.push(lp);
     }

@@ -171,11 +171,17 @@ impl IntrinsicGeometry {
     }
     /// Lays face `f` out in the plane: corner 0 at the origin, corner 1 on the positive
     /// x axis, corner 2 above it (the face's counter-clockwise orientation).
+    ///
+    /// Corner 2 is `((l0² + l2² − l1²) / (2·l0), 2·area / l0)` with `l_i` the length of
+    /// half-edge `i`: no trigonometry, and the height from the stable area formula, so
+    /// thin faces keep their relative accuracy.
     pub fn face_layout(&self, mesh: &Mesh, f: FaceId) -> [[f64; 2]; 3] {
         let l0 = self.halfedge_length(mesh, f.halfedge(0));
+        let l1 = self.halfedge_length(mesh, f.halfedge(1));
         let l2 = self.halfedge_length(mesh, f.halfedge(2));
-        let a0 = self.corner_angle(f.halfedge(0));
-        [[0.0, 0.0], [l0, 0.0], [l2 * a0.cos(), l2 * a0.sin()]]
+        let x = (l0 * l0 + l2 * l2 - l1 * l1) / (2.0 * l0);
+        let y = 2.0 * self.face_area(f) / l0;
+        [[0.0, 0.0], [l0, 0.0], [x, y]]
     }
 }
 

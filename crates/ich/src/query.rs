@@ -1,6 +1,6 @@
 //! Exact point queries and geodesic paths from the kept windows.
 
-use crate::window::{Window, from_frame, to_frame};
+use crate::window::{Window, to_frame};
 use crate::{DistanceField, NONE, Via};
 use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
 use std::collections::BTreeMap;
@@ -105,7 +105,7 @@ pub(crate) fn point_in_layout(c: &[[f64; 2]; 3], b: [f64; 3]) -> [f64; 2] {
 }
 
 fn normalized(d: [f64; 2]) -> [f64; 2] {
-    let n = d[0].hypot(d[1]);
+    let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
     if n > 0.0 {
         [d[0] / n, d[1] / n]
     } else {
@@ -142,24 +142,35 @@ impl DistanceField {
             for &k in ks {
                 if let Some(b) = bary_in_face(mesh, &self.sources[k as usize], f) {
                     let s = point_in_layout(&c, b);
-                    offer((x[0] - s[0]).hypot(x[1] - s[1]), k, s, Best::Source(k));
+                    offer(crate::len2(x[0] - s[0], x[1] - s[1]), k, s, Best::Source(k));
                 }
             }
         }
         for (i, v) in mesh.face_vertices(f).into_iter().enumerate() {
-            let d = self.distance[v.idx()] + (x[0] - c[i][0]).hypot(x[1] - c[i][1]);
+            let d = self.distance[v.idx()] + crate::len2(x[0] - c[i][0], x[1] - c[i][1]);
             offer(d, self.source[v.idx()], c[i], Best::Vertex(v.0));
         }
         if self.kept {
+            // The frame of each of the face's three edges, once: origin, unit x axis, and
+            // the point in it.
+            let frames: [([f64; 2], [f64; 2], [f64; 2]); 3] = std::array::from_fn(|i| {
+                let (a, b) = (c[i], c[(i + 1) % 3]);
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let len = crate::len2(d[0], d[1]);
+                let u = [d[0] / len, d[1] / len];
+                let r = [x[0] - a[0], x[1] - a[1]];
+                (a, u, [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]])
+            });
             let range = self.face_start[f.idx()] as usize..self.face_start[f.idx() + 1] as usize;
             for &wi in &self.face_windows[range] {
                 let w: &Window = &self.windows[wi as usize];
-                let i = HalfedgeId(w.he).corner();
-                let (a, b) = (c[i], c[(i + 1) % 3]);
-                let xl = to_frame(x, a, b);
+                let (a, u, xl) = frames[HalfedgeId(w.he).corner()];
                 if let Some(xc) = w.sees(xl[0], xl[1].max(0.0)) {
                     let d = w.distance_at(xl[0], xl[1].max(0.0));
-                    let s = from_frame([w.sx, w.sy], a, b);
+                    let s = [
+                        a[0] + w.sx * u[0] - w.sy * u[1],
+                        a[1] + w.sx * u[1] + w.sy * u[0],
+                    ];
                     offer(d, w.source, s, Best::Window(wi, xc));
                 }
             }

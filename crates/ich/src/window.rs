@@ -89,15 +89,3 @@ pub(crate) fn to_frame(pt: [f64; 2], p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
     let r = sub(pt, p);
     [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]]
 }
-
-/// Inverse of [`to_frame`]: the point with frame coordinates `pt` in the outer frame.
-#[inline]
-pub(crate) fn from_frame(pt: [f64; 2], p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
-    let d = sub(q, p);
-    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-    let u = [d[0] / len, d[1] / len];
-    [
-        p[0] + pt[0] * u[0] - pt[1] * u[1],
-        p[1] + pt[0] * u[1] + pt[1] * u[0],
-    ]
-}
