@@ -1,0 +1,282 @@
+//! `icvt remesh`: the remeshing a user runs, on the committed fixtures — valid closed
+//! output of the input's genus, the report's stable keys, atomic outputs, the spring's
+//! turns kept apart, and clear errors.
+
+use halfedge::io::read_path;
+use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name)
+}
+
+fn icvt(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_icvt"))
+        .args(args)
+        .output()
+        .expect("run icvt");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn read_mesh(path: &Path) -> (Vec<glam::DVec3>, Mesh, IntrinsicGeometry) {
+    let soup = read_path(path).unwrap();
+    let (mesh, geom) = soup.to_mesh().unwrap();
+    (soup.positions(), mesh, geom)
+}
+
+#[test]
+fn remesh_of_the_torus_is_a_closed_genus_one_manifold_with_a_complete_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.obj");
+    let report = dir.path().join("r.json");
+    let sites = dir.path().join("s.csv");
+    let cells = dir.path().join("c.ply");
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        fixture("torus.obj").to_str().unwrap(),
+        "--sites",
+        "150",
+        "--max-iter",
+        "15",
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--sites-out",
+        sites.to_str().unwrap(),
+        "--cells-out",
+        cells.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    for key in [
+        "input",
+        "sites",
+        "method",
+        "seed",
+        "iterations",
+        "diagram_evaluations",
+        "converged",
+        "energy",
+        "grad_norm",
+        "time_s",
+        "quality",
+        "output",
+    ] {
+        assert!(r.get(key).is_some(), "report lacks {key}");
+    }
+    for key in [
+        "total",
+        "geodesic",
+        "diagram",
+        "centers",
+        "per_iteration_mean",
+    ] {
+        assert!(r["time_s"][key].is_number(), "time_s.{key}");
+    }
+    for key in [
+        "q_min",
+        "q_avg",
+        "angle_min_deg",
+        "angle_avg_deg",
+        "pct_angle_below_30",
+        "irregular_vertices",
+    ] {
+        assert!(r["quality"][key].is_number(), "quality.{key}");
+    }
+    assert_eq!(r["method"], "lbfgs");
+    assert_eq!(r["sites"], 150);
+    assert_eq!(r["input"]["genus"], 1);
+    assert_eq!(r["output"]["genus"], 1);
+    assert_eq!(r["output"]["manifold"], true);
+    assert_eq!(
+        r["energy"].as_array().unwrap().len(),
+        r["iterations"].as_u64().unwrap() as usize + 1
+    );
+    // Energy decreases overall.
+    let e: Vec<f64> = r["energy"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(e.last().unwrap() < &e[0]);
+    // The output reads back as a valid closed mesh of genus 1 with one vertex per site.
+    let (_, mesh, _) = read_mesh(&out);
+    assert_eq!(mesh.n_vertices(), 150);
+    let topo = mesh.topology();
+    assert_eq!(topo.len(), 1);
+    assert_eq!((topo[0].genus(), topo[0].boundary_loops), (1, 0));
+    let lines = std::fs::read_to_string(&sites).unwrap();
+    assert_eq!(lines.lines().count(), 151, "header + one line per site");
+    assert!(cells.exists());
+    // No temporary files left beside the outputs.
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
+
+#[test]
+fn remesh_is_reproducible_for_a_seed_and_both_reports_lloyd_and_lbfgs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outputs = Vec::new();
+    for k in 0..2 {
+        let out = dir.path().join(format!("o{k}.ply"));
+        let report = dir.path().join(format!("r{k}.json"));
+        let (code, _, stderr) = icvt(&[
+            "remesh",
+            fixture("icosphere.obj").to_str().unwrap(),
+            "--sites",
+            "60",
+            "--seed",
+            "7",
+            "--method",
+            "both",
+            "--max-iter",
+            "8",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        assert!(stderr.is_empty(), "--quiet prints nothing: {stderr}");
+        let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        assert!(r["runs"]["lloyd"]["energy"].is_array());
+        assert!(r["runs"]["lbfgs"]["energy"].is_array());
+        assert_eq!(
+            r["runs"]["lloyd"]["energy"][0], r["runs"]["lbfgs"]["energy"][0],
+            "same start"
+        );
+        outputs.push(std::fs::read(&out).unwrap());
+    }
+    assert_eq!(outputs[0], outputs[1], "same seed, same bytes");
+}
+
+#[test]
+fn spring_remesh_keeps_genus_zero_and_no_edge_joins_two_turns() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("spring.obj");
+    let sites = dir.path().join("s.csv");
+    let input = fixture("spring.obj");
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        input.to_str().unwrap(),
+        "--sites",
+        "2000",
+        "--max-iter",
+        "10",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--sites-out",
+        sites.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let (_, omesh, _) = read_mesh(&out);
+    let topo = omesh.topology();
+    assert_eq!(topo.len(), 1);
+    assert_eq!((topo[0].genus(), topo[0].boundary_loops), (0, 0));
+    // Each output edge: the exact geodesic distance on the input between its two sites is
+    // at most twice its length (an edge across the 0.0019 gap between turns would be ~0.2
+    // long but join points a whole turn apart along the surface).
+    let (ipos, imesh, igeom) = read_mesh(&input);
+    let site_points: Vec<SurfacePoint> = std::fs::read_to_string(&sites)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            SurfacePoint::new(&imesh, halfedge::FaceId(v[0] as u32), [v[1], v[2], v[3]]).unwrap()
+        })
+        .collect();
+    let (opos, _, _) = read_mesh(&out);
+    let mut solver = ich::GeodesicSolver::new(&imesh, &igeom);
+    let mut edges: Vec<(u32, u32)> = omesh
+        .edges()
+        .map(|e| {
+            let [a, b] = omesh.edge_vertices(e);
+            (a.0.min(b.0), a.0.max(b.0))
+        })
+        .collect();
+    edges.sort_unstable();
+    let mut worst: f64 = 0.0;
+    let mut by_start: std::collections::BTreeMap<u32, Vec<u32>> = Default::default();
+    for (a, b) in edges {
+        by_start.entry(a).or_default().push(b);
+    }
+    for (a, ends) in by_start {
+        let options = ich::Options {
+            keep_windows: true,
+            target_faces: ends.iter().map(|&b| site_points[b as usize].face).collect(),
+            ..ich::Options::default()
+        };
+        let field = solver.solve(&[site_points[a as usize]], &options).unwrap();
+        for b in ends {
+            let d = field
+                .query(&imesh, &igeom, &site_points[b as usize])
+                .unwrap()
+                .distance;
+            let len = (opos[a as usize] - opos[b as usize]).length();
+            worst = worst.max(d / len);
+            assert!(d <= 2.0 * len, "edge {a}-{b}: geodesic {d} vs length {len}");
+        }
+    }
+    let _ = ipos;
+    eprintln!("spring: worst geodesic / edge length ratio {worst:.3}");
+}
+
+#[test]
+fn remesh_errors_name_the_problem_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.obj");
+    let grid = fixture("flat_grid.obj");
+    for (args, needle) in [
+        (vec!["--sites", "0"], "at least 1"),
+        (vec!["--sites", "1"], "at least 2"),
+        (vec!["--sites", "10", "--tol=-1"], "--tol"),
+        (vec!["--sites", "10", "--tol=nan"], "--tol"),
+        (
+            vec!["--sites", "10", "--density", "curvature:x"],
+            "not a number",
+        ),
+        (
+            vec!["--sites", "10", "--density", "/nonexistent/d.txt"],
+            "cannot read",
+        ),
+    ] {
+        let mut a = vec![
+            "remesh",
+            grid.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend(args.iter());
+        let (code, _, stderr) = icvt(&a);
+        assert_eq!(code, 1, "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!out.exists(), "{args:?} wrote an output");
+    }
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        "/nonexistent.obj",
+        "--sites",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("nonexistent.obj"));
+}
