@@ -34,6 +34,17 @@ pub enum MethodArg {
     Both,
 }
 
+/// Lloyd's centre.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CenterArg {
+    /// Tangent-plane centre of mass over the exact cell pieces (default: exact Lloyd step,
+    /// no extra propagation).
+    Area,
+    /// The paper's polygon centre: Karcher mean of the cell corners, then the corner
+    /// polygon's centre of mass in that tangent plane (a few local propagations per cell).
+    Polygon,
+}
+
 /// Arguments of `icvt remesh`.
 #[derive(Args, Debug)]
 pub struct RemeshArgs {
@@ -49,6 +60,9 @@ pub struct RemeshArgs {
     /// evaluations (docs/BENCHMARKS.md).
     #[arg(long, value_enum, default_value = "lbfgs")]
     pub method: MethodArg,
+    /// Lloyd's centre (with --method lloyd or both).
+    #[arg(long, value_enum, default_value = "area")]
+    pub center: CenterArg,
     /// Seed of the random placement.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -103,9 +117,17 @@ fn farthest_point_sites(
     let mut solver = ich::GeodesicSolver::new(mesh, geometry);
     while sites.len() < n {
         let last = *sites.last().context("no site")?;
-        let radius = dist.iter().copied().filter(|d| d.is_finite()).fold(0.0, f64::max);
+        let radius = dist
+            .iter()
+            .copied()
+            .filter(|d| d.is_finite())
+            .fold(0.0, f64::max);
         let options = ich::Options {
-            max_distance: if sites.len() == 1 { f64::INFINITY } else { radius },
+            max_distance: if sites.len() == 1 {
+                f64::INFINITY
+            } else {
+                radius
+            },
             ..ich::Options::default()
         };
         let field = solver.solve(&[last], &options)?;
@@ -125,11 +147,7 @@ fn farthest_point_sites(
 }
 
 /// Per-vertex density from `--density`.
-fn density(
-    spec: &str,
-    mesh: &Mesh,
-    geometry: &IntrinsicGeometry,
-) -> anyhow::Result<Vec<f64>> {
+fn density(spec: &str, mesh: &Mesh, geometry: &IntrinsicGeometry) -> anyhow::Result<Vec<f64>> {
     if let Some(rest) = spec.strip_prefix("curvature") {
         let exp: f64 = match rest.strip_prefix(':') {
             Some(e) => e
@@ -138,7 +156,10 @@ fn density(
             None if rest.is_empty() => 1.0,
             None => anyhow::bail!("--density {spec}: expected curvature or curvature:EXP"),
         };
-        anyhow::ensure!(exp.is_finite(), "--density {spec}: the exponent must be finite");
+        anyhow::ensure!(
+            exp.is_finite(),
+            "--density {spec}: the exponent must be finite"
+        );
         let mut area = vec![0.0; mesh.n_vertices()];
         for f in mesh.faces() {
             for v in mesh.face_vertices(f) {
@@ -219,9 +240,16 @@ fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
 pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     let t0 = Instant::now();
     let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
-    anyhow::ensure!(args.max_iter <= 100_000, "--max-iter {} (at most 100000)", args.max_iter);
+    anyhow::ensure!(
+        args.max_iter <= 100_000,
+        "--max-iter {} (at most 100000)",
+        args.max_iter
+    );
     if let Some(t) = args.tol {
-        anyhow::ensure!(t.is_finite() && t >= 0.0, "--tol {t}: must be finite and >= 0");
+        anyhow::ensure!(
+            t.is_finite() && t >= 0.0,
+            "--tol {t}: must be finite and >= 0"
+        );
     }
     let mut sites = match SitesArg::parse(&args.sites)? {
         SitesArg::Count(n) => match args.init {
@@ -262,6 +290,10 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         for &method in &methods {
             let options = Options {
                 method,
+                center: match args.center {
+                    CenterArg::Area => cvt_opt::Center::Area,
+                    CenterArg::Polygon => cvt_opt::Center::Polygon,
+                },
                 max_iterations: args.max_iter,
                 tolerance: args.tol,
                 density: density.clone(),
@@ -338,8 +370,13 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|s| s.position(&mesh, &positions))
         .collect();
-    write_path(&args.out, &site_pos, &dual.triangles, &Attributes::default())
-        .with_context(|| format!("writing {}", args.out.display()))?;
+    write_path(
+        &args.out,
+        &site_pos,
+        &dual.triangles,
+        &Attributes::default(),
+    )
+    .with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(p) = &args.sites_out {
         write_atomic(p, |w| {
             writeln!(w, "face,b0,b1,b2")?;
@@ -410,12 +447,20 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             out.sites.len(),
             out.iterations.len().saturating_sub(1),
             out.diagram_evaluations,
-            if out.converged { "converged" } else { "iteration cap" },
+            if out.converged {
+                "converged"
+            } else {
+                "iteration cap"
+            },
             out.iterations.last().map_or(f64::NAN, |i| i.energy),
             dual.vertices,
             dual.triangles.len(),
             dual.genus.map_or("-".to_string(), |g| g.to_string()),
-            if dual.manifold { "manifold" } else { "NOT manifold" },
+            if dual.manifold {
+                "manifold"
+            } else {
+                "NOT manifold"
+            },
             quality.q_avg,
             quality.angle_min_deg,
             total

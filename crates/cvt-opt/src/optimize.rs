@@ -5,6 +5,7 @@ use crate::energy::{Evaluation, evaluate};
 use expmap::{Trace, exp_map};
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::GeodesicSolver;
+use rayon::prelude::*;
 use std::collections::VecDeque;
 
 /// The optimisation method.
@@ -17,11 +18,28 @@ pub enum Method {
     Lbfgs,
 }
 
+/// The centre Lloyd moves each site to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Center {
+    /// The cell's tangent-plane centre of mass at its site, integrated over the exact
+    /// pieces (degree-2 rule on the log map of the multi-source field): the exact Lloyd
+    /// step of the energy, and no extra propagation. Default.
+    #[default]
+    Area,
+    /// The paper's Section 3.4: the Riemannian centre (Karcher mean) of the cell's corners,
+    /// then the centre of mass of the corner polygon in that tangent plane. Costs a few
+    /// local propagations per cell; cells with fewer than three corners or touching the
+    /// mesh boundary use [`Center::Area`].
+    Polygon,
+}
+
 /// Settings of [`optimize`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
     /// Lloyd or L-BFGS.
     pub method: Method,
+    /// Lloyd's centre.
+    pub center: Center,
     /// Iteration cap (accepted steps; L-BFGS line-search trials do not count).
     pub max_iterations: usize,
     /// Stopping tolerance; `None` for the method's default: Lloyd stops when the mean site
@@ -40,6 +58,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             method: Method::Lloyd,
+            center: Center::Area,
             max_iterations: 100,
             tolerance: None,
             density: None,
@@ -165,11 +184,21 @@ pub fn optimize(
                     converged = true;
                     break;
                 }
-                sites = sites
-                    .iter()
-                    .zip(&centers)
-                    .map(|(s, c)| exp_map(mesh, geometry, s, *c).end)
-                    .collect();
+                sites = match options.center {
+                    Center::Area => sites
+                        .iter()
+                        .zip(&centers)
+                        .map(|(s, c)| exp_map(mesh, geometry, s, *c).end)
+                        .collect(),
+                    Center::Polygon => (0..sites.len())
+                        .into_par_iter()
+                        .map(|i| {
+                            polygon_center(mesh, geometry, &ev, &sites[i], i).unwrap_or_else(|| {
+                                exp_map(mesh, geometry, &sites[i], centers[i]).end
+                            })
+                        })
+                        .collect(),
+                };
                 ev = eval(&mut solver, &sites)?;
                 evaluations += 1;
                 let it = record(&ev, mean, evaluations, ev.time);
@@ -284,6 +313,58 @@ pub fn optimize(
         diagram_evaluations: evaluations,
         last: ev,
     })
+}
+
+/// The paper's polygon centre of cell `i`, or `None` where it does not apply.
+fn polygon_center(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    ev: &Evaluation,
+    site: &SurfacePoint,
+    i: usize,
+) -> Option<SurfacePoint> {
+    let d = &ev.diagram;
+    let cell = &d.cells[i];
+    if cell.boundary.len() != 1 || cell.corners.len() < 3 {
+        return None;
+    }
+    let on_mesh_boundary = cell.boundary[0].iter().any(|&p| {
+        let q = &d.points[p as usize];
+        match q.location(mesh) {
+            halfedge::Location::Vertex(v) => mesh.is_boundary_vertex(v),
+            halfedge::Location::Edge(h, _) => mesh.twin(h).is_none(),
+            halfedge::Location::Face(..) => false,
+        }
+    });
+    if on_mesh_boundary {
+        return None;
+    }
+    let corners: Vec<SurfacePoint> = cell
+        .corners
+        .iter()
+        .map(|&b| d.points[d.branch_points[b as usize].point as usize])
+        .collect();
+    let reach = corners
+        .iter()
+        .filter_map(|c| ev.field.log_from(mesh, geometry, c, i).map(|l| l.distance))
+        .fold(0.0, f64::max);
+    let weights = vec![1.0; corners.len()];
+    let k = expmap::karcher_mean(
+        mesh,
+        geometry,
+        &corners,
+        &weights,
+        site,
+        &expmap::KarcherOptions::default(),
+    )
+    .ok()?;
+    let log = expmap::LogMap::new(mesh, geometry, &k.point, 3.0 * reach).ok()?;
+    let poly: Vec<[f64; 2]> = corners
+        .iter()
+        .map(|c| log.point(c))
+        .collect::<Option<_>>()?;
+    let c = expmap::polygon_centroid(&poly)?;
+    Some(exp_map(mesh, geometry, &k.point, c).end)
 }
 
 /// L-BFGS two-loop recursion: `−H g` from the stored pairs `(s, y, 1/(s·y))`, oldest

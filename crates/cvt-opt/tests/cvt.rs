@@ -257,3 +257,39 @@ fn results_are_bit_identical_with_one_three_and_eight_threads() {
         );
     }
 }
+
+#[test]
+fn polygon_centre_and_area_centre_lloyd_both_lower_the_energy_to_within_a_percent() {
+    let (_, mesh, geom) = fixture("icosphere.obj");
+    let mut rng = Rng(12);
+    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.point(&mesh)).collect();
+    let run = |center| {
+        optimize(
+            &mesh,
+            &geom,
+            &start,
+            &Options {
+                center,
+                max_iterations: 10,
+                tolerance: Some(0.0),
+                ..Options::default()
+            },
+            |_| {},
+        )
+        .unwrap()
+    };
+    let area = run(cvt_opt::Center::Area);
+    let poly = run(cvt_opt::Center::Polygon);
+    let e = |o: &cvt_opt::Outcome| o.iterations.iter().map(|i| i.energy).collect::<Vec<_>>();
+    eprintln!("energy per iteration, area centre:    {:?}", e(&area));
+    eprintln!("energy per iteration, polygon centre: {:?}", e(&poly));
+    let (ea, ep) = (e(&area), e(&poly));
+    assert!(
+        ep.last().unwrap() < &ep[0],
+        "polygon-centre Lloyd lowers the energy"
+    );
+    assert!(ea.last().unwrap() < &ea[0]);
+    // Both are approximations of the Riemannian centre of mass; they end close.
+    assert!((ea.last().unwrap() / ep.last().unwrap() - 1.0).abs() < 0.01);
+    assert!(poly.last.diagram.dual().is_valid());
+}
