@@ -98,6 +98,10 @@ pub struct Outcome {
     pub last: Evaluation,
 }
 
+/// One stored L-BFGS pair: step `s`, gradient change `y` (per-site tangent vectors) and
+/// `1 / (s · y)`.
+type Pair = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64);
+
 fn norm2(v: &[[f64; 2]]) -> f64 {
     v.iter()
         .map(|u| u[0] * u[0] + u[1] * u[1])
@@ -210,7 +214,7 @@ pub fn optimize(
             let tol = options.tolerance.unwrap_or(1e-4);
             let g0 = ev.gradient_norm();
             let mut g: Vec<[f64; 2]> = ev.cells.iter().map(|c| c.gradient()).collect();
-            let mut hist: VecDeque<(Vec<[f64; 2]>, Vec<[f64; 2]>, f64)> = VecDeque::new();
+            let mut hist: VecDeque<Pair> = VecDeque::new();
             for _ in 0..options.max_iterations {
                 if !(g0 > 0.0) || norm2(&g) <= tol * g0 {
                     converged = true;
@@ -250,8 +254,8 @@ pub fn optimize(
                     let trial: Vec<SurfacePoint> = traces.iter().map(|t| t.end).collect();
                     let ev2 = eval(&mut solver, &trial)?;
                     evaluations += 1;
-                    for k in 0..3 {
-                        time[k] += ev2.time[k];
+                    for (t, dt) in time.iter_mut().zip(ev2.time) {
+                        *t += dt;
                     }
                     if ev2.energy <= ev.energy + 1e-4 * alpha * slope {
                         accepted = Some((traces, trial, ev2));
@@ -369,11 +373,7 @@ fn polygon_center(
 
 /// L-BFGS two-loop recursion: `−H g` from the stored pairs `(s, y, 1/(s·y))`, oldest
 /// first, with the per-site diagonal `h0` as the initial inverse Hessian.
-fn two_loop(
-    g: &[[f64; 2]],
-    hist: &VecDeque<(Vec<[f64; 2]>, Vec<[f64; 2]>, f64)>,
-    h0: &[f64],
-) -> Vec<[f64; 2]> {
+fn two_loop(g: &[[f64; 2]], hist: &VecDeque<Pair>, h0: &[f64]) -> Vec<[f64; 2]> {
     let mut q: Vec<[f64; 2]> = g.to_vec();
     let mut alphas = Vec::with_capacity(hist.len());
     for (s, y, rho) in hist.iter().rev() {

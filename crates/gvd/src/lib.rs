@@ -563,11 +563,18 @@ fn topology(cell: &mut Cell, pieces: &[Piece], point_branch: &HashMap<u32, u32>)
     let mut verts: Vec<u32> = directed.iter().flat_map(|&(a, b)| [a, b]).collect();
     verts.sort_unstable();
     verts.dedup();
-    let mut undirected: Vec<(u32, u32)> = directed.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+    let mut undirected: Vec<(u32, u32)> = directed
+        .iter()
+        .map(|&(a, b)| (a.min(b), a.max(b)))
+        .collect();
     undirected.sort_unstable();
     undirected.dedup();
     // Boundary edges (no reverse), grouped by their start.
-    let mut boundary: Vec<(u32, u32)> = directed.iter().copied().filter(|&(a, b)| !has((b, a))).collect();
+    let mut boundary: Vec<(u32, u32)> = directed
+        .iter()
+        .copied()
+        .filter(|&(a, b)| !has((b, a)))
+        .collect();
     boundary.sort_unstable();
     let mut used = vec![false; boundary.len()];
     let mut loops = Vec::new();

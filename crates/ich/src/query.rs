@@ -159,7 +159,11 @@ impl DistanceField {
                 let len = crate::len2(d[0], d[1]);
                 let u = [d[0] / len, d[1] / len];
                 let r = [x[0] - a[0], x[1] - a[1]];
-                (a, u, [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]])
+                (
+                    a,
+                    u,
+                    [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]],
+                )
             });
             let range = self.face_start[f.idx()] as usize..self.face_start[f.idx() + 1] as usize;
             for &wi in &self.face_windows[range] {
