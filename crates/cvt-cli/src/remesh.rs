@@ -79,8 +79,9 @@ pub struct RemeshArgs {
     /// (angle defect over a third of the incident area), EXP 1 by default.
     #[arg(long)]
     pub density: Option<String>,
-    /// Insert sites where cells are not disks, until every cell is (at most 5 rounds);
-    /// the report says how many were added.
+    /// Insert sites where the closed-ball property fails (a cell that is not a disk, or two
+    /// cells meeting along more than one arc), optimise again, and repeat until the dual is
+    /// a valid manifold (at most 8 rounds); the report says how many sites were added.
     #[arg(long = "fix-topology")]
     pub fix_topology: bool,
     /// Output triangulation (OBJ, PLY or glTF/GLB by extension), written atomically.
@@ -102,6 +103,9 @@ pub struct RemeshArgs {
     #[arg(long)]
     pub repair: bool,
 }
+
+/// Rounds of `--fix-topology` (each adds a site to every offending cell).
+const MAX_FIX_ROUNDS: usize = 8;
 
 /// Farthest-point sampling: each new site is the centre of the face farthest (by the
 /// exact distance of its corners) from the sites so far; each step propagates only from
@@ -285,7 +289,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     };
     let mut added = 0usize;
     let mut runs: Vec<(Method, Outcome, f64)> = Vec::new();
-    for round in 0..6 {
+    for round in 0..=MAX_FIX_ROUNDS {
         runs.clear();
         for &method in &methods {
             let options = Options {
@@ -318,8 +322,21 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             runs.push((method, out, t.elapsed().as_secs_f64()));
         }
         let last = &runs.last().context("no run")?.1;
-        let bad = last.last.diagram.non_disk_cells();
-        if !args.fix_topology || bad.is_empty() || round == 5 {
+        // Cells that break the closed-ball property: not disks, or meeting another cell
+        // along more than one arc (a non-manifold dual edge or vertex).
+        let mut bad = last.last.diagram.non_disk_cells();
+        for p in last.last.diagram.dual().problems {
+            match p {
+                gvd::DualProblem::NonManifoldEdge { sites, .. } => bad.extend(sites),
+                gvd::DualProblem::NonManifoldVertex { site }
+                | gvd::DualProblem::SiteNotInDual { site } => bad.push(site),
+                gvd::DualProblem::DegenerateVertex { sites } => bad.extend(sites),
+                _ => {}
+            }
+        }
+        bad.sort_unstable();
+        bad.dedup();
+        if !args.fix_topology || bad.is_empty() || round == MAX_FIX_ROUNDS {
             break;
         }
         // Closed-ball repair (Liu et al. 2015): a new site in every non-disk cell, at its

@@ -280,3 +280,85 @@ fn remesh_errors_name_the_problem_and_write_nothing() {
     assert_eq!(code, 1);
     assert!(stderr.contains("nonexistent.obj"));
 }
+
+#[test]
+fn a_density_file_concentrates_sites_where_the_density_is_high() {
+    // Flat grid: density 9 on the left half (x < 0.5), 1 on the right. CVT point density
+    // goes as rho^(1/2) in 2D, so the left half should hold clearly more than half the
+    // sites (about 3/4 in the limit).
+    let dir = tempfile::tempdir().unwrap();
+    let grid = fixture("flat_grid.obj");
+    let (pos, mesh, _) = read_mesh(&grid);
+    let density = dir.path().join("rho.txt");
+    let text: String = pos
+        .iter()
+        .map(|p| if p.x < 0.5 { "9\n" } else { "1\n" })
+        .collect();
+    std::fs::write(&density, text).unwrap();
+    let out = dir.path().join("o.obj");
+    let sites = dir.path().join("s.csv");
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        grid.to_str().unwrap(),
+        "--sites",
+        "60",
+        "--method",
+        "lloyd",
+        "--max-iter",
+        "30",
+        "--density",
+        density.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--sites-out",
+        sites.to_str().unwrap(),
+    ]);
+    assert!(code == 0 || code == 3, "{stderr}");
+    let left = std::fs::read_to_string(&sites)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .filter(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            let s = SurfacePoint::new(&mesh, halfedge::FaceId(v[0] as u32), [v[1], v[2], v[3]]).unwrap();
+            s.position(&mesh, &pos).x < 0.5
+        })
+        .count();
+    assert!(left >= 38, "{left} of 60 sites on the dense half");
+    // A density file of the wrong length is an error naming the counts.
+    std::fs::write(&density, "1\n2\n").unwrap();
+    let (code, _, stderr) = icvt(&[
+        "remesh", grid.to_str().unwrap(), "--sites", "10", "--density", density.to_str().unwrap(),
+        "--out", out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("2 density values for 289 vertices"), "{stderr}");
+}
+
+#[test]
+fn fix_topology_inserts_sites_until_the_genus_three_dual_is_a_closed_manifold() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.obj");
+    let report = dir.path().join("r.json");
+    let input = fixture("genus3.obj");
+    // Without the fix: too few sites for genus 3, reported, exit code 3.
+    let (code, _, _) = icvt(&[
+        "remesh", input.to_str().unwrap(), "--sites", "8", "--max-iter", "5", "--quiet",
+        "--out", out.to_str().unwrap(), "--report", report.to_str().unwrap(),
+    ]);
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(code, 3);
+    assert!(!r["output"]["non_disk_cells"].as_array().unwrap().is_empty());
+    // With it: sites are added and the output is a closed genus-3 manifold.
+    let (code, _, stderr) = icvt(&[
+        "remesh", input.to_str().unwrap(), "--sites", "8", "--max-iter", "5", "--quiet",
+        "--fix-topology", "--out", out.to_str().unwrap(), "--report", report.to_str().unwrap(),
+    ]);
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(code, 0, "{stderr} {}", r["output"]);
+    assert!(r["sites_added"].as_u64().unwrap() > 0);
+    assert!(r["output"]["non_disk_cells"].as_array().unwrap().is_empty());
+    assert_eq!(r["output"]["genus"], 3);
+    assert_eq!(r["output"]["manifold"], true);
+}

@@ -1,0 +1,86 @@
+//! The diagram on every shared closed mesh: cell areas sum to the mesh area, and points of
+//! every cell's pieces are nearest to their own site (up to the chord tolerance of curved
+//! bisectors). Needs `../shared` beside the checkout: prints SKIPPED without it, fails under
+//! CI=true.
+
+use halfedge::io::read_path;
+use halfedge::{FaceId, SurfacePoint};
+use ich::{GeodesicSolver, Options};
+use std::path::{Path, PathBuf};
+
+fn shared_dir() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
+    if dir.join("meshes").is_dir() {
+        return Some(dir);
+    }
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!("../shared is missing at {} and CI=true", dir.display());
+    }
+    eprintln!("SKIPPED: ../shared not found at {}", dir.display());
+    None
+}
+
+#[test]
+fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_mesh() {
+    let Some(shared) = shared_dir() else { return };
+    let names = [
+        "bunny", "kitten", "kitten_small", "fertility", "eight", "eight_small", "spot",
+        "rocker_arm", "dragon", "lion_reference", "horse", "turbineblade",
+    ];
+    for name in names {
+        let soup = read_path(shared.join("meshes").join(format!("{name}.obj"))).unwrap();
+        let (mesh, geom) = soup.to_mesh().unwrap();
+        // 500 sites at deterministic pseudo-random face points.
+        let mut state = 99u64;
+        let mut next = || {
+            state = state.wrapping_add(0x9e3779b97f4a7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let sites: Vec<SurfacePoint> = (0..500)
+            .map(|_| {
+                let f = ((next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
+                let (a, b) = (next(), next());
+                let (a, b) = if a + b > 1.0 { (1.0 - a, 1.0 - b) } else { (a, b) };
+                SurfacePoint { face: FaceId(f), bary: [1.0 - a - b, a, b] }
+            })
+            .collect();
+        let options = Options { keep_windows: true, ..Options::default() };
+        let field = GeodesicSolver::new(&mesh, &geom).solve(&sites, &options).unwrap();
+        let t = std::time::Instant::now();
+        let d = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
+        let secs = t.elapsed().as_secs_f64();
+        let total: f64 = d.cells.iter().map(|c| c.area).sum();
+        let area = geom.total_area();
+        let rel = (total - area).abs() / area;
+        assert!(rel < 1e-12, "{name}: cell areas sum to {total} vs {area} (rel {rel:e})");
+        let edge = geom.mean_edge_length();
+        let tol = 2.0 * gvd::Options::default().chord_tolerance * edge + 1e-12 * edge;
+        let mut worst: f64 = 0.0;
+        let mut cands = Vec::new();
+        for (i, p) in d.pieces.iter().enumerate() {
+            let w = [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]][i % 3];
+            let bary: [f64; 3] = std::array::from_fn(|j| (0..3).map(|k| w[k] * p.bary[k][j]).sum());
+            let q = SurfacePoint { face: p.face, bary };
+            let best = field.query(&mesh, &geom, &q).unwrap().distance;
+            field.candidates(&mesh, &geom, &q, &mut cands);
+            let own = cands
+                .iter()
+                .find(|c| c.source == p.cell as usize)
+                .map_or(f64::INFINITY, |c| c.distance);
+            worst = worst.max((own - best) / edge);
+            assert!(own <= best + tol, "{name}: a piece of cell {} is nearer to another site by {:e}", p.cell, own - best);
+        }
+        let dual = d.dual();
+        eprintln!(
+            "{name}: 500 sites, diagram {secs:.3}s, area rel err {rel:.1e}, worst own-site excess {worst:.1e} edges, \
+             stats {:?}, dual genus {:?} manifold {} problems {}",
+            d.stats,
+            dual.genus,
+            dual.manifold,
+            dual.problems.len()
+        );
+    }
+}
