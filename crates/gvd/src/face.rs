@@ -261,15 +261,32 @@ impl FaceCtx<'_, '_> {
             self.split(corners, labels, edges, depth);
             return;
         }
-        // Depth limit: one cell by the centroid's label (reported as approximate).
+        // Depth limit: a fan from the centroid over every boundary point, each fan triangle
+        // labelled by the nearest site at its own centroid (reported as approximate; the
+        // error is bounded by the triangle's size, which is 3^-depth of the face's).
         self.out.approximate += 1;
         let cb = [
             (corners[0].bary[0] + corners[1].bary[0] + corners[2].bary[0]) / 3.0,
             (corners[0].bary[1] + corners[1].bary[1] + corners[2].bary[1]) / 3.0,
             (corners[0].bary[2] + corners[1].bary[2] + corners[2].bary[2]) / 3.0,
         ];
-        let l = self.label(cb);
-        self.polygon(&items.iter().map(|it| it.0).collect::<Vec<_>>(), l);
+        let centre = Pt {
+            bary: cb,
+            key: self.face_key(cb),
+        };
+        let ring: Vec<Pt> = items.iter().map(|it| it.0).collect();
+        for i in 0..ring.len() {
+            let (p, q) = (ring[i], ring[(i + 1) % ring.len()]);
+            if p.key == q.key {
+                continue;
+            }
+            let c: [f64; 3] = std::array::from_fn(|j| (cb[j] + p.bary[j] + q.bary[j]) / 3.0);
+            let l = self.label(c);
+            self.out.pieces.push(RawPiece {
+                cell: l,
+                corners: [centre, p, q],
+            });
+        }
         let mut seq: Vec<u32> = items.iter().map(|it| it.1).collect();
         seq.dedup();
         while seq.len() > 1 && seq.first() == seq.last() {
@@ -382,17 +399,40 @@ impl FaceCtx<'_, '_> {
         let node_pt = |n: usize, branches: &[(Pt, Vec<u32>)]| {
             if n < m { pt(n) } else { branches[n - m].0 }
         };
-        // Trace every curve.
+        // Trace every curve, and check each chord: just left of its midpoint the nearest
+        // site must not be the right-hand cell while just right of it is the left-hand one
+        // (a curve traced onto the wrong branch); a failed check splits the triangle.
         let mut traced: Vec<Vec<Pt>> = Vec::with_capacity(links.len());
+        let mut curves = Vec::with_capacity(links.len());
         for &(a, b, left, right) in &links {
             let (p, q) = (node_pt(a, &branches), node_pt(b, &branches));
             let c = self.curve(p, q, left, right, corners);
             let mut pts = vec![p];
             pts.extend(c.iter().copied());
             pts.push(q);
-            self.out.curves.push(RawCurve { left, right, pts });
+            for w in pts.windows(2) {
+                let (u, v) = (self.to2d(w[0].bary), self.to2d(w[1].bary));
+                let d = [v[0] - u[0], v[1] - u[1]];
+                let len = d[0].hypot(d[1]);
+                if !(len > 0.0) {
+                    continue;
+                }
+                let mid = [0.5 * (u[0] + v[0]), 0.5 * (u[1] + v[1])];
+                let off = 1e-3 * len;
+                let nl = [mid[0] - d[1] / len * off, mid[1] + d[0] / len * off];
+                let nr = [mid[0] + d[1] / len * off, mid[1] - d[0] / len * off];
+                let (bl, br) = (self.to_bary(nl), self.to_bary(nr));
+                if bl.iter().chain(&br).any(|&x| x < 0.0) {
+                    continue;
+                }
+                if self.label(bl) == right && self.label(br) == left {
+                    return false;
+                }
+            }
+            curves.push(RawCurve { left, right, pts });
             traced.push(c);
         }
+        self.out.curves.extend(curves);
         // The curve at each switch.
         let mut at_switch = vec![usize::MAX; m];
         for (ci, &(a, b, _, _)) in links.iter().enumerate() {
@@ -627,23 +667,59 @@ impl FaceCtx<'_, '_> {
         if gm == 0.0 {
             return;
         }
-        // The root lies where the sign changes; m's sign picks the side.
-        let (lo, hi) = if gm.signum() != g0.signum() && !g0.is_nan() {
-            (s0, 0.0)
+        // The root lies where the sign changes; m's sign picks the side. False position on
+        // d_a − d_b first; its root counts only if a and b tie there as the nearest sites
+        // (a candidate pruned away can fake a sign change).
+        let bracket = if gm.signum() != g0.signum() && !g0.is_nan() {
+            Some((s0, 0.0))
         } else if gm.signum() != g1.signum() && !g1.is_nan() {
-            (0.0, s1)
+            Some((0.0, s1))
         } else {
-            return;
+            None
         };
-        let (glo, ghi) = (g(self, lo), g(self, hi));
-        let xtol = 1e-15 * len;
-        let ftol = 1e-5 * self.tie_tol;
-        let (lo, hi) = root(|t| g(self, t), lo, hi, glo, ghi, xtol, ftol);
-        // Only a true tie of a and b as the nearest sites is a bisector point.
-        g(self, 0.5 * (lo + hi));
-        if !self.ev.last_is_tie(self.tie_tol) {
-            return;
+        let mut found = None;
+        if let Some((lo, hi)) = bracket {
+            let (glo, ghi) = (g(self, lo), g(self, hi));
+            let xtol = 1e-15 * len;
+            let ftol = 1e-5 * self.tie_tol;
+            let (lo, hi) = root(|t| g(self, t), lo, hi, glo, ghi, xtol, ftol);
+            g(self, 0.5 * (lo + hi));
+            if self.ev.last_is_tie(self.tie_tol) {
+                found = Some((lo, hi));
+            }
         }
+        if found.is_none() {
+            // Sample the normal for an a | b label change nearest m and bisect the label.
+            let n = 16;
+            let ss: Vec<f64> = (0..=n)
+                .map(|i| s0 + (s1 - s0) * i as f64 / n as f64)
+                .collect();
+            let labels: Vec<u32> = ss
+                .iter()
+                .map(|&t| self.label(self.to_bary(at(t))))
+                .collect();
+            let mut best: Option<(f64, usize)> = None;
+            for i in 0..n {
+                let pair = (labels[i], labels[i + 1]);
+                if pair == (a, b) || pair == (b, a) {
+                    let dist = (0.5 * (ss[i] + ss[i + 1])).abs();
+                    if best.is_none_or(|(d, _)| dist < d) {
+                        best = Some((dist, i));
+                    }
+                }
+            }
+            let Some((_, i)) = best else { return };
+            let la = labels[i];
+            let (lo, hi, _) = bisect(
+                |t| self.ev.label(f, self.to_bary(at(t))),
+                ss[i],
+                ss[i + 1],
+                la,
+                labels[i + 1],
+            );
+            found = Some((lo, hi));
+        }
+        let Some((lo, hi)) = found else { return };
         let s = 0.5 * (lo + hi);
         let x = at(s);
         if s.abs() <= self.chord_tol || s.abs() > 0.5 * len {
@@ -691,7 +767,25 @@ impl FaceCtx<'_, '_> {
                 ],
             ))
         };
-        let (mut r, mut j) = eval(self, x)?;
+        // Start at the centroid of the bisector points; where one of the sites reaches only
+        // a sliver of the triangle (no candidate at the centroid), start from the bisector
+        // points themselves, nudged towards the centroid, where all of them are close.
+        let centroid = x;
+        let mut starts = vec![centroid];
+        for s in start {
+            let p = self.to2d(s.bary);
+            for w in [0.999, 0.99, 0.9] {
+                starts.push([
+                    w * p[0] + (1.0 - w) * centroid[0],
+                    w * p[1] + (1.0 - w) * centroid[1],
+                ]);
+            }
+        }
+        let (mut r, mut j) = starts.iter().find_map(|&s0| {
+            let v = eval(self, s0)?;
+            x = s0;
+            Some(v)
+        })?;
         for _ in 0..80 {
             let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
             if !(det.abs() > 1e-300) {
@@ -759,10 +853,12 @@ impl FaceCtx<'_, '_> {
 /// Non-crossing pairing of the bisector points around a boundary: point `i` (labels
 /// `x | y`) pairs with a later `j` (`y | x`) when everything between them pairs up too.
 /// Returns each point's partner and the unpaired points in order, trying every rotation
-/// and keeping the one with the fewest unpaired points.
+/// and keeping the one with the fewest unpaired points; `None` when two different pairings
+/// are equally good.
 fn match_switches(lab: &[(u32, u32)]) -> Option<(Vec<Option<usize>>, Vec<usize>)> {
     let m = lab.len();
     let mut best: Option<(Vec<Option<usize>>, Vec<usize>)> = None;
+    let mut ambiguous = false;
     for rot in 0..m.max(1) {
         let mut partner = vec![None; m];
         let mut stack: Vec<usize> = Vec::new();
@@ -781,12 +877,19 @@ fn match_switches(lab: &[(u32, u32)]) -> Option<(Vec<Option<usize>>, Vec<usize>)
         }
         let mut rest: Vec<usize> = (0..m).filter(|&n| partner[n].is_none()).collect();
         rest.sort_unstable();
-        if best.as_ref().is_none_or(|b| rest.len() < b.1.len()) {
-            best = Some((partner, rest));
+        match &best {
+            Some(b) if rest.len() == b.1.len() && partner != b.0 => ambiguous = true,
+            Some(b) if rest.len() >= b.1.len() => {}
+            _ => {
+                best = Some((partner, rest));
+                ambiguous = false;
+            }
         }
-        if best.as_ref().is_some_and(|b| b.1.is_empty()) {
-            break;
-        }
+    }
+    // Two different pairings of the same quality (the same two cells crossing the
+    // triangle twice): the labels alone cannot tell; the caller splits the triangle.
+    if ambiguous {
+        return None;
     }
     best
 }

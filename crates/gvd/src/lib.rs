@@ -80,7 +80,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             chord_tolerance: 1e-6,
-            edge_samples: 3,
+            edge_samples: 7,
             max_depth: 6,
         }
     }
