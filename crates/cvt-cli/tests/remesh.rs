@@ -321,7 +321,8 @@ fn a_density_file_concentrates_sites_where_the_density_is_high() {
         .skip(1)
         .filter(|l| {
             let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-            let s = SurfacePoint::new(&mesh, halfedge::FaceId(v[0] as u32), [v[1], v[2], v[3]]).unwrap();
+            let s = SurfacePoint::new(&mesh, halfedge::FaceId(v[0] as u32), [v[1], v[2], v[3]])
+                .unwrap();
             s.position(&mesh, &pos).x < 0.5
         })
         .count();
@@ -329,11 +330,20 @@ fn a_density_file_concentrates_sites_where_the_density_is_high() {
     // A density file of the wrong length is an error naming the counts.
     std::fs::write(&density, "1\n2\n").unwrap();
     let (code, _, stderr) = icvt(&[
-        "remesh", grid.to_str().unwrap(), "--sites", "10", "--density", density.to_str().unwrap(),
-        "--out", out.to_str().unwrap(),
+        "remesh",
+        grid.to_str().unwrap(),
+        "--sites",
+        "10",
+        "--density",
+        density.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 1);
-    assert!(stderr.contains("2 density values for 289 vertices"), "{stderr}");
+    assert!(
+        stderr.contains("2 density values for 289 vertices"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -344,16 +354,35 @@ fn fix_topology_inserts_sites_until_the_genus_three_dual_is_a_closed_manifold() 
     let input = fixture("genus3.obj");
     // Without the fix: too few sites for genus 3, reported, exit code 3.
     let (code, _, _) = icvt(&[
-        "remesh", input.to_str().unwrap(), "--sites", "8", "--max-iter", "5", "--quiet",
-        "--out", out.to_str().unwrap(), "--report", report.to_str().unwrap(),
+        "remesh",
+        input.to_str().unwrap(),
+        "--sites",
+        "8",
+        "--max-iter",
+        "5",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
     ]);
     let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert_eq!(code, 3);
     assert!(!r["output"]["non_disk_cells"].as_array().unwrap().is_empty());
     // With it: sites are added and the output is a closed genus-3 manifold.
     let (code, _, stderr) = icvt(&[
-        "remesh", input.to_str().unwrap(), "--sites", "8", "--max-iter", "5", "--quiet",
-        "--fix-topology", "--out", out.to_str().unwrap(), "--report", report.to_str().unwrap(),
+        "remesh",
+        input.to_str().unwrap(),
+        "--sites",
+        "8",
+        "--max-iter",
+        "5",
+        "--quiet",
+        "--fix-topology",
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
     ]);
     let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert_eq!(code, 0, "{stderr} {}", r["output"]);
