@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::{Result, bail};
 
 mod fixtures;
+mod gallery;
 
 const HELP: &str = "\
 cargo xtask <command> [options]
@@ -15,6 +16,12 @@ Commands:
       Write the deterministic procedural test meshes into DIR (default: <workspace>/fixtures).
       With --check, regenerate into a scratch directory and fail if DIR differs (byte for
       byte, or in its set of files) instead of writing.
+  gallery [--out DIR] [--meshes DIR]
+      Build the release icvt binary and draw the pictures of docs/gallery into DIR (default:
+      <workspace>/docs/gallery): CVT cells and remeshed dual of the shared bunny (from DIR
+      given by --meshes, default <workspace>/../shared/meshes; the genus3 fixture when it is
+      missing), the spring's remesh close-up, a geodesic distance map and the L-BFGS vs
+      Lloyd convergence plot. Each icvt command is printed as it runs.
   help, --help, -h
       Print this text.
 ";
@@ -37,8 +44,33 @@ fn run(args: &[String]) -> Result<()> {
             Ok(())
         }
         Some("fixtures") => fixtures_cmd(&args[1..]),
+        Some("gallery") => gallery_cmd(&args[1..]),
         Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
     }
+}
+
+fn gallery_cmd(args: &[String]) -> Result<()> {
+    let mut out = gallery::default_dir();
+    let mut meshes = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => match it.next() {
+                Some(dir) => out = PathBuf::from(dir),
+                None => bail!("--out needs a directory"),
+            },
+            "--meshes" => match it.next() {
+                Some(dir) => meshes = Some(PathBuf::from(dir)),
+                None => bail!("--meshes needs a directory"),
+            },
+            "--help" | "-h" => {
+                print!("{HELP}");
+                return Ok(());
+            }
+            other => bail!("unknown option `{other}` for `gallery`\n\n{HELP}"),
+        }
+    }
+    gallery::run(&out, meshes)
 }
 
 fn fixtures_cmd(args: &[String]) -> Result<()> {

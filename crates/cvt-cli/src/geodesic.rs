@@ -26,6 +26,17 @@ pub struct GeodesicArgs {
     /// and `source` vertex properties when the name ends in `.ply`.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Draw a picture of the distances (PNG): a colour map (viridis, 0 at the nearest
+    /// source to the largest distance) with iso-lines, the sources as black dots.
+    #[arg(long, value_name = "FILE.png")]
+    pub preview: Option<PathBuf>,
+    /// Number of iso-lines in --preview, evenly spaced between 0 and the largest distance
+    /// (0 for none).
+    #[arg(long, default_value_t = 10)]
+    pub iso: usize,
+    /// Camera and size of --preview.
+    #[command(flatten)]
+    pub view: crate::render::ViewArgs,
     /// Print a JSON summary (vertices, max_distance, time_s, at) on stdout.
     #[arg(long)]
     pub json: bool,
@@ -37,6 +48,15 @@ pub struct GeodesicArgs {
 
 /// Runs `icvt geodesic`.
 pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
+    let view = args.view.options()?;
+    if let Some(p) = &args.preview {
+        crate::render::check_png(p, "--preview")?;
+    }
+    anyhow::ensure!(
+        args.iso <= 1000,
+        "--iso {}: at most 1000 iso-lines",
+        args.iso
+    );
     let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
     let sources = args
         .sources
@@ -93,6 +113,32 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
             })
             .with_context(|| format!("writing {}", out.display()))?;
         }
+    }
+
+    if let Some(p) = &args.preview {
+        let positions = soup.positions();
+        let mut scene =
+            crate::render::scalar_scene(&positions, mesh.triangles(), field.distances());
+        scene.scalar_range = Some((
+            0.0,
+            field
+                .distances()
+                .iter()
+                .copied()
+                .filter(|d| d.is_finite())
+                .fold(0.0, f64::max),
+        ));
+        scene.add_iso_lines(args.iso, 0.9);
+        for s in &sources {
+            let [a, b, c] = mesh.face_vertices(s.face).map(|v| positions[v.idx()]);
+            scene.markers.push(crate::render::Marker {
+                p: s.position(&mesh, &positions),
+                normal: crate::render::face_normal(&[a, b, c]),
+                color: [0, 0, 0],
+                radius: 3.5,
+            });
+        }
+        crate::render::preview(p, &scene, &view)?;
     }
 
     let max_distance = field

@@ -5,8 +5,11 @@
 mod geodesic;
 mod info;
 mod input;
+mod plot;
 mod quality;
 mod remesh;
+mod render;
+mod render_cmd;
 mod sites;
 mod voronoi;
 
@@ -45,6 +48,10 @@ enum Command {
     /// it was written but has problems (non-disk cells, non-manifold edges: see the
     /// report), 1 on errors.
     Remesh(remesh::RemeshArgs),
+    /// A picture (PNG) of any mesh, drawn offscreen: the surface shaded with a headlight,
+    /// in the file's colours (PLY vertex or face colours), or a per-vertex scalar from
+    /// --scalar as a colour map with iso-lines, or plain grey; optionally its wireframe.
+    Render(render_cmd::RenderArgs),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +62,7 @@ fn main() -> ExitCode {
         Command::Quality(args) => quality::run(&args),
         Command::Voronoi(args) => voronoi::run(&args),
         Command::Remesh(args) => remesh::run(&args),
+        Command::Render(args) => render_cmd::run(&args),
     };
     match result {
         Ok(code) => code,

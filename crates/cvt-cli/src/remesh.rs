@@ -32,6 +32,11 @@ pub enum MethodArg {
     Lbfgs,
     /// Both from the same start; both are reported, the output comes from L-BFGS.
     Both,
+    /// The paper's route through L-BFGS-B (the `lbfgsb` crate): fixed base points, tangent
+    /// offsets optimised, restarted when offsets pass half a cell. Needs icvt built with
+    /// `--features lbfgsb` (which needs libclang).
+    #[value(name = "lbfgsb")]
+    LbfgsB,
 }
 
 /// Lloyd's centre.
@@ -87,13 +92,31 @@ pub struct RemeshArgs {
     /// Output triangulation (OBJ, PLY or glTF/GLB by extension), written atomically.
     #[arg(long)]
     pub out: PathBuf,
+    /// Mark the irregular vertices of the output: vertex colours (grey where the valence
+    /// is 6 or the vertex is on the boundary, blue below 6, red above) in OBJ, PLY and
+    /// glTF, and a `valence` vertex property in PLY (`_VALENCE` in glTF).
+    #[arg(long = "mark-irregular")]
+    pub mark_irregular: bool,
+    /// Draw a picture of the output (PNG): the triangulation shaded, its wireframe over it,
+    /// and the irregular vertices as dots (blue: valence below 6, red: above).
+    #[arg(long, value_name = "FILE.png")]
+    pub preview: Option<PathBuf>,
+    /// Plot the convergence (SVG): energy relative to the start and gradient norm (log
+    /// scale) against diagram evaluations, Lloyd and L-BFGS on the same axes with
+    /// --method both.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Camera and size of --preview.
+    #[command(flatten)]
+    pub view: crate::render::ViewArgs,
     /// Write a JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// Write the final sites as CSV `face,b0,b1,b2`.
     #[arg(long = "sites-out")]
     pub sites_out: Option<PathBuf>,
-    /// Write the final cells as a PLY of pieces with a per-face `cell` property.
+    /// Write the final cells as pieces coloured by cell (see `icvt voronoi --out`): PLY with
+    /// a per-face `cell` property, or glTF/GLB with per-vertex colours for any viewer.
     #[arg(long = "cells-out")]
     pub cells_out: Option<PathBuf>,
     /// No progress bar or summary on stderr.
@@ -217,6 +240,41 @@ fn density(spec: &str, mesh: &Mesh, geometry: &IntrinsicGeometry) -> anyhow::Res
     Ok(values)
 }
 
+/// The valence (number of distinct neighbours) of every interior vertex of the
+/// triangles; `None` on the boundary and for unused vertices.
+fn valences(n: usize, triangles: &[[u32; 3]]) -> Vec<Option<u32>> {
+    let mut edges: Vec<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
+        .filter(|&(a, b)| a != b && (b as usize) < n)
+        .collect();
+    edges.sort_unstable();
+    let mut valence = vec![0u32; n];
+    let mut boundary = vec![false; n];
+    for run in edges.chunk_by(|x, y| x == y) {
+        let (a, b) = run[0];
+        valence[a as usize] += 1;
+        valence[b as usize] += 1;
+        if run.len() == 1 {
+            boundary[a as usize] = true;
+            boundary[b as usize] = true;
+        }
+    }
+    (0..n)
+        .map(|v| (valence[v] > 0 && !boundary[v]).then_some(valence[v]))
+        .collect()
+}
+
+/// The mark of an irregular valence: blue below 6, red above; `None` for regular and
+/// boundary vertices.
+fn valence_color(valence: Option<u32>) -> Option<[u8; 3]> {
+    match valence {
+        Some(v) if v < 6 => Some([40, 90, 230]),
+        Some(v) if v > 6 => Some([220, 40, 40]),
+        _ => None,
+    }
+}
+
 /// JSON of one run.
 fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
     let its = &out.iterations;
@@ -243,6 +301,13 @@ fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
 /// Runs `icvt remesh`.
 pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     let t0 = Instant::now();
+    let view = args.view.options()?;
+    if let Some(p) = &args.preview {
+        crate::render::check_png(p, "--preview")?;
+    }
+    if let Some(p) = &args.plot {
+        crate::plot::check_svg(p)?;
+    }
     let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
     anyhow::ensure!(
         args.max_iter <= 100_000,
@@ -286,6 +351,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         MethodArg::Lloyd => vec![Method::Lloyd],
         MethodArg::Lbfgs => vec![Method::Lbfgs],
         MethodArg::Both => vec![Method::Lloyd, Method::Lbfgs],
+        MethodArg::LbfgsB => vec![Method::LbfgsB],
     };
     let mut added = 0usize;
     let mut runs: Vec<(Method, Outcome, f64)> = Vec::new();
@@ -387,13 +453,64 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|s| s.position(&mesh, &positions))
         .collect();
-    write_path(
-        &args.out,
-        &site_pos,
-        &dual.triangles,
-        &Attributes::default(),
-    )
-    .with_context(|| format!("writing {}", args.out.display()))?;
+    let valence = valences(site_pos.len(), &dual.triangles);
+    let attributes = if args.mark_irregular {
+        Attributes {
+            vertex_colors: Some(
+                valence
+                    .iter()
+                    .map(|v| valence_color(*v).unwrap_or([200, 200, 200]))
+                    .collect(),
+            ),
+            vertex_values: vec![(
+                "valence".into(),
+                halfedge::io::Values::I32(
+                    valence.iter().map(|v| v.map_or(-1, |x| x as i32)).collect(),
+                ),
+            )],
+            ..Attributes::default()
+        }
+    } else {
+        Attributes::default()
+    };
+    write_path(&args.out, &site_pos, &dual.triangles, &attributes)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    if let Some(p) = &args.preview {
+        let mut scene =
+            crate::render::Scene::surface(&site_pos, &dual.triangles, crate::render::SURFACE);
+        scene.add_wireframe(&site_pos, &dual.triangles, [30, 30, 30], 0.8);
+        let normals = crate::render::vertex_normals(&site_pos, &dual.triangles);
+        for (i, v) in valence.iter().enumerate() {
+            if let Some(color) = valence_color(*v) {
+                scene.markers.push(crate::render::Marker {
+                    p: site_pos[i],
+                    normal: normals[i],
+                    color,
+                    radius: 2.2,
+                });
+            }
+        }
+        crate::render::preview(p, &scene, &view)?;
+    }
+    if let Some(p) = &args.plot {
+        let name = |m: &Method| match m {
+            Method::Lloyd => "Lloyd",
+            Method::Lbfgs => "L-BFGS",
+            Method::LbfgsB => "L-BFGS-B",
+        };
+        let series: Vec<(&str, &[Iteration])> = runs
+            .iter()
+            .map(|(m, o, _)| (name(m), o.iterations.as_slice()))
+            .collect();
+        let title = format!(
+            "{}: {} sites",
+            args.mesh
+                .file_name()
+                .map_or("mesh".into(), |n| n.to_string_lossy()),
+            out.sites.len()
+        );
+        crate::plot::write_plot(p, &series, &title)?;
+    }
     if let Some(p) = &args.sites_out {
         write_atomic(p, |w| {
             writeln!(w, "face,b0,b1,b2")?;
@@ -414,6 +531,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     let method_name = |m: &Method| match m {
         Method::Lloyd => "lloyd",
         Method::Lbfgs => "lbfgs",
+        Method::LbfgsB => "lbfgsb",
     };
     let mut report = run_json(out, method_name(method), total);
     let obj = report.as_object_mut().context("report")?;

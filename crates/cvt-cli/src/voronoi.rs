@@ -28,8 +28,9 @@ pub struct VoronoiArgs {
     pub seed: u64,
     /// Write the cells: every piece of the diagram as a triangle, with a per-face `cell`
     /// property (site index, -1 where no site reaches) and per-face colours that differ
-    /// between neighbouring cells. PLY keeps both (glTF keeps the colours and `_cell`;
-    /// OBJ only the geometry).
+    /// between neighbouring cells. PLY keeps both; glTF/GLB (`cells.glb`) keeps the
+    /// colours as per-vertex `COLOR_0`, each piece with its own three vertices, so any
+    /// viewer shows the cells, and `_CELL`; OBJ only the geometry.
     #[arg(long, value_name = "CELLS.ply")]
     pub out: PathBuf,
     /// Write the dual triangulation: one vertex per site in site order (at the site's
@@ -39,6 +40,13 @@ pub struct VoronoiArgs {
     /// Print a JSON report on stdout instead of the text summary.
     #[arg(long)]
     pub json: bool,
+    /// Draw a picture of the diagram (PNG): the cells in their colours (neighbours never
+    /// share one), the bisectors as dark lines and the sites as black dots.
+    #[arg(long, value_name = "FILE.png")]
+    pub preview: Option<PathBuf>,
+    /// Camera and size of --preview.
+    #[command(flatten)]
+    pub view: crate::render::ViewArgs,
     /// Repair the mesh first (see `icvt info --repair`); face indices of a sites file
     /// then refer to the repaired mesh.
     #[arg(long)]
@@ -135,19 +143,102 @@ fn cell_adjacency(diagram: &gvd::Diagram) -> Vec<BTreeSet<u32>> {
     adj
 }
 
-/// Greedy colouring in site order: each cell takes the first colour index none of its
-/// already coloured neighbours has. Deterministic, and neighbours never share a colour.
+/// Greedy colouring in site order: each cell takes, among the palette colours none of its
+/// already coloured neighbours has, the one used least so far (the lowest on ties), so
+/// that the palette is spread evenly; only a cell whose neighbours took every palette
+/// colour goes beyond it (the first index none of them has). Deterministic, and
+/// neighbours never share a colour.
 fn greedy_coloring(adj: &[BTreeSet<u32>]) -> Vec<usize> {
     let mut colors = vec![usize::MAX; adj.len()];
+    let mut used = [0usize; PALETTE.len()];
     for i in 0..adj.len() {
         let taken: BTreeSet<usize> = adj[i]
             .iter()
             .map(|&j| colors[j as usize])
             .filter(|&c| c != usize::MAX)
             .collect();
-        colors[i] = (0..).find(|c| !taken.contains(c)).unwrap_or(0);
+        let pick = (0..PALETTE.len())
+            .filter(|c| !taken.contains(c))
+            .min_by_key(|&c| (used[c], c))
+            .unwrap_or_else(|| (0..).find(|c| !taken.contains(c)).unwrap_or(0));
+        if pick < PALETTE.len() {
+            used[pick] += 1;
+        }
+        colors[i] = pick;
     }
     colors
+}
+
+/// The colour of every cell (site order): neighbouring cells never share one. The same
+/// colours go to the cells file and to the preview.
+pub(crate) fn cell_colors(diagram: &gvd::Diagram) -> Vec<[u8; 3]> {
+    let mut extra = Vec::new();
+    greedy_coloring(&cell_adjacency(diagram))
+        .into_iter()
+        .map(|k| color(k, &mut extra))
+        .collect()
+}
+
+/// The colour of a piece's cell.
+fn piece_color(cell: u32, colors: &[[u8; 3]]) -> [u8; 3] {
+    if cell == gvd::UNREACHED {
+        UNREACHED_COLOR
+    } else {
+        colors
+            .get(cell as usize)
+            .copied()
+            .unwrap_or(UNREACHED_COLOR)
+    }
+}
+
+/// A picture of the diagram: the pieces in their cell colours, the bisectors as dark
+/// lines and the sites as black dots.
+pub(crate) fn diagram_scene(
+    mesh: &Mesh,
+    positions: &[glam::DVec3],
+    diagram: &gvd::Diagram,
+) -> crate::render::Scene {
+    use crate::render::{Marker, Scene, Segment, Tri, TriPaint, face_normal, is_closed};
+    let colors = cell_colors(diagram);
+    let normal_of = |f: halfedge::FaceId| {
+        face_normal(&mesh.face_vertices(f).map(|v| positions[v.idx()])).normalize_or_zero()
+    };
+    let point = |q: u32| diagram.points[q as usize].position(mesh, positions);
+    let mut scene = Scene {
+        closed: is_closed(mesh.triangles()),
+        ..Scene::default()
+    };
+    for p in &diagram.pieces {
+        let [a, b, c] = p.points;
+        if a == b || b == c || a == c {
+            continue;
+        }
+        scene.triangles.push(Tri {
+            p: p.points.map(point),
+            paint: TriPaint::Color(piece_color(p.cell, &colors)),
+        });
+    }
+    for b in &diagram.bisectors {
+        for w in b.points.windows(2) {
+            let n = normal_of(diagram.points[w[0] as usize].face)
+                + normal_of(diagram.points[w[1] as usize].face);
+            scene.segments.push(Segment {
+                p: [point(w[0]), point(w[1])],
+                normal: n,
+                color: [30, 30, 30],
+                width: 1.6,
+            });
+        }
+    }
+    for s in &diagram.sites {
+        scene.markers.push(Marker {
+            p: s.position(mesh, positions),
+            normal: normal_of(s.face),
+            color: [0, 0, 0],
+            radius: 3.0,
+        });
+    }
+    scene
 }
 
 fn check_writable(path: &Path, what: &str) -> anyhow::Result<()> {
@@ -166,14 +257,13 @@ fn cells_mesh(
     mesh: &Mesh,
     positions: &[glam::DVec3],
     diagram: &gvd::Diagram,
-    colors: &[usize],
+    colors: &[[u8; 3]],
 ) -> (Vec<glam::DVec3>, Vec<[u32; 3]>, Attributes) {
     let mut index = vec![u32::MAX; diagram.points.len()];
     let mut out_positions = Vec::new();
     let mut faces = Vec::with_capacity(diagram.pieces.len());
     let mut cells = Vec::with_capacity(diagram.pieces.len());
     let mut face_colors = Vec::with_capacity(diagram.pieces.len());
-    let mut extra = Vec::new();
     for p in &diagram.pieces {
         let [a, b, c] = p.points;
         if a == b || b == c || a == c {
@@ -188,12 +278,11 @@ fn cells_mesh(
             *slot
         });
         faces.push(tri);
+        face_colors.push(piece_color(p.cell, colors));
         if p.cell == gvd::UNREACHED || p.cell as usize >= colors.len() {
             cells.push(-1);
-            face_colors.push(UNREACHED_COLOR);
         } else {
             cells.push(p.cell as i32);
-            face_colors.push(color(colors[p.cell as usize], &mut extra));
         }
     }
     let attributes = Attributes {
@@ -209,7 +298,7 @@ fn cells_mesh(
 pub(crate) struct CellsWritten {
     /// Triangles (pieces) written.
     pub pieces: usize,
-    /// Distinct colours used.
+    /// Distinct colours given to cells.
     pub colors: usize,
 }
 
@@ -229,13 +318,13 @@ pub(crate) fn write_cells(
     positions: &[glam::DVec3],
     diagram: &gvd::Diagram,
 ) -> anyhow::Result<CellsWritten> {
-    let colors = greedy_coloring(&cell_adjacency(diagram));
+    let colors = cell_colors(diagram);
     let (cell_positions, faces, attributes) = cells_mesh(mesh, positions, diagram, &colors);
     write_path(path, &cell_positions, &faces, &attributes)
         .with_context(|| format!("writing the cells to {}", path.display()))?;
     Ok(CellsWritten {
         pieces: faces.len(),
-        colors: colors.iter().map(|&c| c + 1).max().unwrap_or(0),
+        colors: colors.iter().collect::<BTreeSet<_>>().len(),
     })
 }
 
@@ -244,6 +333,10 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
     check_writable(&args.out, "--out")?;
     if let Some(d) = &args.dual {
         check_writable(d, "--dual")?;
+    }
+    let view = args.view.options()?;
+    if let Some(p) = &args.preview {
+        crate::render::check_png(p, "--preview")?;
     }
     let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
     let sites = parse_sites_arg(&args.sites, &mesh, &geometry, args.seed)?;
@@ -278,6 +371,9 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
             &Attributes::default(),
         )
         .with_context(|| format!("writing the dual to {}", path.display()))?;
+    }
+    if let Some(p) = &args.preview {
+        crate::render::preview(p, &diagram_scene(&mesh, &positions, &diagram), &view)?;
     }
 
     let areas: Vec<f64> = diagram.cells.iter().map(|c| c.area).collect();
@@ -395,6 +491,9 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
         );
         if let Some(d) = &args.dual {
             println!("wrote       {}", d.display());
+        }
+        if let Some(p) = &args.preview {
+            println!("wrote       {}", p.display());
         }
     }
     Ok(ExitCode::SUCCESS)
