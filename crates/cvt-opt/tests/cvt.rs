@@ -293,3 +293,70 @@ fn polygon_centre_and_area_centre_lloyd_both_lower_the_energy_to_within_a_percen
     assert!((ea.last().unwrap() / ep.last().unwrap() - 1.0).abs() < 0.01);
     assert!(poly.last.diagram.dual().is_valid());
 }
+
+#[test]
+fn degree_two_energy_rule_agrees_with_a_refined_integration_of_the_exact_cells() {
+    // The energy's quadrature (degree-2 interior rule on every exact piece) against the
+    // same integrand on pieces refined three times by midpoint subdivision (64 sub-triangles
+    // per piece): on the flat grid the integrand is a quadratic (exact), on the icosphere the
+    // log map is affine inside each window's region, so the difference comes only from pieces
+    // that straddle window boundaries.
+    for (name, n, tol) in [("flat_grid.obj", 12, 1e-12), ("icosphere.obj", 30, 1e-4)] {
+        let (_, mesh, geom) = fixture(name);
+        let mut rng = Rng(31);
+        let sites: Vec<SurfacePoint> = (0..n).map(|_| rng.point(&mesh)).collect();
+        let mut solver = ich::GeodesicSolver::new(&mesh, &geom);
+        let ev = cvt_opt::evaluate(
+            &mesh,
+            &geom,
+            &mut solver,
+            &sites,
+            None,
+            &gvd::Options::default(),
+        )
+        .unwrap();
+        let rule = [
+            [2.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0],
+            [1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0],
+            [1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
+        ];
+        let mut fine = 0.0;
+        for p in &ev.diagram.pieces {
+            if p.cell as usize >= n {
+                continue;
+            }
+            // Three levels of midpoint subdivision in barycentric coordinates of the face.
+            let mut tris = vec![p.bary];
+            for _ in 0..3 {
+                let mut next = Vec::with_capacity(tris.len() * 4);
+                for t in &tris {
+                    let m = |a: [f64; 3], b: [f64; 3]| -> [f64; 3] {
+                        std::array::from_fn(|j| 0.5 * (a[j] + b[j]))
+                    };
+                    let (ab, bc, ca) = (m(t[0], t[1]), m(t[1], t[2]), m(t[2], t[0]));
+                    next.extend([[t[0], ab, ca], [ab, t[1], bc], [ca, bc, t[2]], [ab, bc, ca]]);
+                }
+                tris = next;
+            }
+            let w = p.area / tris.len() as f64 / 3.0;
+            for t in &tris {
+                for r in rule {
+                    let bary: [f64; 3] =
+                        std::array::from_fn(|j| (0..3).map(|k| r[k] * t[k][j]).sum());
+                    let q = SurfacePoint { face: p.face, bary };
+                    let l = ev
+                        .field
+                        .log_from(&mesh, &geom, &q, p.cell as usize)
+                        .unwrap();
+                    fine += w * l.distance * l.distance;
+                }
+            }
+        }
+        let rel = (ev.energy - fine).abs() / fine;
+        eprintln!(
+            "{name}: degree-2 rule energy {:.12e}, refined {:.12e}, relative difference {rel:.2e}",
+            ev.energy, fine
+        );
+        assert!(rel < tol, "{name}: {rel:e}");
+    }
+}
