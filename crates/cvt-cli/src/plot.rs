@@ -1,7 +1,8 @@
 //! Convergence plots of `icvt remesh --plot` (SVG, drawn with `plotters`): the energy
 //! relative to the start and the gradient norm (log scale) against diagram evaluations,
 //! one line per optimiser, so that Lloyd and L-BFGS compare at equal cost (the paper's
-//! Fig. 7).
+//! Fig. 7), and the dual triangulation's quality per iteration — Q_avg and the mean
+//! smallest angle over 60° (the paper's Fig. 10).
 
 use anyhow::{Context, anyhow, ensure};
 use cvt_opt::Iteration;
@@ -32,12 +33,23 @@ pub fn check_svg(path: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The plot as SVG text: two charts sharing the x axis (diagram evaluations so far), the
-/// energy divided by the first run's initial energy, and the gradient norm on a log scale.
+/// The plot as SVG text: charts sharing the x axis (diagram evaluations so far): the
+/// energy divided by the first run's initial energy, the gradient norm on a log scale, and
+/// (when given) the quality per iteration.
+/// One point of a run's quality curve: diagram evaluations so far, Q_avg, and the mean
+/// smallest angle in degrees.
+pub type QualityPoint = [f64; 3];
+
+/// The plot as SVG text (see [`write_plot`]); `quality` holds one curve per run (it may be
+/// empty, then the quality chart is left out).
 ///
 /// # Errors
 /// When a run has no iteration or drawing fails.
-pub fn plot_svg(runs: &[(&str, &[Iteration])], title: &str) -> anyhow::Result<String> {
+pub fn plot_svg(
+    runs: &[(&str, &[Iteration])],
+    quality: &[&[QualityPoint]],
+    title: &str,
+) -> anyhow::Result<String> {
     let first = runs
         .first()
         .and_then(|r| r.1.first())
@@ -91,12 +103,15 @@ pub fn plot_svg(runs: &[(&str, &[Iteration])], title: &str) -> anyhow::Result<St
     let err = |e: &dyn std::fmt::Display| anyhow!("drawing the plot: {e}");
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (800, 640)).into_drawing_area();
+        let with_quality = quality.iter().any(|q| !q.is_empty());
+        let height = if with_quality { 940 } else { 640 };
+        let root = SVGBackend::with_string(&mut svg, (800, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let root = root
             .titled(title, ("sans-serif", 20))
             .map_err(|e| err(&e))?;
-        let (top, bottom) = root.split_vertically(300);
+        let (top, rest) = root.split_vertically(300);
+        let (bottom, third) = rest.split_vertically(300);
 
         let mut chart = ChartBuilder::on(&top)
             .margin(12)
@@ -174,6 +189,50 @@ pub fn plot_svg(runs: &[(&str, &[Iteration])], title: &str) -> anyhow::Result<St
             .border_style(BLACK)
             .draw()
             .map_err(|e| err(&e))?;
+        if with_quality {
+            let mut chart = ChartBuilder::on(&third)
+                .margin(12)
+                .x_label_area_size(36)
+                .y_label_area_size(64)
+                .build_cartesian_2d(0.0..xmax, 0.5..1.0)
+                .map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc("diagram evaluations")
+                .x_label_formatter(&|v| format!("{v:.0}"))
+                .y_desc("Q_avg (solid), mean min angle / 60° (thin)")
+                .draw()
+                .map_err(|e| err(&e))?;
+            for (k, ((name, _), q)) in runs.iter().zip(quality).enumerate() {
+                let color = RUN_COLORS[k % RUN_COLORS.len()];
+                let qa: Vec<(f64, f64)> = q.iter().map(|p| (p[0], p[1].clamp(0.5, 1.0))).collect();
+                let an: Vec<(f64, f64)> = q
+                    .iter()
+                    .map(|p| (p[0], (p[2] / 60.0).clamp(0.5, 1.0)))
+                    .collect();
+                chart
+                    .draw_series(LineSeries::new(qa, color.stroke_width(2)))
+                    .map_err(|e| err(&e))?
+                    .label(format!("{name} Q_avg"))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+                chart
+                    .draw_series(LineSeries::new(an, color.stroke_width(1)))
+                    .map_err(|e| err(&e))?
+                    .label(format!("{name} min angle / 60°"))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(1))
+                    });
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()
+                .map_err(|e| err(&e))?;
+        }
         root.present().map_err(|e| err(&e))?;
     }
     Ok(svg)
@@ -183,8 +242,13 @@ pub fn plot_svg(runs: &[(&str, &[Iteration])], title: &str) -> anyhow::Result<St
 ///
 /// # Errors
 /// See [`plot_svg`]; or when the file cannot be written (it is then untouched).
-pub fn write_plot(path: &Path, runs: &[(&str, &[Iteration])], title: &str) -> anyhow::Result<()> {
-    let svg = plot_svg(runs, title)?;
+pub fn write_plot(
+    path: &Path,
+    runs: &[(&str, &[Iteration])],
+    quality: &[&[QualityPoint]],
+    title: &str,
+) -> anyhow::Result<()> {
+    let svg = plot_svg(runs, quality, title)?;
     halfedge::io::write_atomic(path, |w| w.write_all(svg.as_bytes()))
         .with_context(|| format!("writing {}", path.display()))
 }
@@ -207,7 +271,10 @@ mod tests {
     fn two_runs_make_one_svg_with_both_legends() {
         let a = [it(2.0, 1.0, 1), it(1.5, 0.1, 2), it(1.4, 0.01, 3)];
         let b = [it(2.0, 1.0, 1), it(1.41, 0.001, 4)];
-        let svg = plot_svg(&[("lloyd", &a), ("lbfgs", &b)], "t").unwrap();
+        let qa = [[1.0, 0.8, 45.0], [2.0, 0.9, 50.0]];
+        let qb = [[1.0, 0.8, 45.0], [3.0, 0.92, 52.0]];
+        let svg = plot_svg(&[("lloyd", &a), ("lbfgs", &b)], &[&qa, &qb], "t").unwrap();
+        assert!(svg.contains("Q_avg"), "the quality chart is drawn");
         assert!(svg.starts_with("<svg"), "{}", &svg[..50]);
         assert!(svg.contains("lloyd") && svg.contains("lbfgs"));
         assert!(svg.contains("diagram evaluations"));
@@ -217,7 +284,7 @@ mod tests {
     #[test]
     fn degenerate_runs_still_plot() {
         let a = [it(0.0, 0.0, 0)];
-        assert!(plot_svg(&[("lloyd", &a)], "t").is_ok());
-        assert!(plot_svg(&[], "t").is_err());
+        assert!(plot_svg(&[("lloyd", &a)], &[], "t").is_ok());
+        assert!(plot_svg(&[], &[], "t").is_err());
     }
 }

@@ -5,7 +5,7 @@ use crate::input::load_valid;
 use crate::sites::{SitesArg, parse_sites_file, random_sites};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use cvt_opt::{Iteration, Method, Options, Outcome, optimize};
+use cvt_opt::{Iteration, Method, Options, Outcome, optimize_observed};
 use halfedge::io::{Attributes, write_atomic, write_path};
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use serde_json::{Value, json};
@@ -355,8 +355,12 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     };
     let mut added = 0usize;
     let mut runs: Vec<(Method, Outcome, f64)> = Vec::new();
+    // Per run, the dual's quality at every accepted iteration (only for --plot).
+    let mut run_quality: Vec<Vec<crate::plot::QualityPoint>> = Vec::new();
+    let plot_positions = args.plot.as_ref().map(|_| soup.positions());
     for round in 0..=MAX_FIX_ROUNDS {
         runs.clear();
+        run_quality.clear();
         for &method in &methods {
             let options = Options {
                 method,
@@ -374,7 +378,17 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
                 b.set_prefix(format!("{method:?}"));
             }
             let t = Instant::now();
-            let out = optimize(&mesh, &geometry, &sites, &options, |it: &Iteration| {
+            let mut curve: Vec<crate::plot::QualityPoint> = Vec::new();
+            let out = optimize_observed(&mesh, &geometry, &sites, &options, |it, now, ev| {
+                if let Some(pos) = &plot_positions {
+                    let dual = ev.diagram.dual();
+                    let p: Vec<[f64; 3]> = now
+                        .iter()
+                        .map(|s| s.position(&mesh, pos).to_array())
+                        .collect();
+                    let q = cvt_opt::quality::mesh_quality(&p, &dual.triangles);
+                    curve.push([it.evaluations as f64, q.q_avg, q.angle_avg_deg]);
+                }
                 if let Some(b) = &bar {
                     b.set_position((it.evaluations as u64).min(args.max_iter as u64));
                     b.set_message(format!(
@@ -386,6 +400,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
                 }
             })?;
             runs.push((method, out, t.elapsed().as_secs_f64()));
+            run_quality.push(curve);
         }
         let last = &runs.last().context("no run")?.1;
         // Cells that break the closed-ball property: not disks, or meeting another cell
@@ -509,7 +524,9 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
                 .map_or("mesh".into(), |n| n.to_string_lossy()),
             out.sites.len()
         );
-        crate::plot::write_plot(p, &series, &title)?;
+        let quality: Vec<&[crate::plot::QualityPoint]> =
+            run_quality.iter().map(|q| q.as_slice()).collect();
+        crate::plot::write_plot(p, &series, &quality, &title)?;
     }
     if let Some(p) = &args.sites_out {
         write_atomic(p, |w| {

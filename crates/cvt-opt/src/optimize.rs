@@ -134,6 +134,22 @@ pub fn optimize(
     options: &Options,
     mut progress: impl FnMut(&Iteration),
 ) -> Result<Outcome, Error> {
+    optimize_observed(mesh, geometry, start, options, |it, _, _| progress(it))
+}
+
+/// [`optimize`] with an observer that also sees, at every accepted iteration, the sites
+/// and their evaluation (field, diagram, cell integrals) — for example to measure the dual
+/// triangulation's quality per iteration (the paper's Fig. 10).
+///
+/// # Errors
+/// As [`optimize`].
+pub fn optimize_observed(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    start: &[SurfacePoint],
+    options: &Options,
+    mut progress: impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
+) -> Result<Outcome, Error> {
     if start.is_empty() {
         return Err(Error::NoSites);
     }
@@ -179,7 +195,7 @@ pub fn optimize(
     let mut ev = eval(&mut solver, &sites)?;
     let mut evaluations = 1;
     let mut iterations = vec![record(&ev, 0.0, evaluations, ev.time)];
-    progress(&iterations[0]);
+    progress(&iterations[0], &sites, &ev);
     let mut converged = false;
     match options.method {
         Method::Lloyd => {
@@ -211,7 +227,7 @@ pub fn optimize(
                 ev = eval(&mut solver, &sites)?;
                 evaluations += 1;
                 let it = record(&ev, mean, evaluations, ev.time);
-                progress(&it);
+                progress(&it, &sites, &ev);
                 iterations.push(it);
             }
         }
@@ -310,7 +326,7 @@ pub fn optimize(
                 ev = ev2;
                 g = g2;
                 let it = record(&ev, moved, evaluations, time);
-                progress(&it);
+                progress(&it, &sites, &ev);
                 iterations.push(it);
             }
         }
@@ -393,11 +409,11 @@ pub fn optimize(
                                     / base.len() as f64
                                     / h;
                                 let it = record(e2, moved, evaluations, e2.time);
-                                progress(&it);
-                                iterations.push(it);
-                                let gn = e2.gradient_norm();
                                 let trial: Vec<SurfacePoint> =
                                     traces.iter().map(|t| t.end).collect();
+                                progress(&it, &trial, e2);
+                                iterations.push(it);
+                                let gn = e2.gradient_norm();
                                 if let Some(e) = owned {
                                     best = Some((trial, e));
                                 }
