@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Result, bail};
 
+mod bench;
 mod fixtures;
 mod gallery;
 
@@ -22,6 +23,12 @@ Commands:
       given by --meshes, default <workspace>/../shared/meshes; the genus3 fixture when it is
       missing), the spring's remesh close-up, a geodesic distance map and the L-BFGS vs
       Lloyd convergence plot. Each icvt command is printed as it runs.
+  bench [--meshes DIR] [--iters N] [--quick]
+      Build the release icvt binary and measure the whole pipeline on the shared meshes
+      (default DIR <workspace>/../shared/meshes): single-source geodesics on horse and
+      turbineblade, and `icvt remesh` (N iterations, default 35) on the vorpalite table's
+      meshes and site counts; prints the Markdown tables of docs/BENCHMARKS.md. --quick: two
+      small remesh cases only.
   help, --help, -h
       Print this text.
 ";
@@ -45,8 +52,37 @@ fn run(args: &[String]) -> Result<()> {
         }
         Some("fixtures") => fixtures_cmd(&args[1..]),
         Some("gallery") => gallery_cmd(&args[1..]),
+        Some("bench") => bench_cmd(&args[1..]),
         Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
     }
+}
+
+fn bench_cmd(args: &[String]) -> Result<()> {
+    let mut options = bench::BenchOptions {
+        meshes: None,
+        iters: 35,
+        quick: false,
+    };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--meshes" => match it.next() {
+                Some(dir) => options.meshes = Some(PathBuf::from(dir)),
+                None => bail!("--meshes needs a directory"),
+            },
+            "--iters" => match it.next().map(|n| n.parse::<usize>()) {
+                Some(Ok(n)) if n > 0 => options.iters = n,
+                _ => bail!("--iters needs a positive number"),
+            },
+            "--quick" => options.quick = true,
+            "--help" | "-h" => {
+                print!("{HELP}");
+                return Ok(());
+            }
+            other => bail!("unknown option `{other}` for `bench`\n\n{HELP}"),
+        }
+    }
+    bench::run(&options)
 }
 
 fn gallery_cmd(args: &[String]) -> Result<()> {
