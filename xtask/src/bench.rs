@@ -59,12 +59,21 @@ pub fn run(options: &BenchOptions) -> Result<()> {
         for name in ["horse", "turbineblade"] {
             let mesh = meshes.join(format!("{name}.obj"));
             let out = Command::new(&icvt)
-                .args(["geodesic", &mesh.display().to_string(), "--source", "v:0", "--json"])
+                .args([
+                    "geodesic",
+                    &mesh.display().to_string(),
+                    "--source",
+                    "v:0",
+                    "--json",
+                ])
                 .output()
                 .context("running icvt geodesic")?;
             ensure!(out.status.success(), "icvt geodesic failed on {name}");
             let v: Value = serde_json::from_slice(&out.stdout)?;
-            println!("| {name} | {:.3} |", v["time_s"].as_f64().unwrap_or(f64::NAN));
+            println!(
+                "| {name} | {:.3} |",
+                v["time_s"].as_f64().unwrap_or(f64::NAN)
+            );
         }
         println!();
     }
@@ -127,7 +136,11 @@ pub fn run(options: &BenchOptions) -> Result<()> {
             f(&q["angle_avg_deg"]),
             q["irregular_vertices"],
             r["output"]["genus"],
-            if r["output"]["manifold"] == true { "yes" } else { "no" }
+            if r["output"]["manifold"] == true {
+                "yes"
+            } else {
+                "no"
+            }
         );
     }
     let _ = std::fs::remove_dir_all(&tmp);
