@@ -240,31 +240,6 @@ fn density(spec: &str, mesh: &Mesh, geometry: &IntrinsicGeometry) -> anyhow::Res
     Ok(values)
 }
 
-/// The valence (number of distinct neighbours) of every interior vertex of the
-/// triangles; `None` on the boundary and for unused vertices.
-fn valences(n: usize, triangles: &[[u32; 3]]) -> Vec<Option<u32>> {
-    let mut edges: Vec<(u32, u32)> = triangles
-        .iter()
-        .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
-        .filter(|&(a, b)| a != b && (b as usize) < n)
-        .collect();
-    edges.sort_unstable();
-    let mut valence = vec![0u32; n];
-    let mut boundary = vec![false; n];
-    for run in edges.chunk_by(|x, y| x == y) {
-        let (a, b) = run[0];
-        valence[a as usize] += 1;
-        valence[b as usize] += 1;
-        if run.len() == 1 {
-            boundary[a as usize] = true;
-            boundary[b as usize] = true;
-        }
-    }
-    (0..n)
-        .map(|v| (valence[v] > 0 && !boundary[v]).then_some(valence[v]))
-        .collect()
-}
-
 /// The mark of an irregular valence: blue below 6, red above; `None` for regular and
 /// boundary vertices.
 fn valence_color(valence: Option<u32>) -> Option<[u8; 3]> {
@@ -468,7 +443,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|s| s.position(&mesh, &positions))
         .collect();
-    let valence = valences(site_pos.len(), &dual.triangles);
+    let valence = cvt_opt::quality::interior_valences(site_pos.len(), &dual.triangles);
     let attributes = if args.mark_irregular {
         Attributes {
             vertex_colors: Some(

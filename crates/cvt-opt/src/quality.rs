@@ -155,21 +155,10 @@ pub fn mesh_quality(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Quality {
     let mut angle_min = f64::INFINITY;
     let mut angle_sum = 0.0;
     let mut below_30 = 0usize;
-    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(3 * n);
-    let mut used = vec![false; positions.len()];
     for t in triangles {
         let corners = t.map(|v| positions.get(v as usize).copied());
         let (q, angle_deg) = match corners {
             [Some(a), Some(b), Some(c)] => {
-                for &v in t {
-                    used[v as usize] = true;
-                }
-                for k in 0..3 {
-                    let (u, v) = (t[k], t[(k + 1) % 3]);
-                    if u != v {
-                        edges.push((u.min(v), u.max(v)));
-                    }
-                }
                 (triangle_quality(a, b, c), min_angle(a, b, c).to_degrees())
             }
             _ => (0.0, 0.0),
@@ -183,22 +172,9 @@ pub fn mesh_quality(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Quality {
         }
     }
 
-    // Each distinct undirected edge adds one distinct neighbour to both ends; the edges used
-    // by exactly one triangle are the boundary.
-    edges.sort_unstable();
-    let mut valence = vec![0u32; positions.len()];
-    let mut on_boundary = vec![false; positions.len()];
-    for run in edges.chunk_by(|x, y| x == y) {
-        let (u, v) = run[0];
-        valence[u as usize] += 1;
-        valence[v as usize] += 1;
-        if run.len() == 1 {
-            on_boundary[u as usize] = true;
-            on_boundary[v as usize] = true;
-        }
-    }
-    let irregular_vertices = (0..positions.len())
-        .filter(|&v| used[v] && !on_boundary[v] && valence[v] != 6)
+    let irregular_vertices = interior_valences(positions.len(), triangles)
+        .iter()
+        .filter(|v| v.is_some_and(|k| k != 6))
         .count();
 
     let nf = n as f64;
@@ -211,6 +187,44 @@ pub fn mesh_quality(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Quality {
         pct_angle_below_30: 100.0 * below_30 as f64 / nf,
         irregular_vertices,
     }
+}
+
+/// The valence (number of distinct neighbours) of every interior vertex of `triangles`:
+/// `None` for vertices on the boundary (an edge used by exactly one triangle) and for
+/// vertices no triangle uses. Triangles with a corner out of range are left out; edges
+/// joining a vertex to itself (repeated corners) are ignored. `O(F log F)`.
+pub fn interior_valences(n_vertices: usize, triangles: &[[u32; 3]]) -> Vec<Option<u32>> {
+    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(3 * triangles.len());
+    let mut used = vec![false; n_vertices];
+    for t in triangles {
+        if t.iter().any(|&v| v as usize >= n_vertices) {
+            continue;
+        }
+        for k in 0..3 {
+            let (u, v) = (t[k], t[(k + 1) % 3]);
+            used[u as usize] = true;
+            if u != v {
+                edges.push((u.min(v), u.max(v)));
+            }
+        }
+    }
+    // Each distinct undirected edge adds one distinct neighbour to both ends; the edges used
+    // by exactly one triangle are the boundary.
+    edges.sort_unstable();
+    let mut valence = vec![0u32; n_vertices];
+    let mut on_boundary = vec![false; n_vertices];
+    for run in edges.chunk_by(|x, y| x == y) {
+        let (u, v) = run[0];
+        valence[u as usize] += 1;
+        valence[v as usize] += 1;
+        if run.len() == 1 {
+            on_boundary[u as usize] = true;
+            on_boundary[v as usize] = true;
+        }
+    }
+    (0..n_vertices)
+        .map(|v| (used[v] && !on_boundary[v]).then_some(valence[v]))
+        .collect()
 }
 
 #[cfg(test)]
