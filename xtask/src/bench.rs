@@ -10,16 +10,9 @@
 
 use anyhow::{Context, Result, ensure};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask lives one level below the workspace root")
-        .to_path_buf()
-}
 
 /// Options of `cargo xtask bench`.
 pub struct BenchOptions {
@@ -33,14 +26,8 @@ pub struct BenchOptions {
 
 /// Builds `icvt` and runs the benchmarks.
 pub fn run(options: &BenchOptions) -> Result<()> {
-    let root = root();
-    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-        .args(["build", "--release", "-p", "cvt-cli", "--bin", "icvt"])
-        .current_dir(&root)
-        .status()
-        .context("running cargo build")?;
-    ensure!(status.success(), "building icvt failed");
-    let icvt = root.join("target/release/icvt");
+    let root = crate::gallery::root();
+    let icvt = crate::gallery::build_icvt(&root)?;
     let meshes = options
         .meshes
         .clone()

@@ -10,7 +10,7 @@ use std::process::Command;
 use std::time::Instant;
 
 /// The workspace root.
-fn root() -> PathBuf {
+pub(crate) fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .expect("xtask lives one level below the workspace root")
@@ -36,16 +36,21 @@ fn step(what: &'static str, args: &[&str]) -> Step {
     }
 }
 
-/// Builds `icvt` (release) and runs every step; `meshes` overrides the shared mesh folder.
-pub fn run(out: &Path, meshes: Option<PathBuf>) -> Result<()> {
-    let root = root();
+/// Builds the release `icvt` binary of the workspace at `root` and returns its path.
+pub(crate) fn build_icvt(root: &Path) -> Result<PathBuf> {
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .args(["build", "--release", "-p", "cvt-cli", "--bin", "icvt"])
-        .current_dir(&root)
+        .current_dir(root)
         .status()
         .context("running cargo build")?;
     ensure!(status.success(), "building icvt failed");
-    let icvt = root.join("target/release/icvt");
+    Ok(root.join("target/release/icvt"))
+}
+
+/// Builds `icvt` (release) and runs every step; `meshes` overrides the shared mesh folder.
+pub fn run(out: &Path, meshes: Option<PathBuf>) -> Result<()> {
+    let root = root();
+    let icvt = build_icvt(&root)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let tmp = std::env::temp_dir().join(format!("icvt-gallery-{}", std::process::id()));
     std::fs::create_dir_all(&tmp)?;
