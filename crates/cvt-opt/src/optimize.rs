@@ -387,16 +387,8 @@ pub fn optimize_observed(
                             let e2 = owned.as_ref().unwrap_or(current);
                             for (i, (c, t)) in e2.cells.iter().zip(&traces).enumerate() {
                                 // The gradient at the moved site, carried back to the base
-                                // frame (inverse of the trace's parallel transport).
-                                let g = c.gradient();
-                                let r = t.transport([1.0, 0.0]);
-                                let n = r[0].hypot(r[1]);
-                                let (cs, sn) = if n > 0.0 {
-                                    (r[0] / n, r[1] / n)
-                                } else {
-                                    (1.0, 0.0)
-                                };
-                                let back = [cs * g[0] + sn * g[1], -sn * g[0] + cs * g[1]];
+                                // frame.
+                                let back = t.transport_back(c.gradient());
                                 gz[2 * i] = back[0] * h * scale_f;
                                 gz[2 * i + 1] = back[1] * h * scale_f;
                             }

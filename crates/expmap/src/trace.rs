@@ -79,6 +79,17 @@ impl Trace {
         [along * e0 - left * e1, along * e1 + left * e0]
     }
 
+    /// The inverse of [`Trace::transport`]: a vector given in the end point's frame carried
+    /// back to the start frame (its angle to the geodesic and its length kept).
+    pub fn transport_back(&self, v: [f64; 2]) -> [f64; 2] {
+        let [e0, e1] = self.end_direction;
+        // v in the basis (end direction, its left normal).
+        let along = v[0] * e0 + v[1] * e1;
+        let left = e0 * v[1] - e1 * v[0];
+        let [s0, s1] = self.start_direction;
+        [along * s0 - left * s1, along * s1 + left * s0]
+    }
+
     /// The trace that does not move from `start`.
     fn stay(start: SurfacePoint, direction: [f64; 2], hit_boundary: bool) -> Trace {
         Trace {

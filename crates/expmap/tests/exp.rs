@@ -1099,3 +1099,28 @@ fn random_traces_on_every_fixture_keep_their_invariants() {
         );
     }
 }
+
+#[test]
+fn transport_back_inverts_transport_on_icosphere_traces() {
+    let (_, mesh, geom) = fixture("icosphere.obj");
+    let edge = geom.mean_edge_length();
+    let mut k = 0u32;
+    for f in (0..mesh.n_faces() as u32).step_by(37) {
+        k += 1;
+        let start = SurfacePoint::new(&mesh, FaceId(f), [0.5, 0.3, 0.2]).unwrap();
+        let a = 0.7 * k as f64;
+        let t: Trace = exp_map(
+            &mesh,
+            &geom,
+            &start,
+            [3.0 * edge * a.cos(), 3.0 * edge * a.sin()],
+        );
+        for u in [[1.0, 0.0], [0.3, -2.0], [-1.5, 0.25]] {
+            let back = t.transport_back(t.transport(u));
+            assert!(
+                (back[0] - u[0]).hypot(back[1] - u[1]) < 1e-14,
+                "{u:?} -> {back:?}"
+            );
+        }
+    }
+}
