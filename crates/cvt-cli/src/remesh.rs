@@ -378,6 +378,9 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             run_quality.push(curve);
         }
         let last = &runs.last().context("no run")?.1;
+        if !args.fix_topology || round == MAX_FIX_ROUNDS {
+            break;
+        }
         // Cells that break the closed-ball property: not disks, or meeting another cell
         // along more than one arc (a non-manifold dual edge or vertex).
         let mut bad = last.last.diagram.non_disk_cells();
@@ -392,40 +395,30 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         }
         bad.sort_unstable();
         bad.dedup();
-        if !args.fix_topology || bad.is_empty() || round == MAX_FIX_ROUNDS {
+        if bad.is_empty() {
             break;
         }
-        // Closed-ball repair (Liu et al. 2015): a new site in every non-disk cell, at its
-        // piece farthest from the site, then optimise again from the current sites.
+        // Closed-ball repair (Liu et al. 2015): a new site in every offending cell, at the
+        // centre of its piece farthest from the site, then optimise again from the
+        // current sites.
         let d = &last.last.diagram;
         let mut next = last.sites.clone();
         for &c in &bad {
             let far = d.cells[c as usize]
                 .pieces
                 .iter()
-                .map(|&p| &d.pieces[p as usize])
-                .max_by(|a, b| {
-                    let dist = |p: &gvd::Piece| {
-                        let q = SurfacePoint {
-                            face: p.face,
-                            bary: std::array::from_fn(|j| {
-                                (p.bary[0][j] + p.bary[1][j] + p.bary[2][j]) / 3.0
-                            }),
-                        };
-                        last.last
-                            .field
-                            .log_from(&mesh, &geometry, &q, c as usize)
-                            .map_or(0.0, |l| l.distance)
-                    };
-                    dist(a).total_cmp(&dist(b))
-                });
-            if let Some(p) = far {
-                next.push(SurfacePoint {
-                    face: p.face,
-                    bary: std::array::from_fn(|j| {
-                        (p.bary[0][j] + p.bary[1][j] + p.bary[2][j]) / 3.0
-                    }),
-                });
+                .map(|&p| {
+                    let q = d.pieces[p as usize].centroid();
+                    let dist = last
+                        .last
+                        .field
+                        .log_from(&mesh, &geometry, &q, c as usize)
+                        .map_or(0.0, |l| l.distance);
+                    (q, dist)
+                })
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((q, _)) = far {
+                next.push(q);
                 added += 1;
             }
         }

@@ -98,6 +98,11 @@ pub(crate) struct FaceCtx<'a, 'b> {
     pub out: FaceOut,
 }
 
+/// Barycentric coordinates (in the face) of the centroid of a triangle of face points.
+fn centroid(corners: &[Pt; 3]) -> [f64; 3] {
+    std::array::from_fn(|j| (corners[0].bary[j] + corners[1].bary[j] + corners[2].bary[j]) / 3.0)
+}
+
 fn lerp(a: [f64; 3], b: [f64; 3], s: f64) -> [f64; 3] {
     [
         a[0] + (b[0] - a[0]) * s,
@@ -263,13 +268,10 @@ impl FaceCtx<'_, '_> {
         }
         // Depth limit: a fan from the centroid over every boundary point, each fan triangle
         // labelled by the nearest site at its own centroid (reported as approximate; the
-        // error is bounded by the triangle's size, which is 3^-depth of the face's).
+        // triangle has 3^-depth of the face's area, but centroid splits can leave it long
+        // and thin, so the error is bounded by its diameter, not by its area).
         self.out.approximate += 1;
-        let cb = [
-            (corners[0].bary[0] + corners[1].bary[0] + corners[2].bary[0]) / 3.0,
-            (corners[0].bary[1] + corners[1].bary[1] + corners[2].bary[1]) / 3.0,
-            (corners[0].bary[2] + corners[1].bary[2] + corners[2].bary[2]) / 3.0,
-        ];
+        let cb = centroid(&corners);
         let centre = Pt {
             bary: cb,
             key: self.face_key(cb),
@@ -521,11 +523,7 @@ impl FaceCtx<'_, '_> {
 
     fn split(&mut self, corners: [Pt; 3], labels: [u32; 3], edges: [Vec<Switch>; 3], depth: u32) {
         self.out.splits += 1;
-        let mb = [
-            (corners[0].bary[0] + corners[1].bary[0] + corners[2].bary[0]) / 3.0,
-            (corners[0].bary[1] + corners[1].bary[1] + corners[2].bary[1]) / 3.0,
-            (corners[0].bary[2] + corners[1].bary[2] + corners[2].bary[2]) / 3.0,
-        ];
+        let mb = centroid(&corners);
         let m = Pt {
             bary: mb,
             key: self.face_key(mb),

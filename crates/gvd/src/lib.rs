@@ -125,6 +125,18 @@ pub struct Piece {
     pub area: f64,
 }
 
+impl Piece {
+    /// The piece's centroid, as a point of its face.
+    pub fn centroid(&self) -> SurfacePoint {
+        SurfacePoint {
+            face: self.face,
+            bary: std::array::from_fn(|j| {
+                (self.bary[0][j] + self.bary[1][j] + self.bary[2][j]) / 3.0
+            }),
+        }
+    }
+}
+
 /// A Voronoi vertex: a point equidistant to three (or more) sites.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BranchPoint {
