@@ -101,10 +101,10 @@ pub struct RemeshArgs {
     /// and the irregular vertices as dots (blue: valence below 6, red: above).
     #[arg(long, value_name = "FILE.png")]
     pub preview: Option<PathBuf>,
-    /// Plot the convergence (SVG): energy relative to the start and gradient norm (log
-    /// scale) against diagram evaluations, Lloyd and L-BFGS on the same axes with
-    /// --method both.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Plot the convergence (SVG or PNG, after the extension): energy relative to the
+    /// start and gradient norm (log scale) against diagram evaluations, Lloyd and L-BFGS on
+    /// the same axes with --method both, and the dual's quality per iteration.
+    #[arg(long, value_name = "FILE.svg|FILE.png")]
     pub plot: Option<PathBuf>,
     /// Camera and size of --preview.
     #[command(flatten)]
@@ -281,7 +281,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         crate::render::check_png(p, "--preview")?;
     }
     if let Some(p) = &args.plot {
-        crate::plot::check_svg(p)?;
+        crate::plot::plot_format(p)?;
     }
     let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
     anyhow::ensure!(

@@ -293,6 +293,45 @@ fn remesh_preview_plot_and_marked_output() {
 }
 
 #[test]
+fn remesh_plot_as_png_has_both_runs_and_readable_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let plot = dir.path().join("plot.png");
+    let (code, stdout, stderr) = icvt(&[
+        "remesh",
+        s(&fixture("icosphere.obj")),
+        "--sites",
+        "40",
+        "--method",
+        "both",
+        "--max-iter",
+        "4",
+        "--out",
+        s(&dir.path().join("out.obj")),
+        "--plot",
+        s(&plot),
+        "--quiet",
+    ]);
+    assert!(code == 0 || code == 3, "{code}\n{stdout}\n{stderr}");
+    let (w, h, px) = pixels(&plot);
+    assert_eq!((w, h), (800, 940), "three charts");
+    // The two runs' colours (Tableau blue for Lloyd, orange for L-BFGS) draw the curves.
+    let count = |c: [u8; 3]| px.iter().filter(|p| **p == c).count();
+    let (blue, orange) = (count([31, 119, 180]), count([255, 127, 14]));
+    assert!(blue > 200 && orange > 200, "blue {blue}, orange {orange}");
+    // The title band holds nothing but the title's glyphs: dark pixels there mean text
+    // was rasterised from the embedded font.
+    let title_dark = px[..(w * 28) as usize]
+        .iter()
+        .filter(|p| p.iter().all(|&c| c < 110))
+        .count();
+    assert!(
+        title_dark > 100,
+        "{title_dark} dark pixels in the title band"
+    );
+    assert_no_temporaries(dir.path());
+}
+
+#[test]
 fn render_any_mesh_plain_with_file_colours_or_a_scalar() {
     let dir = tempfile::tempdir().unwrap();
     let plain = dir.path().join("plain.png");
@@ -425,10 +464,10 @@ fn bad_view_options_exit_1_with_a_clear_message_and_leave_the_target_alone() {
         "--out",
         s(&dir.path().join("o.obj")),
         "--plot",
-        s(&dir.path().join("p.png")),
+        s(&dir.path().join("p.jpg")),
     ]);
     assert_eq!(code, 1);
-    assert!(err.contains(".svg"), "{err}");
+    assert!(err.contains(".svg or .png"), "{err}");
     // An unwritable target: exit 1, nothing left behind.
     let missing = dir.path().join("no/such/dir/x.png");
     let (code, _, err) = icvt(&["render", s(&mesh), "--out", s(&missing)]);
