@@ -1,29 +1,58 @@
-//! Times one single-source propagation: `time_one MESH VERTEX`.
-use halfedge::{SurfacePoint, VertexId};
+//! Times one propagation: `time_one MESH VERTEX` (single source) or
+//! `time_one MESH rN` (N random vertex sources, the bench's generator), and prints the
+//! window counters.
+use halfedge::{Mesh, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
+
+fn random_vertices(mesh: &Mesh, count: usize) -> Vec<SurfacePoint> {
+    let mut state = 0x5eed_u64;
+    let mut chosen = std::collections::BTreeSet::new();
+    while chosen.len() < count.min(mesh.n_vertices()) {
+        state = state.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        chosen.insert(((z ^ (z >> 31)) % mesh.n_vertices() as u64) as u32);
+    }
+    chosen
+        .into_iter()
+        .filter_map(|v| SurfacePoint::at_vertex(mesh, VertexId(v)))
+        .collect()
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let soup = halfedge::io::read_path(&args[1]).unwrap();
-    let src: u32 = args[2].parse().unwrap();
     let (mesh, geom) = soup.to_mesh().unwrap();
+    let sources = match args[2].strip_prefix('r') {
+        Some(n) => random_vertices(&mesh, n.parse().unwrap()),
+        None => vec![SurfacePoint::at_vertex(&mesh, VertexId(args[2].parse().unwrap())).unwrap()],
+    };
+    let keep = args.get(3).is_some_and(|a| a == "keep");
     let mut solver = GeodesicSolver::new(&mesh, &geom);
-    let t = std::time::Instant::now();
-    let f = solver
-        .solve(
-            &[SurfacePoint::at_vertex(&mesh, VertexId(src)).unwrap()],
-            &Options::default(),
-        )
-        .unwrap();
-    let max = f
+    let options = Options {
+        keep_windows: keep,
+        ..Options::default()
+    };
+    let mut best = f64::INFINITY;
+    let mut field = None;
+    for _ in 0..3 {
+        let t = std::time::Instant::now();
+        field = Some(solver.solve(&sources, &options).unwrap());
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let f = field.unwrap();
+    let sum: f64 = f
         .distances()
         .iter()
         .cloned()
         .filter(|d| d.is_finite())
-        .fold(0.0, f64::max);
+        .sum();
     println!(
-        "{} V, {:.1} ms, max {max}, {:?}",
+        "{} V, {} sources, best of 3 {:.1} ms, sum {sum:.12e}, {:?}",
         mesh.n_vertices(),
-        t.elapsed().as_secs_f64() * 1e3,
+        sources.len(),
+        best * 1e3,
         f.stats
     );
 }

@@ -1,5 +1,6 @@
 //! `ich`: exact multi-source polyhedral geodesic distances by window propagation
-//! (Chen–Han windows with Xin–Wang's filtering rule, ordered by a priority queue).
+//! (Chen–Han windows with Xin–Wang's filtering rule, propagated in per-half-edge batches
+//! ordered by a priority queue).
 //!
 //! Input: a [`halfedge::Mesh`] with its [`halfedge::IntrinsicGeometry`] (edge lengths
 //! only) and any number of sources given as [`halfedge::SurfacePoint`]s (vertex, edge or
@@ -12,8 +13,17 @@
 //!
 //! Pruning: a window entering face ABC is dropped only when one of the face's vertices
 //! provably reaches every point the window could light at least as fast (Xin–Wang's rule,
-//! applied across all sources). Saddle vertices (angle sum > 2π) and boundary vertices
-//! with angle sum > π become pseudo-sources, so geodesics bend around them.
+//! applied across all sources), and trimmed where another window on the same half-edge is
+//! strictly shorter. Saddle vertices (angle sum > 2π) and boundary vertices with angle sum
+//! > π become pseudo-sources, so geodesics bend around them.
+//!
+//! Order: windows wait on their half-edge, and the priority queue (a radix heap) holds
+//! half-edges, each under the least minimum distance of its waiting windows, plus the
+//! pseudo-source vertices. Popping a half-edge propagates all its waiting windows
+//! together, after comparing them with one another (a batch, as in VTP's window lists,
+//! Qin et al. 2016, but keyed by distance so that every distance below the popped key is
+//! final, which the early stops and the pseudo-sources rely on). When no windows are
+//! kept, the slots of propagated windows are reused, so the live set stays small.
 //!
 //! ```
 //! use halfedge::{TriangleSoup, SurfacePoint, VertexId};
@@ -38,7 +48,7 @@ mod queue;
 mod window;
 
 use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
-use queue::{Entry, MonotoneQueue};
+use queue::IndexedHeap;
 use window::{Window, line_hit, to_frame};
 
 pub use query::{Candidate, GeodesicPath, LogQuery, PointQuery};
@@ -61,8 +71,9 @@ fn len2(x: f64, y: f64) -> f64 {
 /// (both incoming directions then shape the region the vertex must light).
 const TIE: f64 = 1e-10;
 
-/// How many of the latest windows on the same half-edge a new window is compared with.
-const EDGE_SCAN: usize = 6;
+/// Batch runs: how many neighbours on each side (in the order along the edge) a waiting
+/// window is compared with.
+const PAIR_SCAN: usize = 2;
 
 /// Angular slack (radians) added to a pseudo-source's shadow on each side.
 const ARC_SLACK: f64 = 1e-9;
@@ -210,20 +221,14 @@ impl DistanceField {
     }
 }
 
+/// Window slots at most (2^31, over 100 GB of windows: far beyond any mesh this runs on).
+const MAX_WINDOWS: usize = 1 << 31;
+
+/// What the queue holds: a half-edge with waiting windows, or a pseudo-source vertex.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Event {
-    Window(u32),
+    Edge(u32),
     Vertex(u32),
-}
-
-const VERTEX_BIT: u32 = 1 << 31;
-
-fn decode(code: u32) -> Event {
-    if code & VERTEX_BIT != 0 {
-        Event::Vertex(code & !VERTEX_BIT)
-    } else {
-        Event::Window(code)
-    }
 }
 
 /// A reusable exact geodesic solver for one mesh. Keeps its buffers between runs; every
@@ -236,7 +241,7 @@ pub struct GeodesicSolver<'a> {
     pseudo: Vec<bool>,
     /// Apex of each half-edge's face in the half-edge's frame.
     apex: Vec<[f64; 2]>,
-    heap: MonotoneQueue,
+    heap: IndexedHeap,
 }
 
 impl<'a> GeodesicSolver<'a> {
@@ -271,7 +276,7 @@ impl<'a> GeodesicSolver<'a> {
             geometry,
             pseudo,
             apex,
-            heap: MonotoneQueue::default(),
+            heap: IndexedHeap::default(),
         }
     }
 
@@ -330,12 +335,16 @@ impl<'a> GeodesicSolver<'a> {
                 reason: format!("vertex {v} does not exist ({} vertices)", mesh.n_vertices()),
             });
         }
-        self.heap.clear();
+        self.heap.reset(mesh.n_halfedges() + mesh.n_vertices());
+        let n = mesh.n_vertices();
         let mut run = Run {
             solver: self,
-            distance: vec![f64::INFINITY; mesh.n_vertices()],
-            source: vec![NONE; mesh.n_vertices()],
-            via: vec![Via::None; mesh.n_vertices()],
+            distance: vec![f64::INFINITY; n],
+            source: vec![NONE; n],
+            via: vec![Via::None; n],
+            arrival: vec![Window::EMPTY; n],
+            apex_he: vec![NONE; n],
+            apex_q: vec![0.0; n],
             ties: std::collections::HashMap::new(),
             edge_head: vec![NONE; mesh.n_halfedges()],
             next_on_edge: Vec::new(),
@@ -344,17 +353,20 @@ impl<'a> GeodesicSolver<'a> {
             stats: Stats::default(),
             max_distance: options.max_distance,
             keep: options.keep_windows,
+            free: Vec::new(),
+            batch_buf: Vec::new(),
         };
         for (k, p) in checked.iter().enumerate() {
             run.seed(k as u32, p);
         }
         let mut remaining_targets: Vec<VertexId> = options.targets.clone();
-        while let Some(entry) = run.solver.heap.pop() {
-            if entry.key > run.max_distance {
+        let n_halfedges = mesh.n_halfedges() as u32;
+        while let Some((key, id)) = run.solver.heap.pop() {
+            if key > run.max_distance {
                 break;
             }
             if !remaining_targets.is_empty() || !options.target_faces.is_empty() {
-                remaining_targets.retain(|&t| run.distance[t.idx()] > entry.key);
+                remaining_targets.retain(|&t| run.distance[t.idx()] > key);
                 // A point of face f is within the longest edge of a corner, so nothing
                 // popped at or beyond max corner distance + longest edge can improve it.
                 let faces_done = options.target_faces.iter().all(|&f| {
@@ -362,22 +374,22 @@ impl<'a> GeodesicSolver<'a> {
                     let longest = (0..3)
                         .map(|i| run.solver.geometry.halfedge_length(mesh, f.halfedge(i)))
                         .fold(0.0, f64::max);
-                    entry.key >= corners.iter().copied().fold(0.0, f64::max) + longest
+                    key >= corners.iter().copied().fold(0.0, f64::max) + longest
                 });
                 if remaining_targets.is_empty() && faces_done {
                     break;
                 }
             }
-            match decode(entry.code) {
-                Event::Window(w) => run.propagate(w),
-                Event::Vertex(v) => {
-                    if entry.key == run.distance[v as usize] {
-                        run.emit_pseudo_source(v);
-                    }
+            if id < n_halfedges {
+                run.propagate_list(id);
+            } else {
+                let v = id - n_halfedges;
+                // Keys only fall with the distance, so this is the vertex's final one.
+                if key == run.distance[v as usize] {
+                    run.emit_pseudo_source(v);
                 }
             }
         }
-        run.solver.heap.clear();
         Ok(run.finish(checked))
     }
 }
@@ -387,10 +399,17 @@ struct Run<'s, 'a> {
     distance: Vec<f64>,
     source: Vec<u32>,
     via: Vec<Via>,
+    /// Per pseudo-source vertex, a copy of the window that set its distance (window slots
+    /// are reused when no windows are kept, so `via` alone cannot be followed).
+    arrival: Vec<Window>,
+    /// Per vertex lit as the apex of a window's face: that window's half-edge (else
+    /// [`NONE`]) and where the ray to the apex crosses it (Chen–Han's one angle, one split).
+    apex_he: Vec<u32>,
+    apex_q: Vec<f64>,
     /// Arrivals at pseudo-source vertices that tie with the recorded one.
-    ties: std::collections::HashMap<u32, Vec<Via>>,
-    /// Per half-edge, the last window created on it; windows chain to the previous one
-    /// on the same half-edge through `next_on_edge`.
+    ties: std::collections::HashMap<u32, Vec<(Via, Window)>>,
+    /// Per half-edge, the last window waiting on it (created, not yet propagated); the
+    /// waiting windows chain to the previous one through `next_on_edge`.
     edge_head: Vec<u32>,
     next_on_edge: Vec<u32>,
     windows: Vec<Window>,
@@ -399,35 +418,51 @@ struct Run<'s, 'a> {
     stats: Stats,
     max_distance: f64,
     keep: bool,
+    /// Window slots free for reuse (runs that keep no windows).
+    free: Vec<u32>,
+    /// Scratch list of one half-edge's waiting windows.
+    batch_buf: Vec<u32>,
 }
 
 impl Run<'_, '_> {
+    /// Queues `event` under `key` (or lowers its key).
     fn push(&mut self, key: f64, event: Event) {
-        let code = match event {
-            Event::Window(w) => w,
-            Event::Vertex(v) => v | VERTEX_BIT,
+        let id = match event {
+            Event::Edge(he) => he,
+            Event::Vertex(v) => self.solver.mesh.n_halfedges() as u32 + v,
         };
-        self.solver.heap.push(Entry { key, code });
+        self.solver.heap.push_or_decrease(id, key);
     }
 
-    fn update_vertex(&mut self, v: u32, d: f64, source: u32, via: Via) {
-        let cur = self.distance[v as usize];
+    /// Lowers `v`'s distance to `d` if that is shorter (reached through `via`; `win` is
+    /// the window for [`Via::Window`]); returns whether it did.
+    fn update_vertex(&mut self, v: u32, d: f64, source: u32, via: Via, win: &Window) -> bool {
+        let i = v as usize;
+        let cur = self.distance[i];
         if d < cur && d <= self.max_distance {
-            if self.solver.pseudo[v as usize] {
+            if self.solver.pseudo[i] {
                 // Keep the replaced arrival if it ties: both directions bound the shadow.
                 let ties = self.ties.entry(v).or_default();
                 if cur - d <= TIE * d {
-                    ties.push(self.via[v as usize]);
+                    ties.push((self.via[i], self.arrival[i]));
                 } else {
                     ties.clear();
                 }
+                self.arrival[i] = *win;
+            }
+            if self.solver.pseudo[i] {
                 self.push(d, Event::Vertex(v));
             }
-            self.distance[v as usize] = d;
-            self.source[v as usize] = source;
-            self.via[v as usize] = via;
-        } else if self.solver.pseudo[v as usize] && d - cur <= TIE * cur && d.is_finite() {
-            self.ties.entry(v).or_default().push(via);
+            self.distance[i] = d;
+            self.source[i] = source;
+            self.via[i] = via;
+            self.apex_he[i] = NONE;
+            true
+        } else {
+            if self.solver.pseudo[i] && d - cur <= TIE * cur && d.is_finite() {
+                self.ties.entry(v).or_default().push((via, *win));
+            }
+            false
         }
     }
 
@@ -443,30 +478,39 @@ impl Run<'_, '_> {
         // A useless window holds no shortest path to any point, its interval ends included
         // (the filter is strict), so it need not even update them.
         let mut w = w;
-        if self.useless(&mut w) || self.beaten_by_windows(&mut w) {
+        if self.useless(&mut w) {
             return;
         }
-        if self.windows.len() >= VERTEX_BIT as usize {
+        let reuse = if !self.keep { self.free.pop() } else { None };
+        if reuse.is_none() && self.windows.len() >= MAX_WINDOWS {
             // 2^31 windows (over 100 GB): far beyond any mesh this runs on.
             return;
         }
         let h = HalfedgeId(w.he);
         let len = self.solver.geometry.halfedge_length(self.solver.mesh, h);
-        let idx = self.windows.len() as u32;
+        let idx = reuse.unwrap_or(self.windows.len() as u32);
         // An interval end within rounding of a vertex lights the vertex: a ray exactly
         // through a vertex otherwise falls between two windows and lights neither.
         let snap = SNAP * len;
         if w.b0 <= snap {
             let d = w.distance_at(0.0, 0.0);
-            self.update_vertex(self.solver.mesh.tail(h).0, d, w.source, Via::Window(idx));
+            let v = self.solver.mesh.tail(h).0;
+            self.update_vertex(v, d, w.source, Via::Window(idx), &w);
         }
         if w.b1 >= len - snap {
             let d = w.distance_at(len, 0.0);
-            self.update_vertex(self.solver.mesh.tip(h).0, d, w.source, Via::Window(idx));
+            let v = self.solver.mesh.tip(h).0;
+            self.update_vertex(v, d, w.source, Via::Window(idx), &w);
         }
-        self.next_on_edge.push(self.edge_head[w.he as usize]);
+        let head = self.edge_head[w.he as usize];
+        if reuse.is_some() {
+            self.windows[idx as usize] = w;
+            self.next_on_edge[idx as usize] = head;
+        } else {
+            self.windows.push(w);
+            self.next_on_edge.push(head);
+        }
         self.edge_head[w.he as usize] = idx;
-        self.windows.push(w);
         self.stats.windows_created += 1;
         // Light the apex of the face the window enters now rather than when it is popped:
         // earlier vertex distances make the filter bite on the windows created meanwhile.
@@ -475,9 +519,50 @@ impl Run<'_, '_> {
         if xc >= w.b0 - snap && xc <= w.b1 + snap {
             let d = w.sigma + len2(c[0] - w.sx, c[1] - w.sy);
             let vc = self.solver.mesh.opposite_vertex(h).0;
-            self.update_vertex(vc, d, w.source, Via::Window(idx));
+            if self.update_vertex(vc, d, w.source, Via::Window(idx), &w) {
+                self.apex_he[vc as usize] = w.he;
+                self.apex_q[vc as usize] = xc;
+            }
         }
-        self.push(key, Event::Window(idx));
+        // Waits on its half-edge, which is queued under its least waiting key.
+        self.push(key, Event::Edge(w.he));
+    }
+
+    /// Propagates every window waiting on half-edge `he`, in one go.
+    fn propagate_list(&mut self, he: u32) {
+        let mut batch = std::mem::take(&mut self.batch_buf);
+        batch.clear();
+        let mut wi = std::mem::replace(&mut self.edge_head[he as usize], NONE);
+        while wi != NONE {
+            batch.push(wi);
+            wi = self.next_on_edge[wi as usize];
+        }
+        // Windows on the same half-edge beat one another: trim each to where no other is
+        // strictly shorter, comparing with its neighbours along the edge.
+        if batch.len() > 1 {
+            batch.sort_unstable_by(|&a, &b| {
+                let (a, b) = (&self.windows[a as usize], &self.windows[b as usize]);
+                a.b0.total_cmp(&b.b0).then(a.b1.total_cmp(&b.b1))
+            });
+            for i in 0..batch.len() {
+                let lo = i.saturating_sub(PAIR_SCAN);
+                let hi = (i + PAIR_SCAN + 1).min(batch.len());
+                let mut w = self.windows[batch[i] as usize];
+                if w.b1 > w.b0 && self.beaten_by(&mut w, &batch[lo..hi], batch[i]) {
+                    w.b1 = w.b0;
+                }
+                self.windows[batch[i] as usize] = w;
+            }
+        }
+        for &wi in &batch {
+            if self.windows[wi as usize].b1 > self.windows[wi as usize].b0 {
+                self.propagate(wi);
+            }
+            if !self.keep {
+                self.free.push(wi);
+            }
+        }
+        self.batch_buf = batch;
     }
 
     /// Starts the propagation from source `k`.
@@ -518,7 +603,7 @@ impl Run<'_, '_> {
         let p = [bary[1] * l0 + bary[2] * c[0], bary[2] * c[1]];
         for (v, corner) in mesh.face_vertices(f).into_iter().zip(corners) {
             let d = (p[0] - corner[0]).hypot(p[1] - corner[1]);
-            self.update_vertex(v.0, d, k, Via::Source(k));
+            self.update_vertex(v.0, d, k, Via::Source(k), &Window::EMPTY);
         }
         for i in 0..3 {
             let h = f.halfedge(i);
@@ -581,11 +666,11 @@ impl Run<'_, '_> {
             // make the filter bite early.
             let w = mesh.tip(h0);
             let dw = d + geom.halfedge_length(mesh, h0);
-            self.update_vertex(w.0, dw, k, Via::Vertex(v));
+            self.update_vertex(w.0, dw, k, Via::Vertex(v), &Window::EMPTY);
             // The far end of a boundary fan's last edge.
             let opp = mesh.opposite_vertex(h0);
             let dopp = d + geom.halfedge_length(mesh, h0.prev());
-            self.update_vertex(opp.0, dopp, k, Via::Vertex(v));
+            self.update_vertex(opp.0, dopp, k, Via::Vertex(v), &Window::EMPTY);
             if pieces.is_empty() {
                 continue;
             }
@@ -633,7 +718,7 @@ impl Run<'_, '_> {
         self.stats.pseudo_sources += 1;
         let d = self.distance[v as usize];
         let k = self.source[v as usize];
-        let mut vias = vec![self.via[v as usize]];
+        let mut vias = vec![(self.via[v as usize], self.arrival[v as usize])];
         if let Some(t) = self.ties.remove(&v) {
             vias.extend(t);
         }
@@ -643,8 +728,8 @@ impl Run<'_, '_> {
         let boundary = mesh.is_boundary_vertex(VertexId(v));
         let pi = std::f64::consts::PI;
         let mut arcs = Vec::new();
-        for via in vias {
-            let Some(t) = self.incoming_angle(v, via) else {
+        for (via, win) in vias {
+            let Some(t) = self.incoming_angle(v, via, &win) else {
                 // Unknown arrival direction: light everything (always correct).
                 self.emit_from_vertex(v, d, k, v, None);
                 return;
@@ -674,8 +759,8 @@ impl Run<'_, '_> {
 
     /// The angle around `v` (measured counter-clockwise from its first outgoing half-edge,
     /// in `[0, angle sum]`) of the direction from `v` back along the geodesic that reached
-    /// it, or `None` if it cannot be told.
-    fn incoming_angle(&self, v: u32, via: Via) -> Option<f64> {
+    /// it (`win`: the window, for [`Via::Window`]), or `None` if it cannot be told.
+    fn incoming_angle(&self, v: u32, via: Via, win: &Window) -> Option<f64> {
         let mesh = self.solver.mesh;
         let geom = self.solver.geometry;
         // Start angle of the corner of face f at v.
@@ -707,8 +792,8 @@ impl Run<'_, '_> {
                 last.filter(|&h| mesh.opposite_vertex(h).0 == u)
                     .map(|_| start)
             }
-            Via::Window(wi) => {
-                let w = &self.windows[wi as usize];
+            Via::Window(_) => {
+                let w = win;
                 let h = HalfedgeId(w.he);
                 let len = geom.halfedge_length(mesh, h);
                 let s = [w.sx, w.sy];
@@ -734,62 +819,21 @@ impl Run<'_, '_> {
         }
     }
 
-    /// Whether the other windows on the same half-edge together beat `w` strictly at every
-    /// point of its interval (then along every ray it lights as well: the other window's
-    /// path to the crossing point, then the ray); trims the beaten ends of `w` otherwise.
-    fn beaten_by_windows(&self, w: &mut Window) -> bool {
-        self.beaten_by_windows_except(w, NONE)
-    }
-
-    fn beaten_by_windows_except(&self, w: &mut Window, skip: u32) -> bool {
-        // At most three beaten pieces per other window: kept on the stack.
-        let mut buf = [(0.0, 0.0); 3 * EDGE_SCAN];
+    /// Whether the windows `others` (on the same half-edge; `skip` among them is `w`
+    /// itself) together beat `w` strictly at every point of its interval; trims the beaten
+    /// ends of `w` otherwise.
+    fn beaten_by(&self, w: &mut Window, others: &[u32], skip: u32) -> bool {
+        let mut buf = [(0.0, 0.0); 3 * (2 * PAIR_SCAN + 1)];
         let mut n = 0;
-        let mut o = self.edge_head[w.he as usize];
-        // Only the latest few: comparing with every window on a busy edge is quadratic,
-        // and the latest ones, nearest in distance, do most of the beating.
-        let mut budget = EDGE_SCAN;
-        while o != NONE && budget > 0 {
-            budget -= 1;
+        for &o in others {
             if o != skip {
                 let other = &self.windows[o as usize];
-                beaten_parts(w, other, &mut buf, &mut n);
-            }
-            o = self.next_on_edge[o as usize];
-        }
-        if n == 0 {
-            return false;
-        }
-        let covered = &mut buf[..n];
-        covered.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        // Merge in place, then see what is left of [b0, b1].
-        let mut m = 0;
-        for i in 0..covered.len() {
-            let (a, b) = covered[i];
-            if m > 0 && a <= covered[m - 1].1 {
-                covered[m - 1].1 = covered[m - 1].1.max(b);
-            } else {
-                covered[m] = (a, b);
-                m += 1;
+                if other.b1 > other.b0 {
+                    beaten_parts(w, other, &mut buf, &mut n);
+                }
             }
         }
-        let merged = &covered[..m];
-        if merged.iter().any(|&(a, b)| a <= w.b0 && b >= w.b1) {
-            return true;
-        }
-        if let Some(&(a, b)) = merged.first()
-            && a <= w.b0
-            && b > w.b0
-        {
-            w.b0 = b;
-        }
-        if let Some(&(a, b)) = merged.last()
-            && b >= w.b1
-            && a < w.b1
-        {
-            w.b1 = a;
-        }
-        !(w.b1 > w.b0)
+        trim_covered(w, &mut buf[..n])
     }
 
     /// Xin–Wang's filter: whether a vertex of the face the window enters reaches every point
@@ -867,7 +911,7 @@ impl Run<'_, '_> {
         let len = geom.halfedge_length(mesh, h);
         let c = self.solver.apex[h.idx()];
         let vc = mesh.opposite_vertex(h);
-        if self.useless(&mut w) || self.beaten_by_windows_except(&mut w, wi) {
+        if self.useless(&mut w) {
             return;
         }
         // Point queries use the narrowed interval.
@@ -889,19 +933,13 @@ impl Run<'_, '_> {
         let mut left_end = w.b1.min(xc);
         let mut right_start = w.b0.max(xc);
         let wc = w.sigma + dist(s, c);
-        if xc > w.b0
-            && xc < w.b1
-            && let Via::Window(w1i) = self.via[vc.idx()]
-            && w1i != wi
+        if xc > w.b0 && xc < w.b1 && self.apex_he[vc.idx()] == w.he && self.distance[vc.idx()] < wc
         {
-            let w1 = self.windows[w1i as usize];
-            if w1.he == w.he && self.distance[vc.idx()] < wc {
-                let q1 = w1.sx + (c[0] - w1.sx) * (-w1.sy) / (c[1] - w1.sy);
-                if q1 < xc {
-                    left_end = left_end.min(q1);
-                } else {
-                    right_start = right_start.max(q1);
-                }
+            let q1 = self.apex_q[vc.idx()];
+            if q1 < xc {
+                left_end = left_end.min(q1);
+            } else {
+                right_start = right_start.max(q1);
             }
         }
         // The apex was already lit when the window was created (`add_window`), with this
@@ -1021,6 +1059,43 @@ impl Run<'_, '_> {
     }
 }
 
+/// Whether the intervals `covered` (where other windows beat `w`) cover all of `w`'s
+/// interval; trims the covered ends of `w` otherwise.
+fn trim_covered(w: &mut Window, covered: &mut [(f64, f64)]) -> bool {
+    if covered.is_empty() {
+        return false;
+    }
+    covered.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    // Merge in place, then see what is left of [b0, b1].
+    let mut m = 0;
+    for i in 0..covered.len() {
+        let (a, b) = covered[i];
+        if m > 0 && a <= covered[m - 1].1 {
+            covered[m - 1].1 = covered[m - 1].1.max(b);
+        } else {
+            covered[m] = (a, b);
+            m += 1;
+        }
+    }
+    let merged = &covered[..m];
+    if merged.iter().any(|&(a, b)| a <= w.b0 && b >= w.b1) {
+        return true;
+    }
+    if let Some(&(a, b)) = merged.first()
+        && a <= w.b0
+        && b > w.b0
+    {
+        w.b0 = b;
+    }
+    if let Some(&(a, b)) = merged.last()
+        && b >= w.b1
+        && a < w.b1
+    {
+        w.b1 = a;
+    }
+    !(w.b1 > w.b0)
+}
+
 /// Appends to `out` the parts of `w`'s interval where `other` (on the same half-edge) is
 /// strictly shorter. The two distance functions cross where `|S − X| − |S' − X| = σ' − σ`,
 /// at most two points of the edge (a hyperbola meets a line); between crossings the sign is
@@ -1029,6 +1104,13 @@ fn beaten_parts(w: &Window, other: &Window, out: &mut [(f64, f64)], len: &mut us
     let lo = w.b0.max(other.b0);
     let hi = w.b1.min(other.b1);
     if !(hi > lo) {
+        return;
+    }
+    // Quick exit: `w` is convex along the edge, so its largest value on [lo, hi] is at an
+    // end; `other` is nowhere below σ' plus the distance from its source to [lo, hi].
+    let w_max = w.distance_at(lo, 0.0).max(w.distance_at(hi, 0.0));
+    let nearest = other.sx.clamp(lo, hi);
+    if other.distance_at(nearest, 0.0) >= w_max {
         return;
     }
     let k = other.sigma - w.sigma;

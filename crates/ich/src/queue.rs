@@ -1,83 +1,108 @@
-//! A monotone priority queue (radix heap) for the propagation.
+//! The propagation's priority queue: an indexed 4-ary min-heap with decrease-key.
 //!
-//! Window propagation pops keys in non-decreasing order and never pushes a key below the
-//! last one popped (a child window is never nearer than its parent, up to rounding), which
-//! is what a radix heap needs. Non-negative `f64`s order like their bit patterns, so the
-//! heap buckets by the highest bit in which a key differs from the last popped one:
-//! pushes are O(1), and each entry moves down at most 64 buckets over its life. Keys that
-//! rounding puts a hair below the last popped one are filed with it.
+//! Items are dense ids (half-edges, then vertices), each in the heap at most once: queuing
+//! an id already in it lowers its key if the new one is smaller. A half-edge collects
+//! windows with ever smaller keys as they arrive, so a heap with one entry per id pops
+//! each batch once, where a heap of entries pops every stale key too (nine in ten on a
+//! scanned mesh). The heap holds the front only (a few thousand entries), so it stays in
+//! cache. Equal keys pop in id order, so runs are deterministic.
 
-/// An entry: its key and a packed event code.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Entry {
-    pub key: f64,
-    pub code: u32,
-}
+/// Marks an id that is not in the heap.
+const ABSENT: u32 = u32::MAX;
 
+/// Branching factor: shallower than binary, and four children share a cache line or two.
+const D: usize = 4;
+
+/// An indexed min-heap of `(key, id)`.
 #[derive(Debug, Default)]
-pub(crate) struct MonotoneQueue {
-    buckets: Vec<Vec<Entry>>,
-    last: u64,
-    len: usize,
+pub(crate) struct IndexedHeap {
+    heap: Vec<(f64, u32)>,
+    /// Per id, its slot in `heap`, or [`ABSENT`].
+    pos: Vec<u32>,
 }
 
-fn bits(key: f64) -> u64 {
-    // Keys are distances: non-negative (and -0.0 counts as 0).
-    if key > 0.0 { key.to_bits() } else { 0 }
+#[inline]
+fn less(a: (f64, u32), b: (f64, u32)) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
 }
 
-fn bucket_of(key: u64, last: u64) -> usize {
-    if key <= last {
-        0
-    } else {
-        64 - (key ^ last).leading_zeros() as usize
-    }
-}
-
-impl MonotoneQueue {
-    pub fn clear(&mut self) {
-        if self.buckets.len() != 65 {
-            self.buckets = (0..65).map(|_| Vec::new()).collect();
+impl IndexedHeap {
+    /// Empties the heap and makes room for ids `0..n`.
+    pub fn reset(&mut self, n: usize) {
+        for &(_, id) in &self.heap {
+            self.pos[id as usize] = ABSENT;
         }
-        for b in &mut self.buckets {
-            b.clear();
+        self.heap.clear();
+        if self.pos.len() != n {
+            self.pos.clear();
+            self.pos.resize(n, ABSENT);
         }
-        self.last = 0;
-        self.len = 0;
     }
 
-    pub fn push(&mut self, entry: Entry) {
-        let b = bucket_of(bits(entry.key), self.last);
-        self.buckets[b].push(entry);
-        self.len += 1;
+    /// Queues `id` under `key`, or lowers its key if it is queued under a larger one.
+    #[inline]
+    pub fn push_or_decrease(&mut self, id: u32, key: f64) {
+        let p = self.pos[id as usize];
+        if p == ABSENT {
+            self.heap.push((key, id));
+            self.sift_up(self.heap.len() - 1);
+        } else if key < self.heap[p as usize].0 {
+            self.heap[p as usize].0 = key;
+            self.sift_up(p as usize);
+        }
     }
 
-    pub fn pop(&mut self) -> Option<Entry> {
-        if self.len == 0 {
-            return None;
+    /// Removes and returns the smallest `(key, id)`.
+    pub fn pop(&mut self) -> Option<(f64, u32)> {
+        let top = *self.heap.first()?;
+        self.pos[top.1 as usize] = ABSENT;
+        let last = self.heap.pop()?;
+        if !self.heap.is_empty() {
+            self.heap[0] = last;
+            self.pos[last.1 as usize] = 0;
+            self.sift_down(0);
         }
-        if self.buckets[0].is_empty() {
-            let i = self.buckets.iter().position(|b| !b.is_empty())?;
-            let moved = std::mem::take(&mut self.buckets[i]);
-            let min = moved.iter().map(|e| bits(e.key)).min().unwrap_or(self.last);
-            self.last = min.max(self.last);
-            for e in &moved {
-                let b = bucket_of(bits(e.key), self.last);
-                self.buckets[b].push(*e);
+        Some(top)
+    }
+
+    fn sift_up(&mut self, mut i: usize) {
+        let item = self.heap[i];
+        while i > 0 {
+            let parent = (i - 1) / D;
+            if !less(item, self.heap[parent]) {
+                break;
             }
-            // Give the emptied bucket its allocation back.
-            let mut moved = moved;
-            moved.clear();
-            if self.buckets[i].is_empty() {
-                self.buckets[i] = moved;
-            }
-            // Entries moved down together pop in code order; ones pushed later with a key
-            // at or below `last` pop last-in-first-out. Either way the order is
-            // deterministic.
-            self.buckets[0].sort_unstable_by_key(|e| std::cmp::Reverse(e.code));
+            self.heap[i] = self.heap[parent];
+            self.pos[self.heap[i].1 as usize] = i as u32;
+            i = parent;
         }
-        self.len -= 1;
-        self.buckets[0].pop()
+        self.heap[i] = item;
+        self.pos[item.1 as usize] = i as u32;
+    }
+
+    fn sift_down(&mut self, mut i: usize) {
+        let item = self.heap[i];
+        let n = self.heap.len();
+        loop {
+            let first = D * i + 1;
+            if first >= n {
+                break;
+            }
+            let mut best = first;
+            for c in first + 1..(first + D).min(n) {
+                if less(self.heap[c], self.heap[best]) {
+                    best = c;
+                }
+            }
+            if !less(self.heap[best], item) {
+                break;
+            }
+            self.heap[i] = self.heap[best];
+            self.pos[self.heap[i].1 as usize] = i as u32;
+            i = best;
+        }
+        self.heap[i] = item;
+        self.pos[item.1 as usize] = i as u32;
     }
 }
 
@@ -86,39 +111,73 @@ mod tests {
     use super::*;
 
     #[test]
-    fn pops_in_key_order_with_ties_by_code_and_files_slightly_smaller_keys_with_the_last() {
-        let mut q = MonotoneQueue::default();
-        q.clear();
-        let keys = [3.0, 1.0, 2.0, 1.0, 10.0, 0.0, 2.5];
-        for (i, &k) in keys.iter().enumerate() {
-            q.push(Entry {
-                key: k,
-                code: i as u32,
-            });
+    fn pops_in_key_order_ties_by_id_and_a_requeued_id_keeps_its_smallest_key() {
+        let mut q = IndexedHeap::default();
+        q.reset(10);
+        for (id, k) in [
+            (3, 3.0),
+            (1, 1.0),
+            (2, 2.0),
+            (4, 1.0),
+            (9, 10.0),
+            (5, 0.0),
+            (6, 2.5),
+        ] {
+            q.push_or_decrease(id, k);
         }
+        // Lowering works, raising is ignored.
+        q.push_or_decrease(9, 0.5);
+        q.push_or_decrease(5, 7.0);
         let mut out = Vec::new();
         while let Some(e) = q.pop() {
-            out.push((e.key, e.code));
-            if e.code == 2 {
-                // A key a hair below the last popped one (rounding) still comes out.
-                q.push(Entry {
-                    key: 2.0 - 1e-16,
-                    code: 99,
-                });
+            out.push(e);
+            if e.1 == 2 {
+                // An id popped before can be queued again.
+                q.push_or_decrease(1, 2.25);
             }
         }
         assert_eq!(
             out,
             vec![
                 (0.0, 5),
+                (0.5, 9),
                 (1.0, 1),
-                (1.0, 3),
+                (1.0, 4),
                 (2.0, 2),
-                (2.0 - 1e-16, 99),
+                (2.25, 1),
                 (2.5, 6),
-                (3.0, 0),
-                (10.0, 4)
+                (3.0, 3)
             ]
         );
+        // Reset clears whatever was left.
+        q.push_or_decrease(7, 1.0);
+        q.reset(10);
+        assert_eq!(q.pop(), None);
+    }
+
+    #[test]
+    fn random_keys_pop_sorted() {
+        let mut q = IndexedHeap::default();
+        q.reset(1000);
+        let mut state = 7u64;
+        let mut best = vec![f64::INFINITY; 1000];
+        for _ in 0..5000 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let id = (state >> 33) as u32 % 1000;
+            let key = (state >> 11) as f64 / (1u64 << 53) as f64;
+            q.push_or_decrease(id, key);
+            best[id as usize] = best[id as usize].min(key);
+        }
+        let mut last = (f64::NEG_INFINITY, 0);
+        let mut n = 0;
+        while let Some(e) = q.pop() {
+            assert!(!less(e, last), "{e:?} after {last:?}");
+            assert_eq!(e.0, best[e.1 as usize]);
+            last = e;
+            n += 1;
+        }
+        assert_eq!(n, best.iter().filter(|b| b.is_finite()).count());
     }
 }

@@ -31,6 +31,18 @@ pub(crate) struct Window {
 }
 
 impl Window {
+    /// A placeholder (empty interval on half-edge 0) for slots that hold no window.
+    pub const EMPTY: Window = Window {
+        he: 0,
+        b0: 0.0,
+        b1: 0.0,
+        sx: 0.0,
+        sy: 0.0,
+        sigma: 0.0,
+        source: crate::NONE,
+        parent: crate::NONE,
+        pseudo: crate::NONE,
+    };
     /// Distance lit at `(x, y)` in the half-edge's frame.
     #[inline]
     pub fn distance_at(&self, x: f64, y: f64) -> f64 {

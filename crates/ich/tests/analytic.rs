@@ -270,6 +270,34 @@ fn reused_solver_gives_the_same_field_as_a_fresh_one() {
 }
 
 #[test]
+fn reusing_window_slots_gives_the_same_distances_as_keeping_every_window() {
+    // Without kept windows the solver recycles the slots of propagated windows; the
+    // arrival directions at pseudo-sources and the one-angle-one-split rule must not read a
+    // recycled slot. Sources on saddles and near-flat vertices of a curved mesh exercise
+    // both.
+    for name in ["torus.obj", "genus3.obj", "icosphere.obj"] {
+        let (_, mesh, geom) = fixture(name);
+        let sources: Vec<SurfacePoint> = [0, 17, 123]
+            .iter()
+            .map(|&v| vertex(&mesh, v % mesh.n_vertices() as u32))
+            .collect();
+        let mut solver = GeodesicSolver::new(&mesh, &geom);
+        let plain = solver.solve(&sources, &Options::default()).unwrap();
+        let kept = solver
+            .solve(
+                &sources,
+                &Options {
+                    keep_windows: true,
+                    ..Options::default()
+                },
+            )
+            .unwrap();
+        assert_eq!(plain.distances(), kept.distances(), "{name}");
+        assert!(plain.stats.windows_created > 0);
+    }
+}
+
+#[test]
 fn equidistant_vertices_and_adjacent_sources_are_all_reached() {
     // The icosphere is full of exact ties; a queue ordered by distance alone drops them.
     let (_, mesh, geom) = fixture("icosphere.obj");
