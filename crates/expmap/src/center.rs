@@ -475,6 +475,11 @@ const RULE: [[f64; 3]; 3] = [
 /// skipped without calling `log`. The caller maps the returned vector back to the surface
 /// with [`exp_map`].
 ///
+/// Across the cut locus the exact log map jumps, and there the rule errs: by 7e-6 to 3e-5 of
+/// the cell diameter on Voronoi-cell-sized regions of the icosphere fixture.
+/// [`area_weighted_center_adaptive`] subdivides along the jumps, at several hundred times the
+/// cost.
+///
 /// # Errors
 /// [`Error::InvalidWeights`] for a negative or non-finite area or a zero total;
 /// [`Error::MixedFaces`] for a piece whose corners name different faces;
@@ -513,4 +518,250 @@ pub fn area_weighted_center(
         });
     }
     Ok([sum[0] / total, sum[1] / total])
+}
+
+/// Counters of one [`area_weighted_center_adaptive`] run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CenterStats {
+    /// Calls of `log`: 6 per piece of positive area plus 9 per split, so
+    /// `evaluations = 6 · pieces + 3 · (leaves − pieces)`.
+    pub evaluations: usize,
+    /// Sub-triangles whose degree-2 rule is summed: one per piece of positive area plus 3 per
+    /// split.
+    pub leaves: usize,
+    /// Leaves at the depth limit where `log` still fails the affinity test (typically those
+    /// crossed by a jump of the log map): 0 means every leaf passed a test.
+    pub unresolved: usize,
+}
+
+/// [`area_weighted_center`] with adaptive subdivision, for a log map that is only
+/// *piecewise* affine, such as the exact polyhedral log map with its jumps across the cut
+/// locus: `∫ log(p) dA / ∫ dA` over the same triangle `pieces`.
+///
+/// `log` is evaluated at the corners and edge midpoints of each piece. A sub-triangle whose
+/// midpoint values are all within `tolerance` (in `log`'s units, e.g. 1e-8 mean edge lengths)
+/// of the means of their edges' corner values counts as affine and is a leaf. Otherwise it is
+/// split into 4 by its edge midpoints (in the face's barycentric coordinates: each child has a
+/// quarter of the area), which costs 9 new calls (corner and midpoint values are reused by the
+/// children; nothing is shared across pieces). If the 9 new values are all within `tolerance`
+/// of the quadratic interpolant of the 6 old ones, the 4 children are leaves (a smooth but
+/// curved log map, as in the rescaled frame at a vertex); if not, each child is tested in turn,
+/// down to `max_depth` levels (values above 24 act as 24), where a sub-triangle is a leaf
+/// whatever its deviation and is counted in [`CenterStats::unresolved`]. Leaves are integrated
+/// by the degree-2 edge-midpoint rule (`log` at the three edge midpoints, weights area/3; exact
+/// for quadratic maps).
+///
+/// Guarantees:
+/// - Where `log` is affine to within `tolerance` on every piece, no piece is split (6 calls
+///   per piece) and the result equals [`area_weighted_center`]'s up to rounding and the
+///   tolerance (both rules are exact for affine maps).
+/// - A straight jump line through a sub-triangle separates its corners, so the affinity test
+///   sees it unless the jump is below about 2 · `tolerance` at the corners (near the vertex
+///   that a cut ray of a convex polyhedron leaves, where the jump vanishes); and a jump confined
+///   to one corner's neighbourhood still shows among the 9 new values. So the error is
+///   confined to leaves where `log` is affine or quadratic to about `tolerance` (an error of
+///   that order per unit area) and to the unresolved leaves along the cuts, whose total area
+///   halves with each extra level of `max_depth`. This is an argument, not a bound checked at
+///   run time.
+/// - Measured on the icosphere fixture (test
+///   `icosphere_adaptive_area_weighted_center_agrees_with_a_converged_brute_force`, 6 cells
+///   of about 110 pieces, diameter 7 mean edges): with `tolerance` 1e-8 mean edges and
+///   `max_depth` 8, within 5e-8 cell diameters of a converged reference, where
+///   [`area_weighted_center`] is 7e-6 to 3e-5 off.
+///
+/// Cost: `6 + 3 (leaves − 1)` calls per piece, at most `6 + 3 (4^max_depth − 1)`; a cut
+/// crossing a piece costs about 2^`max_depth` times a few splits, and a cut-free piece 6 calls.
+/// The measured run above took 1.1e5–5.4e5 calls per cell (the degree-2 rule: 3 per piece), so
+/// this is a reference integrator rather than one for an optimizer's inner loop.
+///
+/// # Errors
+/// As [`area_weighted_center`]; also [`Error::InvalidWeights`] for a negative or NaN
+/// `tolerance`.
+pub fn area_weighted_center_adaptive(
+    pieces: &[([SurfacePoint; 3], f64)],
+    mut log: impl FnMut(&SurfacePoint) -> Option<[f64; 2]>,
+    tolerance: f64,
+    max_depth: u32,
+) -> Result<([f64; 2], CenterStats), Error> {
+    if !(tolerance >= 0.0) {
+        return Err(Error::InvalidWeights {
+            reason: format!("tolerance {tolerance} (must be >= 0)"),
+        });
+    }
+    let max_depth = max_depth.min(24);
+    let mut stats = CenterStats::default();
+    let (mut sum, mut total) = ([0.0; 2], 0.0);
+    for (index, (corners, area)) in pieces.iter().enumerate() {
+        if !(area.is_finite() && *area >= 0.0) {
+            return Err(Error::InvalidWeights {
+                reason: format!("piece {index} has area {area}"),
+            });
+        }
+        if *area == 0.0 {
+            continue;
+        }
+        let face = corners[0].face;
+        if corners.iter().any(|c| c.face != face) {
+            return Err(Error::MixedFaces { index });
+        }
+        let mut eval = |bary: [f64; 3]| {
+            stats.evaluations += 1;
+            log(&SurfacePoint { face, bary }).ok_or(Error::Unreachable { index })
+        };
+        let b = corners.map(|c| c.bary);
+        let mut f = [[0.0; 2]; 3];
+        let mut m = [[0.0; 2]; 3];
+        for k in 0..3 {
+            f[k] = eval(b[k])?;
+        }
+        for k in 0..3 {
+            m[k] = eval(midpoint(b[k], b[(k + 1) % 3]))?;
+        }
+        let mut piece = Subdivision {
+            tolerance,
+            max_depth,
+            eval: &mut eval,
+            sum: [0.0; 2],
+            leaves: 0,
+            unresolved: 0,
+        };
+        piece.integrate(&Node { b, f, m }, *area, 0)?;
+        let (s, leaves, unresolved) = (piece.sum, piece.leaves, piece.unresolved);
+        stats.leaves += leaves;
+        stats.unresolved += unresolved;
+        sum[0] += s[0];
+        sum[1] += s[1];
+        total += area;
+    }
+    if !(total > 0.0) {
+        return Err(Error::InvalidWeights {
+            reason: "the pieces have no area".into(),
+        });
+    }
+    Ok(([sum[0] / total, sum[1] / total], stats))
+}
+
+fn midpoint(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|j| 0.5 * (a[j] + b[j]))
+}
+
+/// A sub-triangle of a piece: corner coordinates in the face, the log at the corners, and
+/// the log at the midpoint of edge `(k, k + 1)` as `m[k]`.
+struct Node {
+    b: [[f64; 3]; 3],
+    f: [[f64; 2]; 3],
+    m: [[f64; 2]; 3],
+}
+
+/// The recursion of [`area_weighted_center_adaptive`] over one piece.
+struct Subdivision<'e, E> {
+    tolerance: f64,
+    max_depth: u32,
+    eval: &'e mut E,
+    sum: [f64; 2],
+    leaves: usize,
+    unresolved: usize,
+}
+
+impl<E: FnMut([f64; 3]) -> Result<[f64; 2], Error>> Subdivision<'_, E> {
+    fn integrate(&mut self, n: &Node, area: f64, depth: u32) -> Result<(), Error> {
+        let deviation = (0..3)
+            .map(|k| {
+                let (a, b) = (n.f[k], n.f[(k + 1) % 3]);
+                (n.m[k][0] - 0.5 * (a[0] + b[0])).hypot(n.m[k][1] - 0.5 * (a[1] + b[1]))
+            })
+            .fold(0.0, f64::max);
+        if deviation <= self.tolerance || depth >= self.max_depth {
+            self.leaves += 1;
+            if deviation > self.tolerance {
+                self.unresolved += 1;
+            }
+            let q = rule(n, area);
+            self.sum = [self.sum[0] + q[0], self.sum[1] + q[1]];
+            return Ok(());
+        }
+        // Edge midpoints mb[k] of edge (k, k+1); new points: the quarter points next to
+        // each corner (qa[k] towards corner k+1, qb[k] towards corner k-1) and the
+        // midpoints r[k] of the medial edge (mb[k], mb[k-1]) opposite corner k.
+        let mb: [[f64; 3]; 3] = std::array::from_fn(|k| midpoint(n.b[k], n.b[(k + 1) % 3]));
+        let mut qa = [[0.0; 2]; 3];
+        let mut qb = [[0.0; 2]; 3];
+        let mut r = [[0.0; 2]; 3];
+        for k in 0..3 {
+            let prev = (k + 2) % 3;
+            qa[k] = (self.eval)(midpoint(n.b[k], mb[k]))?;
+            qb[k] = (self.eval)(midpoint(n.b[k], mb[prev]))?;
+            r[k] = (self.eval)(midpoint(mb[k], mb[prev]))?;
+        }
+        // Corner child k: (corner k, mb[k], mb[k-1]); centre child (mb[0], mb[1], mb[2]),
+        // whose edge (mb[k], mb[k+1]) is the medial edge opposite corner k+1.
+        let children: [Node; 4] = std::array::from_fn(|k| {
+            if k < 3 {
+                let prev = (k + 2) % 3;
+                Node {
+                    b: [n.b[k], mb[k], mb[prev]],
+                    f: [n.f[k], n.m[k], n.m[prev]],
+                    m: [qa[k], r[k], qb[k]],
+                }
+            } else {
+                Node {
+                    b: mb,
+                    f: n.m,
+                    m: [r[1], r[2], r[0]],
+                }
+            }
+        });
+        // The new samples against the quadratic interpolant of the six old ones (Lagrange
+        // weights at the quarter points and at the medial-edge midpoints).
+        let mut surprise: f64 = 0.0;
+        for k in 0..3 {
+            let (next, prev) = ((k + 1) % 3, (k + 2) % 3);
+            let predicted = [
+                (
+                    qa[k],
+                    [(n.f[k], 0.375), (n.f[next], -0.125), (n.m[k], 0.75)],
+                ),
+                (
+                    qb[k],
+                    [(n.f[k], 0.375), (n.f[prev], -0.125), (n.m[prev], 0.75)],
+                ),
+            ];
+            for (got, terms) in predicted {
+                surprise = surprise.max(miss(got, &terms));
+            }
+            let terms = [
+                (n.f[next], -0.125),
+                (n.f[prev], -0.125),
+                (n.m[k], 0.5),
+                (n.m[prev], 0.5),
+                (n.m[next], 0.25),
+            ];
+            surprise = surprise.max(miss(r[k], &terms));
+        }
+        if surprise <= self.tolerance {
+            self.leaves += 4;
+            for c in &children {
+                let q = rule(c, area / 4.0);
+                self.sum = [self.sum[0] + q[0], self.sum[1] + q[1]];
+            }
+            return Ok(());
+        }
+        for c in &children {
+            self.integrate(c, area / 4.0, depth + 1)?;
+        }
+        Ok(())
+    }
+}
+
+/// `|got − Σ wᵢ vᵢ|`.
+fn miss(got: [f64; 2], terms: &[([f64; 2], f64)]) -> f64 {
+    let p = terms
+        .iter()
+        .fold([0.0; 2], |a, (v, w)| [a[0] + w * v[0], a[1] + w * v[1]]);
+    (got[0] - p[0]).hypot(got[1] - p[1])
+}
+
+/// The degree-2 edge-midpoint rule on a sub-triangle of this area: `∫ log dA`.
+fn rule(n: &Node, area: f64) -> [f64; 2] {
+    std::array::from_fn(|k| area / 3.0 * (n.m[0][k] + n.m[1][k] + n.m[2][k]))
 }

@@ -14,7 +14,8 @@
 //! - Centres of mass in the tangent plane: [`karcher_mean`] (the paper's Algorithm 2, with a
 //!   Newton correction for paths bent at saddles), [`polygon_centroid`] (Section 3.4) and
 //!   [`area_weighted_center`] (a region given as triangle pieces, integrated exactly for an
-//!   affine log map).
+//!   affine log map; [`area_weighted_center_adaptive`] subdivides where the log map jumps
+//!   across the cut locus, for a reference value to ~1e-7 of the region's diameter).
 //!
 //! ## The polyhedral log map
 //!
@@ -31,6 +32,10 @@
 //!   fixture, 64 on the bunny and 14 on the kitten ended at a point whose exact distance is
 //!   below the traced length. `exp(log p) = p` holds everywhere else (measured error
 //!   ≤ 1.3e-14 mean edges).
+//!   Over a Voronoi-cell-sized region of the icosphere fixture the jumps make the degree-2
+//!   rule of [`area_weighted_center`] err by 7e-6 to 3e-5 of the region's diameter;
+//!   [`area_weighted_center_adaptive`] subdivides along them (≤ 5e-8 at tolerance 1e-8 mean
+//!   edges and depth 8, for 400 to 1500 times the log evaluations).
 //! - **Bends at saddles.** Shortest paths bend at saddle vertices; the log vector of a point
 //!   behind a saddle points at the saddle.
 //!
@@ -99,7 +104,10 @@ mod center;
 mod log;
 mod trace;
 
-pub use center::{Karcher, KarcherOptions, area_weighted_center, karcher_mean, polygon_centroid};
+pub use center::{
+    CenterStats, Karcher, KarcherOptions, area_weighted_center, area_weighted_center_adaptive,
+    karcher_mean, polygon_centroid,
+};
 pub use log::{LogMap, log_from_field};
 pub use trace::{Trace, VERTEX_SNAP, exp_map};
 
@@ -122,7 +130,8 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
-    /// Weights or areas are missing, negative, non-finite or sum to zero.
+    /// Weights or areas are missing, negative, non-finite or sum to zero (or the tolerance
+    /// of [`area_weighted_center_adaptive`] is negative or NaN).
     #[error("invalid weights: {reason}")]
     InvalidWeights {
         /// What is wrong.

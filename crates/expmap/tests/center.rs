@@ -1,19 +1,22 @@
 //! Centres of mass in the tangent plane: the Karcher mean ([`expmap::karcher_mean`]) of
 //! symmetric point sets and its iteration counts on cell-sized sets, the polygon centroid
 //! ([`expmap::polygon_centroid`]) against an independent fan computation, and the
-//! area-weighted centre ([`expmap::area_weighted_center`]) against the Euclidean centroid
-//! and a brute-force integration.
+//! area-weighted centre ([`expmap::area_weighted_center`] and its adaptive variant
+//! [`expmap::area_weighted_center_adaptive`]) against the Euclidean centroid, a brute-force
+//! integration and a converged reference.
 
 mod common;
 
 use common::*;
 use expmap::{
-    Error, KarcherOptions, LogMap, area_weighted_center, exp_map, karcher_mean, polygon_centroid,
+    Error, KarcherOptions, LogMap, area_weighted_center, area_weighted_center_adaptive, exp_map,
+    karcher_mean, polygon_centroid,
 };
 use glam::{DVec2, DVec3};
-use halfedge::{FaceId, Mesh, SurfacePoint};
+use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::GeodesicSolver;
 use std::f64::consts::TAU;
+use std::time::Instant;
 
 /// Histogram of iteration counts as "n×count" pairs.
 fn histogram(counts: &[usize]) -> String {
@@ -541,6 +544,16 @@ fn flat_grid_area_weighted_center_is_the_euclidean_centroid_of_a_triangulated_po
                 "{name} region {i} ({} pieces): {got} vs {want} ({err:.2e})",
                 pieces.len()
             );
+            // The log map is affine on the flat grid: the adaptive rule never splits.
+            let edge = geom.mean_edge_length();
+            let (got, stats) =
+                area_weighted_center_adaptive(&pieces, |p| log.point(p), 1e-8 * edge, 8).unwrap();
+            let err = (DVec2::from(got) - want).length() / diameter(&corners);
+            worst = worst.max(err);
+            assert!(
+                err <= 1e-12 && stats.evaluations == 6 * pieces.len() && stats.unresolved == 0,
+                "{name} region {i}, adaptive: {got:?} vs {want} ({err:.2e}), {stats:?}"
+            );
         }
     }
     eprintln!("flat area-weighted centre: worst error {worst:.2e} of the region's diameter");
@@ -582,6 +595,69 @@ fn area_weighted_center_checks_its_pieces() {
     // Zero-area pieces are skipped without evaluating the log map.
     let c = area_weighted_center(&[(mixed, 0.0), (tri, 1.0)], id).unwrap();
     assert!(dist(c, [1.0 / 3.0, 1.0 / 3.0]) < 1e-15);
+
+    // The adaptive variant: the same checks, and its tolerance.
+    let (c, stats) = area_weighted_center_adaptive(&[(tri, 2.0)], id, 0.0, 8).unwrap();
+    assert!(dist(c, [1.0 / 3.0, 1.0 / 3.0]) < 1e-15);
+    assert_eq!(
+        (stats.evaluations, stats.leaves, stats.unresolved),
+        (6, 1, 0)
+    );
+    assert_eq!(
+        area_weighted_center_adaptive(&[(tri, 1.0), (mixed, 1.0)], id, 0.0, 8),
+        Err(Error::MixedFaces { index: 1 })
+    );
+    for bad in [-1.0, f64::NAN] {
+        assert!(matches!(
+            area_weighted_center_adaptive(&[(tri, bad)], id, 0.0, 8),
+            Err(Error::InvalidWeights { .. })
+        ));
+        assert!(matches!(
+            area_weighted_center_adaptive(&[(tri, 1.0)], id, bad, 8),
+            Err(Error::InvalidWeights { .. })
+        ));
+    }
+    assert!(matches!(
+        area_weighted_center_adaptive(&[(tri, 0.0)], id, 0.0, 8),
+        Err(Error::InvalidWeights { .. })
+    ));
+    assert_eq!(
+        area_weighted_center_adaptive(
+            &[(tri, 1.0), (tri, 1.0)],
+            |q| (q.bary[0] < 0.6).then_some([0.0; 2]),
+            0.0,
+            8
+        ),
+        Err(Error::Unreachable { index: 0 })
+    );
+    let (c, _) = area_weighted_center_adaptive(&[(mixed, 0.0), (tri, 1.0)], id, 0.0, 8).unwrap();
+    assert!(dist(c, [1.0 / 3.0, 1.0 / 3.0]) < 1e-15);
+    // A quadratic map: split once (its midpoints are off the corner means), then the nine
+    // new values match the quadratic interpolant and the children's rule is exact.
+    let quad = |q: &SurfacePoint| Some([q.bary[1] * q.bary[1], q.bary[1] * q.bary[2]]);
+    let (c, stats) = area_weighted_center_adaptive(&[(tri, 1.0)], quad, 1e-12, 8).unwrap();
+    assert!(dist(c, [1.0 / 6.0, 1.0 / 12.0]) < 1e-15, "{c:?}");
+    assert_eq!(
+        (stats.evaluations, stats.leaves, stats.unresolved),
+        (15, 4, 0)
+    );
+    // A jump across the line b1 = 0.3 (an indicator): refined along the line down to the
+    // depth limit, where the unresolved leaves are; the error shrinks with the depth.
+    let step = |q: &SurfacePoint| Some([f64::from(u8::from(q.bary[1] > 0.3)), 0.0]);
+    let want = 0.7f64 * 0.7; // the area fraction of {b1 > 0.3}
+    let mut last = f64::INFINITY;
+    for depth in [4, 8, 12] {
+        let (c, stats) = area_weighted_center_adaptive(&[(tri, 1.0)], step, 1e-12, depth).unwrap();
+        let err = (c[0] - want).abs();
+        assert!(stats.unresolved > 0 && c[1] == 0.0, "{stats:?}");
+        assert!(
+            err < last / 4.0 || err < 1e-12,
+            "depth {depth}: {err:.2e} after {last:.2e}"
+        );
+        assert_eq!(stats.evaluations, 6 + 3 * (stats.leaves - 1));
+        last = err;
+    }
+    assert!(last < 1e-4, "{last:.2e}");
 }
 
 /// The four midpoint children of a piece.
@@ -644,6 +720,55 @@ fn piece_coordinates(t: &[SurfacePoint; 3], q: &SurfacePoint) -> [f64; 3] {
     [1.0 - wb - wc, wb, wc]
 }
 
+/// A cell-sized region around a generator `x` of the icosphere fixture, as pieces: the faces
+/// within 2.5 mean edges of `x` whole, and a random sub-triangle of each face reaching into
+/// 3.5 edges. Its diameter is about 7 mean edges.
+fn icosphere_cell(
+    mesh: &Mesh,
+    geom: &IntrinsicGeometry,
+    log: &LogMap<'_>,
+    rng: &mut Rng,
+) -> Vec<Piece> {
+    let edge = geom.mean_edge_length();
+    let mut pieces: Vec<Piece> = Vec::new();
+    for f in mesh.faces() {
+        let d = mesh
+            .face_vertices(f)
+            .map(|v| log.vertex(v).map_or(f64::INFINITY, len));
+        let whole = [0, 1, 2].map(|i| {
+            let mut b = [0.0; 3];
+            b[i] = 1.0;
+            SurfacePoint { face: f, bary: b }
+        });
+        if d.iter().all(|&r| r <= 2.5 * edge) {
+            pieces.push((whole, geom.face_area(f)));
+        } else if d.iter().any(|&r| r <= 3.5 * edge) {
+            let corners: [SurfacePoint; 3] = std::array::from_fn(|_| SurfacePoint {
+                face: f,
+                bary: rng.face_point(mesh).bary,
+            });
+            let b = corners.map(|c| DVec2::new(c.bary[0], c.bary[1]));
+            let det = (b[1] - b[0]).perp_dot(b[2] - b[0]);
+            let corners = if det < 0.0 {
+                [corners[0], corners[2], corners[1]]
+            } else {
+                corners
+            };
+            pieces.push((corners, det.abs() * geom.face_area(f)));
+        }
+    }
+    pieces
+}
+
+/// `Σ ∫ log dA / Σ area` from per-piece integrals.
+fn cell_centre(b: &[([f64; 2], f64)], pieces: &[Piece]) -> [f64; 2] {
+    let area: f64 = pieces.iter().map(|p| p.1).sum();
+    let s = b
+        .iter()
+        .fold([0.0; 2], |a, (x, _)| [a[0] + x[0], a[1] + x[1]]);
+    [s[0] / area, s[1] / area]
+}
+
 #[test]
 fn icosphere_area_weighted_center_agrees_with_brute_force_integration_on_refined_pieces() {
     // The exact polyhedral log map is affine on each piece except across the cut locus of
@@ -651,60 +776,30 @@ fn icosphere_area_weighted_center_agrees_with_brute_force_integration_on_refined
     // the centre: there the log jumps by about (distance past the vertex) × (angle defect),
     // up to ~1e-2 edge on this mesh. Both the degree-2 rule and the refined centroid rule
     // are exact on affine pieces; on a piece crossed by a cut both err by up to
-    // 2 · area · (deviation from affine). The test checks exactness on affine pieces, the
-    // cell total against that bound, and reports the totals.
+    // 2 · area · (deviation from affine). The test checks exactness on affine pieces (for
+    // the adaptive rule too: no split, 6 calls per piece), the cell total against that
+    // bound, and reports the totals. (Convergence to 1e-6 of the cell diameter: the test
+    // icosphere_adaptive_area_weighted_center_agrees_with_a_converged_brute_force.)
     let (_, mesh, geom) = fixture("icosphere.obj");
     let edge = geom.mean_edge_length();
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let mut rng = Rng(53);
     let diam = 7.0 * edge;
     let (mut worst_affine, mut worst4, mut worst6, mut worst46) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut worst_adaptive_affine = 0.0f64;
     let (mut n_pieces, mut n_cut) = (0, 0);
     for case in 0..12 {
-        // A cell-sized region around a generator x: the faces within 2.5 edges whole, and
-        // a random sub-triangle of each face reaching into 3.5 edges.
         let x = rng.any_point(&mesh, case);
         let log = LogMap::with_solver(&mut solver, &geom, &x, 6.0 * edge).unwrap();
-        let mut pieces: Vec<Piece> = Vec::new();
-        for f in mesh.faces() {
-            let d = mesh
-                .face_vertices(f)
-                .map(|v| log.vertex(v).map_or(f64::INFINITY, len));
-            let whole = [0, 1, 2].map(|i| {
-                let mut b = [0.0; 3];
-                b[i] = 1.0;
-                SurfacePoint { face: f, bary: b }
-            });
-            if d.iter().all(|&r| r <= 2.5 * edge) {
-                pieces.push((whole, geom.face_area(f)));
-            } else if d.iter().any(|&r| r <= 3.5 * edge) {
-                let corners: [SurfacePoint; 3] = std::array::from_fn(|_| SurfacePoint {
-                    face: f,
-                    bary: rng.face_point(&mesh).bary,
-                });
-                let b = corners.map(|c| DVec2::new(c.bary[0], c.bary[1]));
-                let det = (b[1] - b[0]).perp_dot(b[2] - b[0]);
-                let corners = if det < 0.0 {
-                    [corners[0], corners[2], corners[1]]
-                } else {
-                    corners
-                };
-                pieces.push((corners, det.abs() * geom.face_area(f)));
-            }
-        }
+        let pieces = icosphere_cell(&mesh, &geom, &log, &mut rng);
         let area: f64 = pieces.iter().map(|p| p.1).sum();
         let lg = |p: &SurfacePoint| log.point(p).unwrap();
         let rule = area_weighted_center(&pieces, |p| log.point(p)).unwrap();
         let b4 = brute_force(&pieces, 4, lg);
         let b6 = brute_force(&pieces, 6, lg);
-        let total = |b: &[([f64; 2], f64)]| {
-            let s = b
-                .iter()
-                .fold([0.0; 2], |a, (x, _)| [a[0] + x[0], a[1] + x[1]]);
-            [s[0] / area, s[1] / area]
-        };
-        let (c4, c6) = (total(&b4), total(&b6));
+        let (c4, c6) = (cell_centre(&b4, &pieces), cell_centre(&b6, &pieces));
         let mut bound = 0.0;
+        let mut affine: Vec<Piece> = Vec::new();
         for (piece, ((i4, _), (_, dev))) in pieces.iter().zip(b4.iter().zip(&b6)) {
             let own = area_weighted_center(std::slice::from_ref(piece), |p| log.point(p)).unwrap();
             let own = [own[0] * piece.1, own[1] * piece.1];
@@ -714,10 +809,24 @@ fn icosphere_area_weighted_center_agrees_with_brute_force_integration_on_refined
                 let e = dist(own, *i4) / (piece.1 * diam);
                 worst_affine = worst_affine.max(e);
                 assert!(e <= 1e-12, "case {case}: affine piece differs by {e:.2e}");
+                affine.push(*piece);
             } else {
                 n_cut += 1;
                 bound += 4.0 * piece.1 * dev;
             }
+        }
+        if !affine.is_empty() {
+            // The adaptive rule does not split affine pieces and agrees with the rule there.
+            let (got, stats) =
+                area_weighted_center_adaptive(&affine, |p| log.point(p), 1e-8 * edge, 8).unwrap();
+            let want = area_weighted_center(&affine, |p| log.point(p)).unwrap();
+            let e = dist(got, want) / diam;
+            worst_adaptive_affine = worst_adaptive_affine.max(e);
+            assert!(
+                e <= 1e-12 && stats.evaluations == 6 * affine.len() && stats.leaves == affine.len(),
+                "case {case}: adaptive on {} affine pieces: {e:.2e} off, {stats:?}",
+                affine.len()
+            );
         }
         let (e4, e6, e46) = (dist(rule, c4), dist(rule, c6), dist(c4, c6));
         assert!(
@@ -731,7 +840,111 @@ fn icosphere_area_weighted_center_agrees_with_brute_force_integration_on_refined
     }
     eprintln!(
         "icosphere area-weighted centre: {n_pieces} pieces in 12 cells, {n_cut} crossed by the cut locus; \
-         affine pieces: rule = refined rule to {worst_affine:.1e}; cell centres (of the cell diameter 7 edges): \
+         affine pieces: rule = refined rule to {worst_affine:.1e}, adaptive = rule to {worst_adaptive_affine:.1e} \
+         (no splits); cell centres (of the cell diameter 7 edges): \
          rule vs 4 levels {worst4:.2e}, rule vs 6 levels {worst6:.2e}, 4 vs 6 levels {worst46:.2e}"
+    );
+}
+
+#[test]
+fn icosphere_adaptive_area_weighted_center_agrees_with_a_converged_brute_force() {
+    // The requirement: the area-weighted centre agrees with a brute-force integration on
+    // refined pieces to 1e-6 of the cell diameter. The brute force (centroid rule on 4^k
+    // sub-triangles per piece) converges only at first order across the jumps of the log
+    // map at the cut locus: measured, 4 levels are up to 3.7e-6 away from 8 levels and
+    // 6 levels 1.3e-6, so a check against 4 or 6 levels cannot resolve 1e-6. The checks,
+    // per cell (the first cells of the test above: face, edge and vertex centres):
+    // - adaptive (tolerance 1e-8 edge, depth 8) vs the 8-level brute force: ≤ 1e-6;
+    // - that brute force vs a deep adaptive reference (tolerance 1e-10 edge, depth 12):
+    //   ≤ 5e-7, i.e. the 8-level brute force is itself converged to well below 1e-6;
+    // - adaptive vs that reference: ≤ 1e-7;
+    // - the call count is 6 per piece plus 9 per split;
+    // and, over the cells, that the degree-2 rule alone and the 4-level brute force are
+    // more than 1e-6 from the reference somewhere (otherwise the test shows nothing).
+    // About 17 s on 2 cores (the test profile is optimised), mostly the 8-level brute force
+    // and the reference.
+    let (_, mesh, geom) = fixture("icosphere.obj");
+    let edge = geom.mean_edge_length();
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let mut rng = Rng(53);
+    let diam = 7.0 * edge;
+    let cells = 6;
+    let (mut worst_rule, mut worst4, mut worst8, mut worst_ad8, mut worst_ad) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut failures = Vec::new();
+    for case in 0..cells {
+        let x = rng.any_point(&mesh, case);
+        let log = LogMap::with_solver(&mut solver, &geom, &x, 6.0 * edge).unwrap();
+        let pieces = icosphere_cell(&mesh, &geom, &log, &mut rng);
+        let lg = |p: &SurfacePoint| log.point(p).unwrap();
+        let rule = area_weighted_center(&pieces, |p| log.point(p)).unwrap();
+        let c4 = cell_centre(&brute_force(&pieces, 4, lg), &pieces);
+        let c6 = cell_centre(&brute_force(&pieces, 6, lg), &pieces);
+        let t = Instant::now();
+        let c8 = cell_centre(&brute_force(&pieces, 8, lg), &pieces);
+        let t8 = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let (reference, rs) =
+            area_weighted_center_adaptive(&pieces, |p| log.point(p), 1e-10 * edge, 12).unwrap();
+        let tr = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let (got, st) =
+            area_weighted_center_adaptive(&pieces, |p| log.point(p), 1e-8 * edge, 8).unwrap();
+        let ta = t.elapsed().as_secs_f64();
+        let e = |c: [f64; 2]| dist(c, reference) / diam;
+        let (e_rule, e4, e6, e8, e_ad) = (e(rule), e(c4), e(c6), e(c8), e(got));
+        let e_ad8 = dist(got, c8) / diam;
+        eprintln!(
+            "cell {case} ({} pieces, centre {}): from the reference: rule {e_rule:.2e}, brute force 4/6/8 levels \
+             {e4:.2e}/{e6:.2e}/{e8:.2e} (spreads 4-6 {:.2e}, 6-8 {:.2e}, 4-8 {:.2e}), adaptive {e_ad:.2e} \
+             (vs 8 levels {e_ad8:.2e}); adaptive {} calls, {} leaves ({} unresolved), {ta:.2}s; \
+             reference {} calls, {tr:.2}s; 8 levels {} calls, {t8:.2}s",
+            pieces.len(),
+            ["face", "edge", "vertex"][case % 3],
+            dist(c4, c6) / diam,
+            dist(c6, c8) / diam,
+            dist(c4, c8) / diam,
+            st.evaluations,
+            st.leaves,
+            st.unresolved,
+            rs.evaluations,
+            pieces.len() << 16,
+        );
+        let n = pieces.len();
+        for (what, stats) in [("adaptive", st), ("reference", rs)] {
+            if stats.evaluations != 6 * n + 3 * (stats.leaves - n)
+                || stats.unresolved > stats.leaves
+            {
+                failures.push(format!(
+                    "cell {case}: {what} counts {stats:?} for {n} pieces"
+                ));
+            }
+        }
+        if e_ad8 > 1e-6 {
+            failures.push(format!("cell {case}: adaptive {e_ad8:.2e} from 8 levels"));
+        }
+        if e8 > 5e-7 {
+            failures.push(format!("cell {case}: 8 levels {e8:.2e} from the reference"));
+        }
+        if e_ad > 1e-7 {
+            failures.push(format!(
+                "cell {case}: adaptive {e_ad:.2e} from the reference"
+            ));
+        }
+        worst_rule = worst_rule.max(e_rule);
+        worst4 = worst4.max(e4);
+        worst8 = worst8.max(e8);
+        worst_ad8 = worst_ad8.max(e_ad8);
+        worst_ad = worst_ad.max(e_ad);
+    }
+    eprintln!(
+        "adaptive area-weighted centre, {cells} cells (of the cell diameter): from the reference: \
+         rule {worst_rule:.2e}, 4 levels {worst4:.2e}, 8 levels {worst8:.2e}, adaptive {worst_ad:.2e}; \
+         adaptive vs 8 levels {worst_ad8:.2e}"
+    );
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(
+        worst_rule > 1e-6 && worst4 > 1e-6,
+        "the rule ({worst_rule:.2e}) or 4 levels ({worst4:.2e}) already within 1e-6: the cells test nothing"
     );
 }
