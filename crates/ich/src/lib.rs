@@ -442,11 +442,13 @@ impl Run<'_, '_> {
         if d < cur && d <= self.max_distance {
             if self.solver.pseudo[i] {
                 // Keep the replaced arrival if it ties: both directions bound the shadow.
-                let ties = self.ties.entry(v).or_default();
                 if cur - d <= TIE * d {
-                    ties.push((self.via[i], self.arrival[i]));
-                } else {
-                    ties.clear();
+                    let old = (self.via[i], self.arrival[i]);
+                    self.ties.entry(v).or_default().push(old);
+                } else if !self.ties.is_empty()
+                    && let Some(t) = self.ties.get_mut(&v)
+                {
+                    t.clear();
                 }
                 self.arrival[i] = *win;
             }
@@ -719,7 +721,9 @@ impl Run<'_, '_> {
         let d = self.distance[v as usize];
         let k = self.source[v as usize];
         let mut vias = vec![(self.via[v as usize], self.arrival[v as usize])];
-        if let Some(t) = self.ties.remove(&v) {
+        if !self.ties.is_empty()
+            && let Some(t) = self.ties.remove(&v)
+        {
             vias.extend(t);
         }
         let mesh = self.solver.mesh;
