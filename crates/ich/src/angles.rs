@@ -21,9 +21,10 @@ pub(crate) struct Angles {
     rel: Vec<f64>,
     /// Root window (the first window of the chain).
     root: Vec<u32>,
-    /// Departure angle (tangent frame of the source) of every reached vertex; NaN at
-    /// sources and unreached vertices.
-    pub(crate) vertex: Vec<f64>,
+    /// Departure angle (tangent frame of the source) of every reached vertex, by slot
+    /// (see [`crate::Slots`]); NaN at sources and unreached vertices.
+    vertex: Vec<f64>,
+    slots: crate::Slots,
 }
 
 /// Wraps an angle to `(−π, π]`.
@@ -143,25 +144,52 @@ impl Ctx<'_> {
 impl Angles {
     /// Heap bytes held.
     pub(crate) fn memory_bytes(&self) -> usize {
-        self.rel.capacity() * 8 + self.root.capacity() * 4 + self.vertex.capacity() * 8
+        self.rel.capacity() * 8
+            + self.root.capacity() * 4
+            + self.vertex.capacity() * 8
+            + self.slots.memory_bytes()
     }
 
-    /// Builds the rotation data and the vertex departure angles.
-    pub(crate) fn build(ctx: &Ctx<'_>) -> Angles {
+    /// The departure angle of the geodesic to vertex `v` (NaN where there is none).
+    pub(crate) fn vertex_at(&self, v: u32) -> f64 {
+        self.slots
+            .get(v)
+            .and_then(|s| self.vertex.get(s))
+            .copied()
+            .unwrap_or(f64::NAN)
+    }
+
+    /// Builds the rotation data and the departure angles of the `reached` vertices
+    /// (`ctx.distance` finite), stored by `slots` (`n_slots` of them).
+    pub(crate) fn build(
+        ctx: &Ctx<'_>,
+        reached: &[u32],
+        slots: crate::Slots,
+        n_slots: usize,
+    ) -> Angles {
         let (rel, root) = ctx.windows();
         let mut angles = Angles {
             rel,
             root,
-            vertex: vec![f64::NAN; ctx.mesh.n_vertices()],
+            vertex: vec![f64::NAN; n_slots],
+            slots,
         };
         // Vertices in order of distance: a vertex's angle depends only on nearer vertices.
-        let mut order: Vec<u32> = (0..ctx.mesh.n_vertices() as u32)
+        let mut order: Vec<u32> = reached
+            .iter()
+            .copied()
             .filter(|&v| ctx.distance[v as usize].is_finite())
             .collect();
-        order.sort_by(|&a, &b| ctx.distance[a as usize].total_cmp(&ctx.distance[b as usize]));
+        order.sort_by(|&a, &b| {
+            ctx.distance[a as usize]
+                .total_cmp(&ctx.distance[b as usize])
+                .then(a.cmp(&b))
+        });
         for v in order {
             let a = angles.vertex_angle(ctx, VertexId(v));
-            angles.vertex[v as usize] = a;
+            if let Some(s) = angles.slots.get(v) {
+                angles.vertex[s] = a;
+            }
         }
         angles
     }
@@ -217,7 +245,7 @@ impl Angles {
                     let actual = found.unwrap_or(start);
                     return actual * ctx.geometry.angle_scale(mesh, u);
                 }
-                self.vertex[u.idx()]
+                self.vertex_at(u.0)
             }
             Via::Window(wi) => {
                 let w = &ctx.windows[wi as usize];
@@ -273,6 +301,6 @@ impl Angles {
             let inside = wrap(a).max(0.0);
             return (start + inside) * geometry.angle_scale(mesh, v);
         }
-        self.vertex[rw.pseudo as usize]
+        self.vertex_at(rw.pseudo)
     }
 }

@@ -150,19 +150,47 @@ pub struct Stats {
     pub pseudo_windows: usize,
 }
 
+/// Where a field stores each vertex's entries: at the vertex's index (dense), or, for a
+/// run that reached few vertices (a radius-limited one), at its position among the reached
+/// vertices, sorted (sparse), so that the field costs O(k) for k reached vertices.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Slots {
+    sparse: Option<Vec<u32>>,
+}
+
+impl Slots {
+    /// The slot of vertex (or face) `v`; `None` if a sparse index does not hold it.
+    #[inline]
+    pub(crate) fn get(&self, v: u32) -> Option<usize> {
+        match &self.sparse {
+            None => Some(v as usize),
+            Some(ids) => ids.binary_search(&v).ok(),
+        }
+    }
+    fn memory_bytes(&self) -> usize {
+        self.sparse.as_ref().map_or(0, |ids| ids.capacity() * 4)
+    }
+}
+
 /// Result of one propagation: exact distance and nearest source per vertex, and the kept
 /// windows for point queries when asked for.
 #[derive(Clone, Debug)]
 pub struct DistanceField {
+    /// Vertex slots of `distance`, `source` and `vertex_via`.
+    slots: Slots,
+    n_vertices: usize,
     distance: Vec<f64>,
     source: Vec<u32>,
+    /// All vertex distances of a sparse field, built on the first [`DistanceField::distances`].
+    dense: std::sync::OnceLock<Vec<f64>>,
     sources: Vec<SurfacePoint>,
-    /// Kept windows (all of them when `keep_windows`), and per face the range of
-    /// `face_windows` listing the windows that light it.
+    /// Kept windows (all of them when `keep_windows`), and per face slot (`face_slots`)
+    /// the range of `face_windows` listing the windows that light it.
     windows: Vec<Window>,
+    face_slots: Slots,
     face_start: Vec<u32>,
     face_windows: Vec<u32>,
-    /// For path tracing: per vertex, the window or pseudo-source that set its distance.
+    /// For path tracing: per vertex slot, the window or pseudo-source that set its distance.
     vertex_via: Vec<Via>,
     /// Per face, the sources lying in it (face or edge points), for point queries.
     face_sources: std::collections::BTreeMap<u32, Vec<u32>>,
@@ -190,17 +218,62 @@ impl DistanceField {
     /// Exact geodesic distance from `v` to its nearest source; infinite if unreached.
     #[inline]
     pub fn distance(&self, v: VertexId) -> f64 {
-        self.distance[v.idx()]
+        self.dist(v.0)
     }
-    /// All vertex distances.
+    /// All vertex distances (infinite where unreached). For a field that reached few
+    /// vertices (radius-limited) the dense array is built on the first call.
     pub fn distances(&self) -> &[f64] {
-        &self.distance
+        match &self.slots.sparse {
+            None => &self.distance,
+            Some(ids) => self.dense.get_or_init(|| {
+                let mut all = vec![f64::INFINITY; self.n_vertices];
+                for (&v, &d) in ids.iter().zip(&self.distance) {
+                    all[v as usize] = d;
+                }
+                all
+            }),
+        }
     }
     /// Index (in the source list) of the nearest source of `v`; `None` if unreached.
     #[inline]
     pub fn nearest_source(&self, v: VertexId) -> Option<usize> {
-        let s = self.source[v.idx()];
+        let s = self.src(v.0);
         (s != NONE).then_some(s as usize)
+    }
+    /// Distance of vertex `v` (infinite if unreached).
+    #[inline]
+    pub(crate) fn dist(&self, v: u32) -> f64 {
+        self.slots
+            .get(v)
+            .and_then(|s| self.distance.get(s))
+            .copied()
+            .unwrap_or(f64::INFINITY)
+    }
+    /// Nearest source of vertex `v` ([`NONE`] if unreached).
+    #[inline]
+    pub(crate) fn src(&self, v: u32) -> u32 {
+        self.slots
+            .get(v)
+            .and_then(|s| self.source.get(s))
+            .copied()
+            .unwrap_or(NONE)
+    }
+    /// How vertex `v` got its distance (kept windows only).
+    pub(crate) fn via_of(&self, v: u32) -> Via {
+        self.slots
+            .get(v)
+            .and_then(|s| self.vertex_via.get(s))
+            .copied()
+            .unwrap_or(Via::None)
+    }
+    /// The kept windows lighting face `f`.
+    pub(crate) fn windows_of(&self, f: FaceId) -> &[u32] {
+        match self.face_slots.get(f.0) {
+            Some(s) if s + 1 < self.face_start.len() => {
+                &self.face_windows[self.face_start[s] as usize..self.face_start[s + 1] as usize]
+            }
+            _ => &[],
+        }
     }
     /// The sources, as given.
     pub fn sources(&self) -> &[SurfacePoint] {
@@ -214,6 +287,9 @@ impl DistanceField {
     pub fn memory_bytes(&self) -> usize {
         self.distance.capacity() * 8
             + self.source.capacity() * 4
+            + self.slots.memory_bytes()
+            + self.face_slots.memory_bytes()
+            + self.dense.get().map_or(0, |d| d.capacity() * 8)
             + self.windows.capacity() * std::mem::size_of::<Window>()
             + (self.face_start.capacity() + self.face_windows.capacity()) * 4
             + self.vertex_via.capacity() * std::mem::size_of::<Via>()
@@ -242,6 +318,64 @@ pub struct GeodesicSolver<'a> {
     /// Apex of each half-edge's face in the half-edge's frame.
     apex: Vec<[f64; 2]>,
     heap: IndexedHeap,
+    /// Per-vertex and per-half-edge state kept between runs, so a run that reaches k
+    /// vertices resets only what it touched (O(k), not O(n)).
+    scratch: Scratch,
+}
+
+/// A run's working arrays, lent to each [`Run`] and handed back clean.
+#[derive(Debug, Default)]
+struct Scratch {
+    distance: Vec<f64>,
+    source: Vec<u32>,
+    via: Vec<Via>,
+    arrival: Vec<Window>,
+    apex_he: Vec<u32>,
+    apex_q: Vec<f64>,
+    edge_head: Vec<u32>,
+    next_on_edge: Vec<u32>,
+    windows: Vec<Window>,
+    free: Vec<u32>,
+    batch_buf: Vec<u32>,
+    /// Vertices whose entries differ from the clean state.
+    touched_v: Vec<u32>,
+    /// Half-edges that had waiting windows.
+    touched_h: Vec<u32>,
+}
+
+impl Scratch {
+    /// Makes the arrays clean and sized for `n` vertices and `nh` half-edges: O(touched)
+    /// after a run on the same mesh, O(n) the first time.
+    fn prepare(&mut self, n: usize, nh: usize) {
+        if self.distance.len() != n || self.edge_head.len() != nh {
+            *self = Scratch {
+                distance: vec![f64::INFINITY; n],
+                source: vec![NONE; n],
+                via: vec![Via::None; n],
+                arrival: vec![Window::EMPTY; n],
+                apex_he: vec![NONE; n],
+                apex_q: vec![0.0; n],
+                edge_head: vec![NONE; nh],
+                ..Scratch::default()
+            };
+            return;
+        }
+        for &v in &self.touched_v {
+            let i = v as usize;
+            self.distance[i] = f64::INFINITY;
+            self.source[i] = NONE;
+            self.via[i] = Via::None;
+            self.apex_he[i] = NONE;
+        }
+        for &h in &self.touched_h {
+            self.edge_head[h as usize] = NONE;
+        }
+        self.touched_v.clear();
+        self.touched_h.clear();
+        self.next_on_edge.clear();
+        self.windows.clear();
+        self.free.clear();
+    }
 }
 
 impl<'a> GeodesicSolver<'a> {
@@ -277,6 +411,7 @@ impl<'a> GeodesicSolver<'a> {
             pseudo,
             apex,
             heap: IndexedHeap::default(),
+            scratch: Scratch::default(),
         }
     }
 
@@ -336,25 +471,28 @@ impl<'a> GeodesicSolver<'a> {
             });
         }
         self.heap.reset(mesh.n_halfedges() + mesh.n_vertices());
-        let n = mesh.n_vertices();
+        self.scratch.prepare(mesh.n_vertices(), mesh.n_halfedges());
+        let sc = std::mem::take(&mut self.scratch);
         let mut run = Run {
             solver: self,
-            distance: vec![f64::INFINITY; n],
-            source: vec![NONE; n],
-            via: vec![Via::None; n],
-            arrival: vec![Window::EMPTY; n],
-            apex_he: vec![NONE; n],
-            apex_q: vec![0.0; n],
+            distance: sc.distance,
+            source: sc.source,
+            via: sc.via,
+            arrival: sc.arrival,
+            apex_he: sc.apex_he,
+            apex_q: sc.apex_q,
             ties: std::collections::HashMap::new(),
-            edge_head: vec![NONE; mesh.n_halfedges()],
-            next_on_edge: Vec::new(),
-            windows: Vec::new(),
+            edge_head: sc.edge_head,
+            next_on_edge: sc.next_on_edge,
+            windows: sc.windows,
             kept: Vec::new(),
             stats: Stats::default(),
             max_distance: options.max_distance,
             keep: options.keep_windows,
-            free: Vec::new(),
-            batch_buf: Vec::new(),
+            free: sc.free,
+            batch_buf: sc.batch_buf,
+            touched_v: sc.touched_v,
+            touched_h: sc.touched_h,
         };
         for (k, p) in checked.iter().enumerate() {
             run.seed(k as u32, p);
@@ -422,6 +560,9 @@ struct Run<'s, 'a> {
     free: Vec<u32>,
     /// Scratch list of one half-edge's waiting windows.
     batch_buf: Vec<u32>,
+    /// Vertices written this run, and half-edges that had waiting windows (to reset).
+    touched_v: Vec<u32>,
+    touched_h: Vec<u32>,
 }
 
 impl Run<'_, '_> {
@@ -454,6 +595,9 @@ impl Run<'_, '_> {
             }
             if self.solver.pseudo[i] {
                 self.push(d, Event::Vertex(v));
+            }
+            if cur == f64::INFINITY {
+                self.touched_v.push(v);
             }
             self.distance[i] = d;
             self.source[i] = source;
@@ -505,6 +649,9 @@ impl Run<'_, '_> {
             self.update_vertex(v, d, w.source, Via::Window(idx), &w);
         }
         let head = self.edge_head[w.he as usize];
+        if head == NONE {
+            self.touched_h.push(w.he);
+        }
         if reuse.is_some() {
             self.windows[idx as usize] = w;
             self.next_on_edge[idx as usize] = head;
@@ -575,6 +722,9 @@ impl Run<'_, '_> {
                 if self.distance[v.idx()] == 0.0 {
                     // Another source at the same vertex came first and wins the tie.
                     return;
+                }
+                if self.distance[v.idx()] == f64::INFINITY {
+                    self.touched_v.push(v.0);
                 }
                 self.distance[v.idx()] = 0.0;
                 self.source[v.idx()] = k;
@@ -1012,54 +1162,133 @@ impl Run<'_, '_> {
         });
     }
 
-    fn finish(self, sources: Vec<SurfacePoint>) -> DistanceField {
+    fn finish(mut self, sources: Vec<SurfacePoint>) -> DistanceField {
         let mesh = self.solver.mesh;
-        let (windows, face_start, face_windows) = if self.keep {
-            let mut count = vec![0u32; mesh.n_faces() + 1];
-            for &wi in &self.kept {
-                count[HalfedgeId(self.windows[wi as usize].he).face().idx() + 1] += 1;
+        let n = mesh.n_vertices();
+        // Few vertices reached (a radius-limited run): store them sparsely, so the field
+        // costs O(k), not O(n).
+        let sparse = self.touched_v.len() * 8 < n;
+        let (slots, reached): (Slots, Vec<u32>) = if sparse {
+            let mut ids = self.touched_v.clone();
+            ids.sort_unstable();
+            ids.dedup();
+            (
+                Slots {
+                    sparse: Some(ids.clone()),
+                },
+                ids,
+            )
+        } else {
+            (Slots::default(), Vec::new())
+        };
+        let take = |v: &[f64]| -> Vec<f64> {
+            if sparse {
+                reached.iter().map(|&u| v[u as usize]).collect()
+            } else {
+                v.to_vec()
             }
-            for f in 0..mesh.n_faces() {
+        };
+        let distance = take(&self.distance);
+        let source: Vec<u32> = if sparse {
+            reached.iter().map(|&u| self.source[u as usize]).collect()
+        } else {
+            self.source.clone()
+        };
+        let vertex_via: Vec<Via> = match (self.keep, sparse) {
+            (false, _) => Vec::new(),
+            (true, true) => reached.iter().map(|&u| self.via[u as usize]).collect(),
+            (true, false) => self.via.clone(),
+        };
+        let (windows, face_slots, face_start, face_windows) = if self.keep {
+            // Kept windows grouped by face (counting sort over the faces they light).
+            let face_of = |wi: u32| HalfedgeId(self.windows[wi as usize].he).face().0;
+            let face_slots = if sparse {
+                let mut faces: Vec<u32> = self.kept.iter().map(|&wi| face_of(wi)).collect();
+                faces.sort_unstable();
+                faces.dedup();
+                Slots {
+                    sparse: Some(faces),
+                }
+            } else {
+                Slots::default()
+            };
+            let n_slots = face_slots
+                .sparse
+                .as_ref()
+                .map_or(mesh.n_faces(), |faces| faces.len());
+            let slot = |wi: u32| face_slots.get(face_of(wi)).unwrap_or(0);
+            let mut count = vec![0u32; n_slots + 1];
+            for &wi in &self.kept {
+                count[slot(wi) + 1] += 1;
+            }
+            for f in 0..n_slots {
                 count[f + 1] += count[f];
             }
             let mut fill = count.clone();
             let mut list = vec![0u32; self.kept.len()];
             for &wi in &self.kept {
-                let f = HalfedgeId(self.windows[wi as usize].he).face().idx();
+                let f = slot(wi);
                 list[fill[f] as usize] = wi;
                 fill[f] += 1;
             }
-            (self.windows, count, list)
+            (std::mem::take(&mut self.windows), face_slots, count, list)
         } else {
-            (Vec::new(), Vec::new(), Vec::new())
+            (Vec::new(), Slots::default(), Vec::new(), Vec::new())
         };
         let face_sources = query::face_sources(mesh, &sources);
         let angles = if self.keep {
-            angles::Angles::build(&angles::Ctx {
-                mesh,
-                geometry: self.solver.geometry,
-                apex: &self.solver.apex,
-                windows: &windows,
-                sources: &sources,
-                distance: &self.distance,
-                via: &self.via,
-            })
+            let n_slots = distance.len();
+            angles::Angles::build(
+                &angles::Ctx {
+                    mesh,
+                    geometry: self.solver.geometry,
+                    apex: &self.solver.apex,
+                    windows: &windows,
+                    sources: &sources,
+                    distance: &self.distance,
+                    via: &self.via,
+                },
+                if sparse { &reached } else { &self.touched_v },
+                slots.clone(),
+                n_slots,
+            )
         } else {
             angles::Angles::default()
         };
-        DistanceField {
+        let field = DistanceField {
             angles,
             face_sources,
-            distance: self.distance,
-            source: self.source,
+            slots,
+            n_vertices: n,
+            distance,
+            source,
+            dense: std::sync::OnceLock::new(),
             sources,
             windows,
+            face_slots,
             face_start,
             face_windows,
-            vertex_via: if self.keep { self.via } else { Vec::new() },
+            vertex_via,
             kept: self.keep,
             stats: self.stats,
-        }
+        };
+        // Hand the working arrays back for the next run (they are reset there).
+        self.solver.scratch = Scratch {
+            distance: self.distance,
+            source: self.source,
+            via: self.via,
+            arrival: self.arrival,
+            apex_he: self.apex_he,
+            apex_q: self.apex_q,
+            edge_head: self.edge_head,
+            next_on_edge: self.next_on_edge,
+            windows: self.windows,
+            free: self.free,
+            batch_buf: self.batch_buf,
+            touched_v: self.touched_v,
+            touched_h: self.touched_h,
+        };
+        field
     }
 }
 

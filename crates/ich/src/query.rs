@@ -147,8 +147,8 @@ impl DistanceField {
             }
         }
         for (i, v) in mesh.face_vertices(f).into_iter().enumerate() {
-            let d = self.distance[v.idx()] + crate::len2(x[0] - c[i][0], x[1] - c[i][1]);
-            offer(d, self.source[v.idx()], c[i], Best::Vertex(v.0));
+            let d = self.dist(v.0) + crate::len2(x[0] - c[i][0], x[1] - c[i][1]);
+            offer(d, self.src(v.0), c[i], Best::Vertex(v.0));
         }
         if self.kept {
             // The frame of each of the face's three edges, once: origin, unit x axis, and
@@ -165,8 +165,7 @@ impl DistanceField {
                     [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]],
                 )
             });
-            let range = self.face_start[f.idx()] as usize..self.face_start[f.idx() + 1] as usize;
-            for &wi in &self.face_windows[range] {
+            for &wi in self.windows_of(f) {
                 let w: &Window = &self.windows[wi as usize];
                 let (a, u, xl) = frames[HalfedgeId(w.he).corner()];
                 if let Some(xc) = w.sees(xl[0], xl[1].max(0.0)) {
@@ -266,17 +265,16 @@ impl DistanceField {
             return;
         }
         for v in mesh.face_vertices(f) {
-            if self.source[v.idx()] != NONE {
-                out.push(self.source[v.idx()] as usize);
+            if self.src(v.0) != NONE {
+                out.push(self.src(v.0) as usize);
             }
         }
         if let Some(ks) = self.face_sources.get(&f.0) {
             out.extend(ks.iter().map(|&k| k as usize));
         }
         if self.kept {
-            let range = self.face_start[f.idx()] as usize..self.face_start[f.idx() + 1] as usize;
             out.extend(
-                self.face_windows[range]
+                self.windows_of(f)
                     .iter()
                     .map(|&wi| self.windows[wi as usize].source as usize),
             );
@@ -317,11 +315,10 @@ impl DistanceField {
     /// Departure angle at its nearest source of the geodesic to vertex `v` (kept windows
     /// only; `None` at a source vertex or where unreached).
     pub fn vertex_angle(&self, v: VertexId) -> Option<f64> {
-        self.angles
-            .vertex
-            .get(v.idx())
-            .copied()
-            .filter(|a| a.is_finite())
+        if v.idx() >= self.n_vertices {
+            return None;
+        }
+        Some(self.angles.vertex_at(v.0)).filter(|a| a.is_finite())
     }
 
     fn log_filtered(
@@ -351,9 +348,8 @@ impl DistanceField {
             }
             Best::Vertex(v) => {
                 let vid = VertexId(v);
-                let k = self.source[v as usize] as usize;
-                if self.distance[v as usize] == 0.0 && self.sources[k].as_vertex(mesh) == Some(vid)
-                {
+                let k = self.src(v) as usize;
+                if self.dist(v) == 0.0 && self.sources[k].as_vertex(mesh) == Some(vid) {
                     // p is in a face around the source vertex: its direction there.
                     let i = mesh.face_vertices(f).iter().position(|&u| u == vid)?;
                     let h = f.halfedge(i);
@@ -367,7 +363,7 @@ impl DistanceField {
                             * geometry.angle_scale(mesh, vid)
                     }
                 } else {
-                    self.angles.vertex[v as usize]
+                    self.angles.vertex_at(v)
                 }
             }
             Best::Window(wi, _) => {
@@ -439,10 +435,10 @@ impl DistanceField {
                 Best::Vertex(v) => {
                     let pt = SurfacePoint::at_vertex(mesh, VertexId(v))?;
                     points.push(pt);
-                    match self.vertex_via[v as usize] {
+                    match self.via_of(v) {
                         Via::None => return None,
                         Via::Source(k) => {
-                            if self.distance[v as usize] > 0.0 {
+                            if self.dist(v) > 0.0 {
                                 points.push(self.sources[k as usize]);
                             }
                             None
