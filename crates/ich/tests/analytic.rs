@@ -270,6 +270,76 @@ fn reused_solver_gives_the_same_field_as_a_fresh_one() {
 }
 
 #[test]
+fn a_radius_limited_run_agrees_with_a_full_one_inside_the_radius() {
+    // A run that reaches few vertices stores them sparsely and resets only what it
+    // touched; it must answer exactly like a full run inside its radius, before and after
+    // other runs on the same solver.
+    let (_, mesh, geom) = fixture("icosphere.obj");
+    let edge = geom.mean_edge_length();
+    let keep = Options {
+        keep_windows: true,
+        ..Options::default()
+    };
+    let src = [vertex(&mesh, 7)];
+    let full = GeodesicSolver::new(&mesh, &geom)
+        .solve(&src, &keep)
+        .unwrap();
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let _ = solver.solve(&[vertex(&mesh, 300)], &keep).unwrap();
+    let radius = 3.0 * edge;
+    let limited = solver
+        .solve(
+            &src,
+            &Options {
+                max_distance: radius,
+                ..keep.clone()
+            },
+        )
+        .unwrap();
+    let mut inside = 0;
+    for v in mesh.vertices() {
+        let (a, b) = (full.distance(v), limited.distance(v));
+        if a <= radius {
+            inside += 1;
+            assert_eq!(a, b, "vertex {v}");
+            assert_eq!(full.nearest_source(v), limited.nearest_source(v));
+            assert_eq!(full.vertex_angle(v), limited.vertex_angle(v), "vertex {v}");
+        } else {
+            assert!(
+                b.is_infinite() || b > radius,
+                "vertex {v}: {b} beyond the radius"
+            );
+        }
+        assert_eq!(limited.distances()[v.idx()], b);
+    }
+    assert!(
+        inside >= 10 && inside * 8 < mesh.n_vertices(),
+        "{inside} vertices inside"
+    );
+    // Point queries in faces well inside the radius are the full run's.
+    for f in mesh.faces() {
+        if mesh
+            .face_vertices(f)
+            .iter()
+            .all(|&v| full.distance(v) <= 0.6 * radius)
+        {
+            let p = SurfacePoint {
+                face: f,
+                bary: [0.2, 0.3, 0.5],
+            };
+            let (a, b) = (
+                full.query(&mesh, &geom, &p).unwrap(),
+                limited.query(&mesh, &geom, &p).unwrap(),
+            );
+            assert!((a.distance - b.distance).abs() <= 1e-15 * edge, "face {f}");
+        }
+    }
+    // And the solver is clean afterwards: a full run equals a fresh one.
+    let again = solver.solve(&src, &keep).unwrap();
+    assert_eq!(again.distances(), full.distances());
+}
+
+#[test]
 fn reusing_window_slots_gives_the_same_distances_as_keeping_every_window() {
     // Without kept windows the solver recycles the slots of propagated windows; the
     // arrival directions at pseudo-sources and the one-angle-one-split rule must not read a
