@@ -51,7 +51,7 @@ use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoi
 use queue::IndexedHeap;
 use window::{Window, line_hit, to_frame};
 
-pub use query::{Candidate, GeodesicPath, LogQuery, PointQuery};
+pub use query::{Candidate, FaceCandidates, GeodesicPath, LogQuery, PointQuery};
 
 pub(crate) const NONE: u32 = u32::MAX;
 

@@ -30,6 +30,88 @@ pub struct Candidate {
     pub direction: [f64; 2],
 }
 
+/// The candidate paths into one face, ready to be evaluated at many of its points; see
+/// [`DistanceField::face_candidates`].
+#[derive(Clone, Debug)]
+pub struct FaceCandidates {
+    face: FaceId,
+    /// The face's layout (corners in the plane).
+    layout: [[f64; 2]; 3],
+    /// Per edge of the face: origin and unit x axis of its half-edge frame.
+    frames: [([f64; 2], [f64; 2]); 3],
+    /// Sources lying in the face: index and position in the layout.
+    sources: Vec<(u32, [f64; 2])>,
+    /// Per corner: its distance and nearest source.
+    corners: [(f64, u32); 3],
+    /// Kept windows lighting the face: the edge they enter through, the window, and its
+    /// unfolded source in the layout.
+    windows: Vec<(u8, Window, [f64; 2])>,
+}
+
+impl FaceCandidates {
+    /// The face these candidates enter.
+    pub fn face(&self) -> FaceId {
+        self.face
+    }
+
+    /// [`DistanceField::candidates`] at the point of barycentric coordinates `bary` in
+    /// this face: per source its shortest candidate distance and direction, in source
+    /// order, written to `out` (cleared first).
+    pub fn candidates(&self, bary: [f64; 3], out: &mut Vec<Candidate>) {
+        out.clear();
+        let c = &self.layout;
+        let x = point_in_layout(c, bary);
+        // Keeps, per source, the first strictly shortest offer; `direction` holds the
+        // path's last start point until the end.
+        let mut offer = |d: f64, k: u32, from: [f64; 2]| {
+            if k == NONE || !d.is_finite() {
+                return;
+            }
+            match out.iter_mut().find(|e| e.source == k as usize) {
+                Some(e) => {
+                    if d < e.distance {
+                        e.distance = d;
+                        e.direction = from;
+                    }
+                }
+                None => out.push(Candidate {
+                    source: k as usize,
+                    distance: d,
+                    direction: from,
+                }),
+            }
+        };
+        for &(k, s) in &self.sources {
+            offer(crate::len2(x[0] - s[0], x[1] - s[1]), k, s);
+        }
+        for (i, &(dv, k)) in self.corners.iter().enumerate() {
+            offer(dv + crate::len2(x[0] - c[i][0], x[1] - c[i][1]), k, c[i]);
+        }
+        if !self.windows.is_empty() {
+            // The point in each edge's frame.
+            let xl: [[f64; 2]; 3] = std::array::from_fn(|i| {
+                let (a, u) = self.frames[i];
+                let r = [x[0] - a[0], x[1] - a[1]];
+                [
+                    r[0] * u[0] + r[1] * u[1],
+                    (-r[0] * u[1] + r[1] * u[0]).max(0.0),
+                ]
+            });
+            for (corner, w, s) in &self.windows {
+                let p = xl[*corner as usize];
+                if w.sees(p[0], p[1]).is_some() {
+                    offer(w.distance_at(p[0], p[1]), w.source, *s);
+                }
+            }
+        }
+        out.sort_unstable_by_key(|e| e.source);
+        for e in out.iter_mut() {
+            let from = e.direction;
+            e.direction = normalized([x[0] - from[0], x[1] - from[1]]);
+        }
+    }
+}
+
 /// The log map at one surface point; see [`DistanceField::log`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LogQuery {
@@ -233,26 +315,64 @@ impl DistanceField {
         if p.face.idx() >= mesh.n_faces() {
             return;
         }
-        // `direction` holds the path's last start point until the sort.
-        let x = self.for_each_candidate(mesh, geometry, p, |d, k, from, _| {
-            if k != NONE && d.is_finite() {
-                out.push(Candidate {
-                    source: k as usize,
-                    distance: d,
-                    direction: from,
-                });
-            }
-        });
-        out.sort_unstable_by(|a, b| {
-            a.source
-                .cmp(&b.source)
-                .then(a.distance.total_cmp(&b.distance))
-        });
-        out.dedup_by_key(|c| c.source);
-        for c in out.iter_mut() {
-            let from = c.direction;
-            c.direction = normalized([x[0] - from[0], x[1] - from[1]]);
+        self.face_candidates(mesh, geometry, p.face)
+            .candidates(p.bary, out);
+    }
+
+    /// The candidate paths into face `f` (sources in it, its corners, the kept windows
+    /// lighting it), laid out once, so that [`FaceCandidates::candidates`] answers
+    /// [`DistanceField::candidates`] at many points of the face without looking anything up
+    /// again. It owns its data (it does not borrow the field), so callers can keep one per
+    /// face they are working on.
+    pub fn face_candidates(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        f: FaceId,
+    ) -> FaceCandidates {
+        let mut fc = FaceCandidates {
+            face: f,
+            layout: [[0.0; 2]; 3],
+            frames: [([0.0; 2], [0.0; 2]); 3],
+            sources: Vec::new(),
+            corners: [(f64::INFINITY, NONE); 3],
+            windows: Vec::new(),
+        };
+        if f.idx() >= mesh.n_faces() {
+            return fc;
         }
+        let c = geometry.face_layout(mesh, f);
+        fc.layout = c;
+        if let Some(ks) = self.face_sources.get(&f.0) {
+            for &k in ks {
+                if let Some(b) = bary_in_face(mesh, &self.sources[k as usize], f) {
+                    fc.sources.push((k, point_in_layout(&c, b)));
+                }
+            }
+        }
+        for (i, v) in mesh.face_vertices(f).into_iter().enumerate() {
+            fc.corners[i] = (self.dist(v.0), self.src(v.0));
+        }
+        if self.kept {
+            // The frame of each of the face's three edges: origin and unit x axis.
+            fc.frames = std::array::from_fn(|i| {
+                let (a, b) = (c[i], c[(i + 1) % 3]);
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let len = crate::len2(d[0], d[1]);
+                (a, [d[0] / len, d[1] / len])
+            });
+            for &wi in self.windows_of(f) {
+                let w = self.windows[wi as usize];
+                let corner = HalfedgeId(w.he).corner();
+                let (a, u) = fc.frames[corner];
+                let s = [
+                    a[0] + w.sx * u[0] - w.sy * u[1],
+                    a[1] + w.sx * u[1] + w.sy * u[0],
+                ];
+                fc.windows.push((corner as u8, w, s));
+            }
+        }
+        fc
     }
 
     /// Every source with a candidate path to some point of face `f` (its corners'

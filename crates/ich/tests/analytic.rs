@@ -270,6 +270,54 @@ fn reused_solver_gives_the_same_field_as_a_fresh_one() {
 }
 
 #[test]
+fn face_candidates_agree_with_point_queries_at_every_point_of_the_face() {
+    // The per-face evaluator (laid out once) must give, at each point, the nearest
+    // source's exact distance as its smallest candidate, one entry per source in order.
+    let (_, mesh, geom) = fixture("torus.obj");
+    let sources: Vec<SurfacePoint> = [3, 150, 420, 777]
+        .iter()
+        .map(|&v| vertex(&mesh, v % mesh.n_vertices() as u32))
+        .collect();
+    let field = GeodesicSolver::new(&mesh, &geom)
+        .solve(
+            &sources,
+            &Options {
+                keep_windows: true,
+                ..Options::default()
+            },
+        )
+        .unwrap();
+    let mut out = Vec::new();
+    let mut one = Vec::new();
+    let mut checked = 0;
+    for f in mesh.faces() {
+        let fc = field.face_candidates(&mesh, &geom, f);
+        assert_eq!(fc.face(), f);
+        for bary in [
+            [0.2, 0.3, 0.5],
+            [0.6, 0.2, 0.2],
+            [1.0, 0.0, 0.0],
+            [0.5, 0.5, 0.0],
+        ] {
+            fc.candidates(bary, &mut out);
+            let p = SurfacePoint { face: f, bary };
+            field.candidates(&mesh, &geom, &p, &mut one);
+            assert_eq!(out, one, "face {f}");
+            let q = field.query(&mesh, &geom, &p).unwrap();
+            let best = out.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min);
+            assert_eq!(best, q.distance, "face {f} {bary:?}");
+            assert!(out.windows(2).all(|w| w[0].source < w[1].source));
+            assert!(
+                out.iter()
+                    .any(|c| c.source == q.source && c.distance == q.distance)
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 1000);
+}
+
+#[test]
 fn a_radius_limited_run_agrees_with_a_full_one_inside_the_radius() {
     // A run that reaches few vertices stores them sparsely and resets only what it
     // touched; it must answer exactly like a full run inside its radius, before and after
