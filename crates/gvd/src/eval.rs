@@ -2,7 +2,7 @@
 //! exact distances, read off the `ich` distance field's candidates.
 
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
-use ich::{Candidate, DistanceField};
+use ich::{Candidate, DistanceField, FaceCandidates};
 
 /// Reusable evaluator for points of one face (barycentric coordinates).
 pub(crate) struct Eval<'a> {
@@ -10,6 +10,9 @@ pub(crate) struct Eval<'a> {
     pub geometry: &'a IntrinsicGeometry,
     pub field: &'a DistanceField,
     buf: Vec<Candidate>,
+    /// The candidate paths of the two faces evaluated last (most recent first): points
+    /// come face by face, and along an edge from both of its faces.
+    cache: [Option<FaceCandidates>; 2],
     /// The two distances of the last `difference` / `difference_edge` call.
     last_pair: (f64, f64),
     /// The smallest distance of any site at the last evaluated point.
@@ -30,15 +33,29 @@ impl<'a> Eval<'a> {
             geometry,
             field,
             buf: Vec::new(),
+            cache: [None, None],
             last_pair: (f64::NAN, f64::NAN),
             last_min: f64::NAN,
         }
     }
 
     fn fill(&mut self, face: FaceId, bary: [f64; 3]) {
-        let p = SurfacePoint { face, bary };
-        self.field
-            .candidates(self.mesh, self.geometry, &p, &mut self.buf);
+        let cached = |c: &Option<FaceCandidates>| c.as_ref().is_some_and(|c| c.face() == face);
+        if !cached(&self.cache[0]) {
+            if cached(&self.cache[1]) {
+                self.cache.swap(0, 1);
+            } else if face.idx() < self.mesh.n_faces() {
+                self.cache[1] = Some(self.field.face_candidates(self.mesh, self.geometry, face));
+                self.cache.swap(0, 1);
+            } else {
+                self.buf.clear();
+                self.last_min = f64::INFINITY;
+                return;
+            }
+        }
+        if let Some(c) = &self.cache[0] {
+            c.candidates(bary, &mut self.buf);
+        }
         self.last_min = self
             .buf
             .iter()
@@ -51,6 +68,17 @@ impl<'a> Eval<'a> {
     pub fn last_is_tie(&self, tol: f64) -> bool {
         let (da, db) = self.last_pair;
         (da - self.last_min).abs() <= tol && (db - self.last_min).abs() <= tol
+    }
+
+    /// The unit tangent of the `a | b` bisector at the last evaluated point (normal to the
+    /// difference of the two sites' distance gradients), if both reach it and their
+    /// gradients differ.
+    pub fn last_tangent(&self, a: u32, b: u32) -> Option<[f64; 2]> {
+        let ga = self.buf.iter().find(|c| c.source == a as usize)?.direction;
+        let gb = self.buf.iter().find(|c| c.source == b as usize)?.direction;
+        let n = [ga[0] - gb[0], ga[1] - gb[1]];
+        let len = n[0].hypot(n[1]);
+        (len > 0.0).then(|| [-n[1] / len, n[0] / len])
     }
 
     /// The nearest site at a point (ties to the smaller index); `u32::MAX` if none.
@@ -114,6 +142,40 @@ impl<'a> Eval<'a> {
 }
 
 impl Eval<'_> {
+    /// Every site's smallest candidate distance at a point of the face, by site, into
+    /// `out`; returns the nearest site (ties to the smaller index), `u32::MAX` if none.
+    pub fn sites(&mut self, face: FaceId, bary: [f64; 3], out: &mut Vec<(u32, f64)>) -> u32 {
+        self.fill(face, bary);
+        out.clear();
+        out.extend(self.buf.iter().map(|c| (c.source as u32, c.distance)));
+        nearest(out)
+    }
+
+    /// Every site's smallest candidate distance at parameter `t` of half-edge `h`, over
+    /// both faces along the edge, by site, into `out`; returns the nearest site as
+    /// [`Eval::label_edge`] does.
+    pub fn sites_edge(
+        &mut self,
+        h: halfedge::HalfedgeId,
+        twin: Option<halfedge::HalfedgeId>,
+        t: f64,
+        out: &mut Vec<(u32, f64)>,
+    ) -> u32 {
+        out.clear();
+        for (g, s) in std::iter::once((h, t)).chain(twin.map(|g| (g, 1.0 - t))) {
+            let p = SurfacePoint::on_edge(g, s);
+            self.fill(p.face, p.bary);
+            for c in &self.buf {
+                let k = c.source as u32;
+                match out.binary_search_by_key(&k, |e| e.0) {
+                    Ok(i) => out[i].1 = out[i].1.min(c.distance),
+                    Err(i) => out.insert(i, (k, c.distance)),
+                }
+            }
+        }
+        nearest(out)
+    }
+
     /// The nearest site at parameter `t` of half-edge `h` (tail to tip), from the
     /// candidates of both faces along the edge.
     pub fn label_edge(
@@ -177,4 +239,15 @@ impl Eval<'_> {
             (false, false) => f64::NAN,
         }
     }
+}
+
+/// The nearest site of a by-site distance list (ties to the smaller index).
+fn nearest(sites: &[(u32, f64)]) -> u32 {
+    let mut best = (f64::INFINITY, u32::MAX);
+    for &(k, d) in sites {
+        if d < best.0 {
+            best = (d, k);
+        }
+    }
+    best.1
 }

@@ -3,6 +3,16 @@
 //! bisector curve between two cells, or a branch point where three cells meet — or, when
 //! the face holds more than that, a split at the centroid into three triangles that are
 //! solved the same way (the face's own edges are never split, so neighbours agree).
+//!
+//! The labels alone do not always tell how the bisector points connect: the same two
+//! cells crossing a triangle twice pair up in two ways (a band of one cell, or two bays of
+//! it), and a pairing can fit the labels but not the geometry (two branch points sharing a
+//! cell, seen as one curve and a bay). So every curve is traced by exact points on
+//! normals to its chords, and a pairing counts only if every normal meets the bisector
+//! and every chord has the left cell on its left and the right cell on its right; the
+//! triangle is split when no pairing passes. Centroid splits keep the face's edges whole,
+//! so they cannot separate two curves that both run along an edge; a triangle still
+//! unsolved at the depth limit is labelled by fan (not exact, counted).
 
 use crate::eval::Eval;
 use halfedge::FaceId;
@@ -32,6 +42,117 @@ pub(crate) struct Switch {
     pub pt: Pt,
     pub before: u32,
     pub after: u32,
+}
+
+/// Most extra samples one segment may get from [`samples`].
+const MAX_EXTRA_SAMPLES: usize = 96;
+
+/// A point of a curve being refined, in the face layout, with the curve's unit tangent
+/// there if known.
+type End = ([f64; 2], Option<[f64; 2]>);
+
+/// A sample of a segment: parameter, nearest site, every site's candidate distance.
+type Sample = (f64, u32, Vec<(u32, f64)>);
+
+/// Labels along a segment of length `length` for finding its label changes: the ends
+/// (labels `la`, `lb`), the parameters `ts` (sorted, inside), and more where a cell could
+/// lie between two samples unseen. `eval(t, out)` gives the nearest site at `t` and every
+/// site's candidate distance there (`out`, by site).
+///
+/// A site `c` that is nearest at neither of two samples `length · Δt` apart can still be
+/// nearest between them only if its distance gaps to the nearest distance at the two add
+/// up to at most `2 · length · Δt` (all distances are 1-Lipschitz along the segment; a
+/// site without a candidate at one sample counts a gap of 0 there). Such intervals are
+/// halved, the one with the smallest ratio of gaps to bound first, down to `2^-12` of the
+/// segment and at most [`MAX_EXTRA_SAMPLES`] times, so that a cell poking into the segment
+/// between two samples of another, or hiding between two others, is sampled. This finds a
+/// cell whose stretch of the segment is longer than its distance gap at the samples
+/// around it (budget allowing); it is a search, not a proof: the candidate distances of a
+/// site away from its own cell are upper bounds (pruned windows), and the same two cells
+/// crossing three times between two samples are not looked for.
+pub(crate) fn samples(
+    ts: &[f64],
+    la: u32,
+    lb: u32,
+    length: f64,
+    mut eval: impl FnMut(f64, &mut Vec<(u32, f64)>) -> u32,
+) -> Vec<(f64, u32)> {
+    use std::cmp::Reverse;
+    let mut pts: Vec<Sample> = Vec::with_capacity(ts.len() + 8);
+    let mut buf = Vec::new();
+    eval(0.0, &mut buf);
+    pts.push((0.0, la, std::mem::take(&mut buf)));
+    for &t in ts {
+        let l = eval(t, &mut buf);
+        pts.push((t, l, std::mem::take(&mut buf)));
+    }
+    eval(1.0, &mut buf);
+    pts.push((1.0, lb, std::mem::take(&mut buf)));
+    // Suspect intervals by score (gaps over bound, in [0, 1]: its bits order as the
+    // value), then by their ends' indices into `pts`.
+    let mut heap = std::collections::BinaryHeap::new();
+    let suspect = |pts: &[Sample], i: usize, j: usize| {
+        let dt = (pts[j].0 - pts[i].0).abs();
+        (dt > 1.0 / 4096.0)
+            .then(|| hidden_cell(&pts[i], &pts[j], 2.0 * length * dt))
+            .flatten()
+            .map(|score| Reverse((score.to_bits(), i, j)))
+    };
+    for i in 0..pts.len() - 1 {
+        heap.extend(suspect(&pts, i, i + 1));
+    }
+    let mut extra = 0;
+    while extra < MAX_EXTRA_SAMPLES
+        && let Some(Reverse((_, i, j))) = heap.pop()
+    {
+        let t = 0.5 * (pts[i].0 + pts[j].0);
+        let l = eval(t, &mut buf);
+        pts.push((t, l, std::mem::take(&mut buf)));
+        extra += 1;
+        let k = pts.len() - 1;
+        heap.extend(suspect(&pts, i, k));
+        heap.extend(suspect(&pts, k, j));
+    }
+    let mut out: Vec<(f64, u32)> = pts.into_iter().map(|(t, l, _)| (t, l)).collect();
+    out.sort_by(|x, y| x.0.total_cmp(&y.0));
+    out
+}
+
+/// How likely a site nearest at neither sample is to be nearest between them: the
+/// smallest ratio of its gaps to the nearest distance at the two samples (0 where it has
+/// no candidate) to `bound`, if at most 1.
+fn hidden_cell(a: &Sample, b: &Sample, bound: f64) -> Option<f64> {
+    let low = |s: &[(u32, f64)]| s.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
+    let (da, db) = (low(&a.2), low(&b.2));
+    if !(da.is_finite() && db.is_finite() && bound > 0.0) {
+        return None;
+    }
+    let mut best: Option<f64> = None;
+    let mut consider = |k: u32, ga: f64, gb: f64| {
+        if k != a.1 && k != b.1 {
+            let score = ((ga + gb) / bound).max(0.0);
+            if score <= 1.0 && best.is_none_or(|s| score < s) {
+                best = Some(score);
+            }
+        }
+    };
+    let (mut i, mut j) = (0, 0);
+    while i < a.2.len() || j < b.2.len() {
+        let ka = a.2.get(i).map_or(u32::MAX, |e| e.0);
+        let kb = b.2.get(j).map_or(u32::MAX, |e| e.0);
+        if ka < kb {
+            consider(ka, a.2[i].1 - da, 0.0);
+            i += 1;
+        } else if kb < ka {
+            consider(kb, 0.0, b.2[j].1 - db);
+            j += 1;
+        } else {
+            consider(ka, a.2[i].1 - da, b.2[j].1 - db);
+            i += 1;
+            j += 1;
+        }
+    }
+    best
 }
 
 /// Reverses a segment's bisector points (the same segment walked the other way).
@@ -143,17 +264,17 @@ impl FaceCtx<'_, '_> {
     /// sampling and bisecting the nearest-site label to rounding.
     pub fn segment_switches(&mut self, a: Pt, la: u32, b: Pt, lb: u32) -> Vec<Switch> {
         let n = self.samples.max(1);
+        let (pa, pb) = (self.to2d(a.bary), self.to2d(b.bary));
+        let length = (pb[0] - pa[0]).hypot(pb[1] - pa[1]);
+        let ts: Vec<f64> = (1..n).map(|i| i as f64 / n as f64).collect();
+        let f = self.f;
+        let ev = &mut *self.ev;
+        let pts = samples(&ts, la, lb, length, |t, out| {
+            ev.sites(f, lerp(a.bary, b.bary, t), out)
+        });
         let mut out = Vec::new();
-        let mut prev = (0.0, la);
-        for i in 1..=n {
-            let s = i as f64 / n as f64;
-            let l = if i == n {
-                lb
-            } else {
-                self.label(lerp(a.bary, b.bary, s))
-            };
-            self.find(a.bary, b.bary, prev.0, s, prev.1, l, &mut out);
-            prev = (s, l);
+        for w in pts.windows(2) {
+            self.find(a.bary, b.bary, w[0].0, w[1].0, w[0].1, w[1].1, &mut out);
         }
         out
     }
@@ -259,8 +380,22 @@ impl FaceCtx<'_, '_> {
             self.polygon(&items.iter().map(|it| it.0).collect::<Vec<_>>(), labels[0]);
             return;
         }
-        if simple && self.curves_and_branch(&items, &switches, &corners) {
-            return;
+        if simple {
+            let m = switches.len();
+            // before/after labels of each switch, in boundary order.
+            let lab: Vec<(u32, u32)> = (0..m)
+                .map(|n| {
+                    let prev = switches[(n + m - 1) % m];
+                    (items[prev].1, items[switches[n]].1)
+                })
+                .collect();
+            // Where the labels allow several pairings, the first whose curves can be
+            // traced and pass the chord checks.
+            for (partner, unmatched) in &match_switches(&lab) {
+                if self.curves_and_branch(&items, &switches, &corners, &lab, partner, unmatched) {
+                    return;
+                }
+            }
         }
         if depth < self.max_depth {
             self.split(corners, labels, edges, depth);
@@ -306,30 +441,51 @@ impl FaceCtx<'_, '_> {
         }
     }
 
-    /// Works out the bisector network inside the triangle from its boundary: bisector
-    /// points pair into curves (one with `x | y` meets one with `y | x`, without
-    /// crossings); the rest, three or four with distinct cells, meet at one branch point
-    /// or at two joined by an inner bisector (the pair whose empty-circle test passes).
-    /// Then traces every curve and walks the regions. `false` when the boundary does not
-    /// fit these patterns (the caller splits the triangle).
+    /// Works out the bisector network inside the triangle from its boundary and one
+    /// pairing of its bisector points ([`match_switches`]): paired points are joined by
+    /// curves; the rest, three or four with distinct cells, meet at one branch point or at
+    /// two joined by an inner bisector (the pair whose empty-circle test passes). Then
+    /// traces every curve, checks its chords (the left cell just left of each midpoint,
+    /// the right cell just right of it) and walks the regions. `false`, with nothing
+    /// added to the output, when the boundary does not fit these patterns or a curve does
+    /// not check out (the caller tries another pairing or splits the triangle).
+    #[allow(clippy::too_many_arguments)]
     fn curves_and_branch(
         &mut self,
         items: &[(Pt, u32, bool)],
         switches: &[usize],
         corners: &[Pt; 3],
+        lab: &[(u32, u32)],
+        partner: &[Option<usize>],
+        unmatched: &[usize],
+    ) -> bool {
+        // All or nothing: a failed attempt leaves no pieces or curves behind.
+        let (np, nc, nb) = (
+            self.out.pieces.len(),
+            self.out.curves.len(),
+            self.out.branches.len(),
+        );
+        let ok = self.curves_and_branch_inner(items, switches, corners, lab, partner, unmatched);
+        if !ok {
+            self.out.pieces.truncate(np);
+            self.out.curves.truncate(nc);
+            self.out.branches.truncate(nb);
+        }
+        ok
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn curves_and_branch_inner(
+        &mut self,
+        items: &[(Pt, u32, bool)],
+        switches: &[usize],
+        corners: &[Pt; 3],
+        lab: &[(u32, u32)],
+        partner: &[Option<usize>],
+        unmatched: &[usize],
     ) -> bool {
         let m = switches.len();
-        // before/after labels of each switch, in boundary order.
-        let lab: Vec<(u32, u32)> = (0..m)
-            .map(|n| {
-                let prev = switches[(n + m - 1) % m];
-                (items[prev].1, items[switches[n]].1)
-            })
-            .collect();
-        let Some((partner, unmatched)) = match_switches(&lab) else {
-            return false;
-        };
-        let u = &unmatched;
+        let u = unmatched;
         let k = u.len();
         if !(k == 0 || k == 3 || k == 4) {
             return false;
@@ -401,14 +557,19 @@ impl FaceCtx<'_, '_> {
         let node_pt = |n: usize, branches: &[(Pt, Vec<u32>)]| {
             if n < m { pt(n) } else { branches[n - m].0 }
         };
-        // Trace every curve, and check each chord: just left of its midpoint the nearest
-        // site must not be the right-hand cell while just right of it is the left-hand one
-        // (a curve traced onto the wrong branch); a failed check splits the triangle.
+        // Trace every curve, and check each chord: just left of its midpoint (by a
+        // thousandth of its length, at least 4 chord tolerances, beyond the curve's
+        // distance from the chord) the nearest site must not be the right-hand cell, nor
+        // the left-hand one just right of it. A chord that jumps across a cell (a curve
+        // joined to the wrong partner, or traced onto another branch) has the same cell on
+        // both sides and fails; a third cell there (near a branch point) is allowed.
         let mut traced: Vec<Vec<Pt>> = Vec::with_capacity(links.len());
         let mut curves = Vec::with_capacity(links.len());
         for &(a, b, left, right) in &links {
             let (p, q) = (node_pt(a, &branches), node_pt(b, &branches));
-            let c = self.curve(p, q, left, right, corners);
+            let Some(c) = self.curve(p, q, left, right, corners) else {
+                return false;
+            };
             let mut pts = vec![p];
             pts.extend(c.iter().copied());
             pts.push(q);
@@ -420,14 +581,14 @@ impl FaceCtx<'_, '_> {
                     continue;
                 }
                 let mid = [0.5 * (u[0] + v[0]), 0.5 * (u[1] + v[1])];
-                let off = 1e-3 * len;
+                let off = (1e-3 * len).max(4.0 * self.chord_tol);
                 let nl = [mid[0] - d[1] / len * off, mid[1] + d[0] / len * off];
                 let nr = [mid[0] + d[1] / len * off, mid[1] - d[0] / len * off];
                 let (bl, br) = (self.to_bary(nl), self.to_bary(nr));
                 if bl.iter().chain(&br).any(|&x| x < 0.0) {
                     continue;
                 }
-                if self.label(bl) == right && self.label(br) == left {
+                if self.label(bl) == right || self.label(br) == left {
                     return false;
                 }
             }
@@ -600,39 +761,50 @@ impl FaceCtx<'_, '_> {
     }
 
     /// Interior points of the bisector of cells `a` (left) and `b` (right) from `p` to
-    /// `q`, refined until every chord is within the tolerance of the curve.
-    fn curve(&mut self, p: Pt, q: Pt, a: u32, b: u32, tri: &[Pt; 3]) -> Vec<Pt> {
+    /// `q`, refined until every chord is within the tolerance of the curve; `None` when
+    /// the refinement cannot follow one bisector curve from `p` to `q` (a normal to a
+    /// chord that meets no `a | b` bisector inside the triangle: the two points are not
+    /// on one curve there).
+    fn curve(&mut self, p: Pt, q: Pt, a: u32, b: u32, tri: &[Pt; 3]) -> Option<Vec<Pt>> {
         let mut out = Vec::new();
-        let (p2, q2) = (self.to2d(p.bary), self.to2d(q.bary));
-        self.refine(p2, q2, a, b, tri, 0, &mut out);
-        out
+        let f = self.f;
+        let end = |ctx: &mut Self, x: Pt| {
+            ctx.ev.difference(f, x.bary, a, b);
+            (ctx.to2d(x.bary), ctx.ev.last_tangent(a, b))
+        };
+        let (p2, q2) = (end(self, p), end(self, q));
+        self.refine(p2, q2, a, b, tri, 0, &mut out).then_some(out)
     }
 
+    /// One step of [`FaceCtx::curve`]: the bisector point on the normal through the
+    /// chord's midpoint, then both halves; `false` when the curve cannot be followed.
     #[allow(clippy::too_many_arguments)]
     fn refine(
         &mut self,
-        p: [f64; 2],
-        q: [f64; 2],
+        (p, tp): End,
+        (q, tq): End,
         a: u32,
         b: u32,
         tri: &[Pt; 3],
         depth: u32,
         out: &mut Vec<Pt>,
-    ) {
+    ) -> bool {
         // A hyperbola arc is within tolerance of its chord after a few halvings; the caps
-        // only guard against a search that lands on another branch.
+        // only bound the work at a kink of the curve (where two windows of a site meet).
         if depth > 16 || out.len() > 512 {
-            return;
+            return true;
         }
         let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
         let d = [q[0] - p[0], q[1] - p[1]];
         let len = d[0].hypot(d[1]);
-        if !(len > 0.0) {
-            return;
+        // A chord no longer than the tolerance is within it of anything between its ends
+        // (and too short for a normal search: switches a rounding apart at a corner).
+        if !(len > self.chord_tol) {
+            return true;
         }
         let n = [-d[1] / len, d[0] / len];
         // Where the normal line through m leaves the triangle.
-        let (mut s0, mut s1) = (-len, len);
+        let (mut s0, mut s1) = (f64::NEG_INFINITY, f64::INFINITY);
         let c: Vec<[f64; 2]> = tri.iter().map(|t| self.to2d(t.bary)).collect();
         for k in 0..3 {
             let (u, v) = (c[k], c[(k + 1) % 3]);
@@ -650,86 +822,154 @@ impl FaceCtx<'_, '_> {
                 s1 = s1.min(t);
             }
         }
-        if !(s0 <= 0.0 && s1 >= 0.0) {
-            return;
+        // The midpoint of a chord along a side of the triangle can land a rounding outside.
+        if !(s0 <= 1e-9 * len && s1 >= -1e-9 * len) {
+            return false;
         }
+        let (s0, s1) = (s0.min(0.0), s1.max(0.0));
+        // The bisector point on the normal within a chord's length of m; failing that,
+        // within four (across a sharp kink, where a site's windows change, the curve's
+        // corner can lie farther from the chord than the chord is long).
+        let mut found = None;
+        let mut last = None;
+        for reach in [1.0, 4.0] {
+            let range = (s0.max(-reach * len), s1.min(reach * len));
+            if last == Some(range) {
+                break;
+            }
+            last = Some(range);
+            found = self.normal_root(m, n, len, range, a, b);
+            if found.is_some() {
+                break;
+            }
+        }
+        let at = |s: f64| [m[0] + n[0] * s, m[1] + n[1] * s];
+        let Some((lo, hi)) = found else {
+            return false;
+        };
+        let s = 0.5 * (lo + hi);
+        let x = at(s);
+        let tx = self.ev.last_tangent(a, b);
+        if s.abs() <= self.chord_tol {
+            // The curve passes within tolerance of the chord's midpoint. A curve that
+            // crosses its chord there, or bends away from it nearer an end (at a kink where
+            // a site's windows change, or an inflection), strays from it elsewhere, so the
+            // chord is kept only when the curve's tangents at x and at both ends (normal to
+            // the difference of the two sites' gradients) are along the chord: within 4
+            // tolerances over its length at x, 8 at the ends (an arc's end tangents turn
+            // about 4 sagittas over its length from its chord).
+            let u = [d[0] / len, d[1] / len];
+            let within = |t: Option<[f64; 2]>, k: f64| {
+                t.is_none_or(|t| {
+                    t[0] * u[0] + t[1] * u[1] > 0.0
+                        && cross2(t, u).abs() * len <= k * self.chord_tol
+                })
+            };
+            if within(tx, 4.0) && within(tp, 8.0) && within(tq, 8.0) {
+                return true;
+            }
+        }
+        if !self.refine((p, tp), (x, tx), a, b, tri, depth + 1, out) {
+            return false;
+        }
+        let bary = self.to_bary(x);
+        out.push(Pt {
+            bary,
+            key: self.face_key(bary),
+        });
+        self.refine((x, tx), (q, tq), a, b, tri, depth + 1, out)
+    }
+
+    /// The `a | b` bisector point on the line `m + s·n` for `s` in `range` (which holds
+    /// 0) where the curve from the chord's start to its end crosses it: `n` is the chord's
+    /// left normal, so the curve, with `a` on its left, crosses from the start's side to
+    /// the end's there (its tangent, normal to the difference of the two gradients, points
+    /// along the chord); a crossing the other way belongs to the curve beyond an end (at a
+    /// sharp kink it can be the nearer one). First false position on `d_a − d_b` from `m`
+    /// to the end of opposite sign, its root counting only if a and b tie there as the
+    /// nearest sites (a candidate pruned away can fake a sign change); else the `a | b`
+    /// label changes among 16 samples, nearest `m` first, bisected. Returns the final
+    /// bracket on `s`, with the last evaluation at its middle.
+    #[allow(clippy::too_many_arguments)]
+    fn normal_root(
+        &mut self,
+        m: [f64; 2],
+        n: [f64; 2],
+        len: f64,
+        range: (f64, f64),
+        a: u32,
+        b: u32,
+    ) -> Option<(f64, f64)> {
+        let (s0, s1) = range;
         let at = |s: f64| [m[0] + n[0] * s, m[1] + n[1] * s];
         let f = self.f;
         let g = |ctx: &mut Self, s: f64| -> f64 {
             let bary = ctx.to_bary(at(s));
             ctx.ev.difference(f, bary, a, b)
         };
+        // The chord's direction, and whether the curve at the last evaluation crosses the
+        // normal along it.
+        let along = [n[1], -n[0]];
+        let forward = |ctx: &Self| {
+            ctx.ev
+                .last_tangent(a, b)
+                .is_none_or(|t| t[0] * along[0] + t[1] * along[1] > 0.0)
+        };
         let g0 = g(self, s0);
         let g1 = g(self, s1);
         let gm = g(self, 0.0);
         if gm == 0.0 {
-            return;
-        }
-        // The root lies where the sign changes; m's sign picks the side. False position on
-        // d_a − d_b first; its root counts only if a and b tie there as the nearest sites
-        // (a candidate pruned away can fake a sign change).
-        let bracket = if gm.signum() != g0.signum() && !g0.is_nan() {
-            Some((s0, 0.0))
-        } else if gm.signum() != g1.signum() && !g1.is_nan() {
-            Some((0.0, s1))
-        } else {
-            None
-        };
-        let mut found = None;
-        if let Some((lo, hi)) = bracket {
-            let (glo, ghi) = (g(self, lo), g(self, hi));
-            let xtol = 1e-15 * len;
-            let ftol = 1e-5 * self.tie_tol;
-            let (lo, hi) = root(|t| g(self, t), lo, hi, glo, ghi, xtol, ftol);
-            g(self, 0.5 * (lo + hi));
-            if self.ev.last_is_tie(self.tie_tol) {
-                found = Some((lo, hi));
+            if self.ev.last_is_tie(self.tie_tol) && forward(self) {
+                return Some((0.0, 0.0));
             }
-        }
-        if found.is_none() {
-            // Sample the normal for an a | b label change nearest m and bisect the label.
-            let n = 16;
-            let ss: Vec<f64> = (0..=n)
-                .map(|i| s0 + (s1 - s0) * i as f64 / n as f64)
-                .collect();
-            let labels: Vec<u32> = ss
-                .iter()
-                .map(|&t| self.label(self.to_bary(at(t))))
-                .collect();
-            let mut best: Option<(f64, usize)> = None;
-            for i in 0..n {
-                let pair = (labels[i], labels[i + 1]);
-                if pair == (a, b) || pair == (b, a) {
-                    let dist = (0.5 * (ss[i] + ss[i + 1])).abs();
-                    if best.is_none_or(|(d, _)| dist < d) {
-                        best = Some((dist, i));
-                    }
+        } else {
+            let bracket = if gm.signum() != g0.signum() && !g0.is_nan() {
+                Some((s0, 0.0, g0, gm))
+            } else if gm.signum() != g1.signum() && !g1.is_nan() {
+                Some((0.0, s1, gm, g1))
+            } else {
+                None
+            };
+            if let Some((lo, hi, glo, ghi)) = bracket {
+                let xtol = 1e-15 * len;
+                let ftol = 1e-5 * self.tie_tol;
+                let (lo, hi) = root(|t| g(self, t), lo, hi, glo, ghi, xtol, ftol);
+                g(self, 0.5 * (lo + hi));
+                if self.ev.last_is_tie(self.tie_tol) && forward(self) {
+                    return Some((lo, hi));
                 }
             }
-            let Some((_, i)) = best else { return };
-            let la = labels[i];
+        }
+        let k = 16;
+        let ss: Vec<f64> = (0..=k)
+            .map(|i| s0 + (s1 - s0) * i as f64 / k as f64)
+            .collect();
+        let labels: Vec<u32> = ss
+            .iter()
+            .map(|&t| self.label(self.to_bary(at(t))))
+            .collect();
+        let mut changes: Vec<(f64, usize)> = (0..k)
+            .filter(|&i| {
+                let pair = (labels[i], labels[i + 1]);
+                pair == (a, b) || pair == (b, a)
+            })
+            .map(|i| ((0.5 * (ss[i] + ss[i + 1])).abs(), i))
+            .collect();
+        changes.sort_by(|x, y| x.0.total_cmp(&y.0));
+        for (_, i) in changes {
             let (lo, hi, _) = bisect(
                 |t| self.ev.label(f, self.to_bary(at(t))),
                 ss[i],
                 ss[i + 1],
-                la,
+                labels[i],
                 labels[i + 1],
             );
-            found = Some((lo, hi));
+            g(self, 0.5 * (lo + hi));
+            if forward(self) {
+                return Some((lo, hi));
+            }
         }
-        let Some((lo, hi)) = found else { return };
-        let s = 0.5 * (lo + hi);
-        let x = at(s);
-        if s.abs() <= self.chord_tol || s.abs() > 0.5 * len {
-            return;
-        }
-        self.refine(p, x, a, b, tri, depth + 1, out);
-        let bary = self.to_bary(x);
-        out.push(Pt {
-            bary,
-            key: self.face_key(bary),
-        });
-        self.refine(x, q, a, b, tri, depth + 1, out);
+        None
     }
 
     /// The point equidistant to the three `sites` and no nearer to any other, by damped
@@ -848,15 +1088,16 @@ impl FaceCtx<'_, '_> {
     }
 }
 
-/// Non-crossing pairing of the bisector points around a boundary: point `i` (labels
+/// Non-crossing pairings of the bisector points around a boundary: point `i` (labels
 /// `x | y`) pairs with a later `j` (`y | x`) when everything between them pairs up too.
-/// Returns each point's partner and the unpaired points in order, trying every rotation
-/// and keeping the one with the fewest unpaired points; `None` when two different pairings
-/// are equally good.
-fn match_switches(lab: &[(u32, u32)]) -> Option<(Vec<Option<usize>>, Vec<usize>)> {
+/// Returns each point's partner and the unpaired points in order, for every distinct
+/// pairing with the fewest unpaired points (over all rotations of the start). More than one
+/// when the labels alone cannot tell how the curves connect, e.g. the same two cells
+/// crossing the triangle twice (a thin band of one cell, or two bays of it); the caller
+/// traces each and keeps the one whose curves check out.
+fn match_switches(lab: &[(u32, u32)]) -> Vec<(Vec<Option<usize>>, Vec<usize>)> {
     let m = lab.len();
-    let mut best: Option<(Vec<Option<usize>>, Vec<usize>)> = None;
-    let mut ambiguous = false;
+    let mut best: Vec<(Vec<Option<usize>>, Vec<usize>)> = Vec::new();
     for rot in 0..m.max(1) {
         let mut partner = vec![None; m];
         let mut stack: Vec<usize> = Vec::new();
@@ -873,21 +1114,16 @@ fn match_switches(lab: &[(u32, u32)]) -> Option<(Vec<Option<usize>>, Vec<usize>)
                 stack.push(n);
             }
         }
-        let mut rest: Vec<usize> = (0..m).filter(|&n| partner[n].is_none()).collect();
-        rest.sort_unstable();
-        match &best {
-            Some(b) if rest.len() == b.1.len() && partner != b.0 => ambiguous = true,
-            Some(b) if rest.len() >= b.1.len() => {}
-            _ => {
-                best = Some((partner, rest));
-                ambiguous = false;
+        let rest: Vec<usize> = (0..m).filter(|&n| partner[n].is_none()).collect();
+        match best.first() {
+            Some(b) if rest.len() > b.1.len() => {}
+            Some(b) if rest.len() == b.1.len() => {
+                if best.iter().all(|b| b.0 != partner) {
+                    best.push((partner, rest));
+                }
             }
+            _ => best = vec![(partner, rest)],
         }
-    }
-    // Two different pairings of the same quality (the same two cells crossing the
-    // triangle twice): the labels alone cannot tell; the caller splits the triangle.
-    if ambiguous {
-        return None;
     }
     best
 }
@@ -1073,4 +1309,49 @@ fn ear_clip(xy: &[[f64; 2]]) -> Vec<usize> {
     }
     out.extend(idx);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_two_cells_crossing_twice_pair_up_both_ways() {
+        // a | b, b | a, a | b, b | a around a triangle: two bays of b, or a band of b.
+        let band = match_switches(&[(0, 1), (1, 0), (0, 1), (1, 0)]);
+        assert_eq!(band.len(), 2);
+        assert!(
+            band.iter()
+                .all(|(p, rest)| rest.is_empty() && p.iter().all(Option::is_some))
+        );
+        assert_ne!(band[0].0, band[1].0);
+        // Three cells around a branch point: one way, all unpaired.
+        let three = match_switches(&[(0, 1), (1, 2), (2, 0)]);
+        assert_eq!(three.len(), 1);
+        assert_eq!(three[0].1, vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn samples_find_a_cell_poking_in_between_two_samples_of_another() {
+        // Site 1 is nearest only on t in (0.5616, 0.5636), between the samples 0.5 and
+        // 0.625 of a unit segment where site 0 is nearest.
+        let eval = |near: f64| {
+            move |t: f64, out: &mut Vec<(u32, f64)>| -> u32 {
+                let (d0, d1) = (0.5 + 0.1 * t, near + (t - 0.5625).abs());
+                out.clear();
+                out.extend([(0, d0), (1, d1)]);
+                if d1 < d0 { 1 } else { 0 }
+            }
+        };
+        let ts: Vec<f64> = (1..8).map(|i| i as f64 / 8.0).collect();
+        let pts = samples(&ts, 0, 0, 1.0, eval(0.55525));
+        assert!(pts.iter().any(|&(_, l)| l == 1), "{pts:?}");
+        assert!(pts.windows(2).all(|w| w[0].0 < w[1].0));
+        // A site far away everywhere adds no samples.
+        let pts = samples(&ts, 0, 0, 1.0, eval(10.0));
+        assert_eq!(pts.len(), ts.len() + 2);
+        // Nor does a site nearest at a sample.
+        let pts = samples(&ts, 0, 0, 1.0, eval(0.0));
+        assert_eq!(pts.len(), ts.len() + 2);
+    }
 }

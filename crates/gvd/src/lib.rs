@@ -10,14 +10,20 @@
 //! 2. on every edge where the nearest site changes, finds the bisector point by bisecting
 //!    the nearest-site label of the field's exact point distances to rounding (never by
 //!    interpolating vertex distances), sampling each edge so that a cell crossing an edge
-//!    between two same-labelled ends is found too;
+//!    between two same-labelled ends is found too (more densely wherever a site that is
+//!    nearest at neither of two neighbouring samples comes close enough to the nearest
+//!    distance at both to be nearest somewhere between them);
 //! 3. inside each face, from the label sequence around its boundary: one cell (the face
 //!    is a piece), two cells (one bisector curve, a line or hyperbola piece per window
 //!    pair, represented by exact points on it refined until every chord is within
 //!    [`Options::chord_tolerance`] of the curve), or three cells (a branch point solved by
-//!    Newton's method on the three exact distance functions, and three curves to it). A face
-//!    holding more is split at its centroid into three triangles solved the same way
-//!    (never splitting the face's own edges, so neighbouring faces agree point for point);
+//!    Newton's method on the three exact distance functions, and three curves to it). Where
+//!    the labels pair up in more than one way (the same two cells crossing the face twice:
+//!    a thin band of one, or two bays of it), each pairing is traced and the first whose
+//!    curves can be followed and have the right cell on either side is kept. A face
+//!    holding more, or whose curves do not check out, is split at its centroid into three
+//!    triangles solved the same way (never splitting the face's own edges, so
+//!    neighbouring faces agree point for point);
 //! 4. assembles cells (area, pieces, boundary loops, Euler characteristic, disk test) and
 //!    offers the dual ([`Diagram::dual`]) with a typed validity report.
 //!
@@ -69,7 +75,8 @@ pub struct Options {
     /// the mesh's mean edge length.
     pub chord_tolerance: f64,
     /// Points sampled inside each edge (and each internal segment) when looking for label
-    /// changes, besides its ends and any site on it.
+    /// changes, besides its ends and any site on it; more are added between two samples
+    /// where another cell could lie unseen (at most 96 per segment).
     pub edge_samples: usize,
     /// How many times a face may be split at a centroid before its remaining triangles are
     /// labelled by their centroid (counted in [`Stats::approximate_triangles`]).
@@ -332,9 +339,12 @@ pub fn compute(
                 ts.extend(extra.iter().copied());
             }
             ts.sort_by(f64::total_cmp);
-            let mut pts: Vec<(f64, u32)> = vec![(0.0, la)];
-            pts.extend(ts.into_iter().map(|t| (t, label(t))));
-            pts.push((1.0, lb));
+            ts.retain(|&t| t > 0.0 && t < 1.0);
+            ts.dedup();
+            let length = geometry.halfedge_length(mesh, h);
+            let pts = face::samples(&ts, la, lb, length, |t, out| {
+                ev2.sites_edge(h, twin, t, out)
+            });
             let mut out = Vec::new();
             for w in pts.windows(2) {
                 let (mut lo, mut l0) = w[0];

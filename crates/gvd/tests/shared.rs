@@ -20,21 +20,6 @@ fn shared_dir() -> Option<PathBuf> {
     None
 }
 
-/// Meshes on which every piece is checked to be in the right cell. On the others (dragon,
-/// lion_reference, horse, turbineblade) a few faces where a small cell pokes across an edge
-/// between two samples, or where centroid splits leave long slivers, still get pieces in
-/// the wrong cell; they are counted and printed, and the gvd issue stays open for them.
-const STRICT: [&str; 8] = [
-    "bunny",
-    "kitten",
-    "kitten_small",
-    "fertility",
-    "eight",
-    "eight_small",
-    "spot",
-    "rocker_arm",
-];
-
 #[test]
 fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_mesh() {
     let Some(shared) = shared_dir() else { return };
@@ -98,9 +83,10 @@ fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_me
         );
         let edge = geom.mean_edge_length();
         // Pieces follow the bisector polylines, whose chords are within `chord_tolerance`
-        // (1e-6 edges) of the curves where refinement runs; near a face's edges it can stop
-        // early (see the gvd issue note), so the check allows 1e-4 edges and prints the worst.
-        let tol = 1e-4 * edge;
+        // (1e-6 edges) of the curves; a point that far off a bisector is nearer to its own
+        // site than to the other by at most twice that (both distances are 1-Lipschitz).
+        // The check allows 1e-5 edges and prints the worst.
+        let tol = 1e-5 * edge;
         let mut worst: f64 = 0.0;
         let mut misplaced = 0usize;
         let mut cands = Vec::new();
@@ -119,17 +105,14 @@ fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_me
                 misplaced += 1;
             }
         }
-        if STRICT.contains(&name) {
-            assert_eq!(
-                misplaced, 0,
-                "{name}: {misplaced} pieces nearer to another site than {tol:e} (worst {worst:e} edges)"
-            );
-        } else if misplaced > 0 {
-            eprintln!(
-                "KNOWN GAP {name}: {misplaced} of {} pieces nearer to another site (worst {worst:.1e} edges); see the gvd issue note",
-                d.pieces.len()
-            );
-        }
+        assert_eq!(
+            misplaced, 0,
+            "{name}: {misplaced} pieces nearer to another site than {tol:e} (worst {worst:e} edges)"
+        );
+        assert_eq!(
+            d.stats.approximate_triangles, 0,
+            "{name}: triangles labelled by centroid"
+        );
         let dual = d.dual();
         eprintln!(
             "{name}: 500 sites, diagram {secs:.3}s, area rel err {rel:.1e}, worst own-site excess {worst:.1e} edges, \

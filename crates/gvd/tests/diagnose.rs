@@ -1,0 +1,276 @@
+//! Diagnostic, not a check (ignored by default): the pieces of one shared mesh's diagram
+//! (the 500 sites of `tests/shared.rs`) whose points are nearer to another site, with what
+//! tells the causes apart for each face holding one:
+//!
+//! - the corner labels, and the label sequence along each edge at the 7 default samples
+//!   and densely (4000 points): a label change seen densely but not at the samples is a
+//!   cell poking into the edge between two samples;
+//! - the labels inside the face, densely: one seen nowhere on the boundary is an island,
+//!   which boundary matching cannot see;
+//! - the piece's share of the face area (slivers from centroid splits and the depth-limit
+//!   fan are thin), its excess in mean edges and the site actually nearest.
+//!
+//! Then the dual's problems by kind, and cells whose pieces are not connected.
+//!
+//! ```text
+//! GVD_DIAG_MESH=dragon GVD_DIAG_TOL=1e-6 cargo test --release -p gvd --test diagnose \
+//!     -- --ignored --nocapture
+//! ```
+//!
+//! `GVD_DIAG_TOL` is in mean edge lengths (default 1e-5). Needs `../shared` beside the
+//! checkout.
+
+use halfedge::io::read_path;
+use halfedge::{FaceId, SurfacePoint};
+use ich::{GeodesicSolver, Options};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::path::Path;
+
+#[test]
+#[ignore = "diagnostic: prints the misplaced pieces of one shared mesh"]
+fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
+    let name = std::env::var("GVD_DIAG_MESH").unwrap_or_else(|_| "dragon".into());
+    let tol_edges: f64 = std::env::var("GVD_DIAG_TOL")
+        .ok()
+        .and_then(|x| x.parse().ok())
+        .unwrap_or(1e-5);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/meshes")
+        .join(format!("{name}.obj"));
+    let Ok(soup) = read_path(&path) else {
+        eprintln!("SKIPPED: {} not found", path.display());
+        return;
+    };
+    let (mesh, geom) = soup.to_mesh().unwrap();
+    // The sites of tests/shared.rs, or GVD_DIAG_SITES sites uniform by area from seed
+    // GVD_DIAG_SEED (as the benchmark draws them).
+    let uniform: Option<(usize, u64)> = std::env::var("GVD_DIAG_SITES")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .map(|n| {
+            let seed = std::env::var("GVD_DIAG_SEED")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(0x5eed);
+            (n, seed)
+        });
+    let mut state = uniform.map_or(99u64, |u| u.1);
+    let mut next = || {
+        state = state.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let sites: Vec<SurfacePoint> = match uniform {
+        None => (0..500)
+            .map(|_| {
+                let f = ((next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
+                let (a, b) = (next(), next());
+                let (a, b) = if a + b > 1.0 {
+                    (1.0 - a, 1.0 - b)
+                } else {
+                    (a, b)
+                };
+                SurfacePoint {
+                    face: FaceId(f),
+                    bary: [1.0 - a - b, a, b],
+                }
+            })
+            .collect(),
+        Some((n, _)) => {
+            let mut cumulative = Vec::with_capacity(mesh.n_faces());
+            let mut total = 0.0;
+            for f in mesh.faces() {
+                total += geom.face_area(f);
+                cumulative.push(total);
+            }
+            (0..n)
+                .map(|_| {
+                    let t = next() * total;
+                    let f = cumulative
+                        .partition_point(|&c| c <= t)
+                        .min(mesh.n_faces() - 1);
+                    let r = next().sqrt();
+                    let v = next();
+                    SurfacePoint::new(&mesh, FaceId(f as u32), [1.0 - r, r * (1.0 - v), r * v])
+                        .unwrap()
+                })
+                .collect()
+        }
+    };
+    let options = Options {
+        keep_windows: true,
+        ..Options::default()
+    };
+    let field = GeodesicSolver::new(&mesh, &geom)
+        .solve(&sites, &options)
+        .unwrap();
+    let d = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
+    let edge = geom.mean_edge_length();
+    let label = |q: &SurfacePoint| {
+        field
+            .query(&mesh, &geom, q)
+            .map_or(u32::MAX, |r| r.source as u32)
+    };
+
+    // Misplaced pieces, sampled as in tests/shared.rs.
+    let mut cands = Vec::new();
+    let mut faces: BTreeMap<u32, usize> = BTreeMap::new();
+    let mut worst: f64 = 0.0;
+    for (i, p) in d.pieces.iter().enumerate() {
+        let w = [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]][i % 3];
+        let bary: [f64; 3] = std::array::from_fn(|j| (0..3).map(|k| w[k] * p.bary[k][j]).sum());
+        let q = SurfacePoint { face: p.face, bary };
+        let best = field.query(&mesh, &geom, &q).unwrap();
+        field.candidates(&mesh, &geom, &q, &mut cands);
+        let own = cands
+            .iter()
+            .find(|c| c.source == p.cell as usize)
+            .map_or(f64::INFINITY, |c| c.distance);
+        let excess = (own - best.distance) / edge;
+        worst = worst.max(excess);
+        if excess > tol_edges {
+            *faces.entry(p.face.0).or_default() += 1;
+            println!(
+                "piece {i}: face {} cell {} nearest {} area/face {:.2e} excess {excess:.2e} edges",
+                p.face.0,
+                p.cell,
+                best.source,
+                p.area / geom.face_area(p.face)
+            );
+        }
+    }
+    for (&f, &count) in &faces {
+        let f = FaceId(f);
+        let corners: Vec<u32> = mesh
+            .face_vertices(f)
+            .iter()
+            .map(|&v| d.vertex_cell[v.idx()])
+            .collect();
+        let runs = |n: usize, h| {
+            let mut seq: Vec<u32> = Vec::new();
+            for i in 1..n {
+                let l = label(&SurfacePoint::on_edge(h, i as f64 / n as f64));
+                if seq.last() != Some(&l) {
+                    seq.push(l);
+                }
+            }
+            seq
+        };
+        if std::env::var("GVD_DIAG_GAPS").is_ok() {
+            for k in 0..3 {
+                let h = f.halfedge(k);
+                let len = geom.halfedge_length(&mesh, h);
+                let mut prev = u32::MAX;
+                for i in 0..=4000 {
+                    let t = i as f64 / 4000.0;
+                    let l = label(&SurfacePoint::on_edge(h, t));
+                    if l != prev {
+                        println!(
+                            "  edge {k} (length {:.3} edges): from t {t:.5} label {l}",
+                            len / edge
+                        );
+                        prev = l;
+                    }
+                }
+                for i in 0..=8 {
+                    let t = i as f64 / 8.0;
+                    let mut all: BTreeMap<usize, f64> = BTreeMap::new();
+                    let twin = mesh.twin(h);
+                    for (g, s) in std::iter::once((h, t)).chain(twin.map(|g| (g, 1.0 - t))) {
+                        field.candidates(&mesh, &geom, &SurfacePoint::on_edge(g, s), &mut cands);
+                        for c in &cands {
+                            let e = all.entry(c.source).or_insert(f64::INFINITY);
+                            *e = e.min(c.distance);
+                        }
+                    }
+                    let low = all.values().copied().fold(f64::INFINITY, f64::min);
+                    let gaps: Vec<String> = all
+                        .iter()
+                        .map(|(&k, &v)| format!("{k}:{:.2e}", (v - low) / edge))
+                        .collect();
+                    println!("  edge {k} t {t}: gaps in edges {gaps:?}");
+                }
+            }
+        }
+        let coarse: Vec<Vec<u32>> = (0..3).map(|k| runs(8, f.halfedge(k))).collect();
+        let dense: Vec<Vec<u32>> = (0..3).map(|k| runs(4000, f.halfedge(k))).collect();
+        let mut inner = BTreeSet::new();
+        let n = 200;
+        for i in 1..n {
+            for j in 1..n - i {
+                let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
+                inner.insert(label(&SurfacePoint {
+                    face: f,
+                    bary: [a, b, 1.0 - a - b],
+                }));
+            }
+        }
+        let boundary: BTreeSet<u32> = dense.iter().flatten().chain(&corners).copied().collect();
+        let islands: Vec<u32> = inner.difference(&boundary).copied().collect();
+        println!(
+            "face {}: {count} misplaced; corners {corners:?}; edges at the samples {coarse:?}, \
+             densely {dense:?}; inside {inner:?}, islands {islands:?}",
+            f.0
+        );
+    }
+    println!(
+        "{name}: {} misplaced pieces in {} faces at {tol_edges:e} edges, worst excess {worst:.2e} edges, {:?}",
+        faces.values().sum::<usize>(),
+        faces.len(),
+        d.stats
+    );
+
+    // The dual's problems by kind, and cells in several pieces (never right: a geodesic
+    // Voronoi cell is connected).
+    let dual = d.dual();
+    let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
+    for pr in &dual.problems {
+        let k = format!("{pr:?}");
+        *kinds
+            .entry(k.split([' ', '{']).next().unwrap_or_default().to_string())
+            .or_default() += 1;
+    }
+    let mut split_cells = Vec::new();
+    for (ci, c) in d.cells.iter().enumerate() {
+        let mut parent: Vec<usize> = (0..c.pieces.len()).collect();
+        fn root(p: &mut [usize], mut x: usize) -> usize {
+            while p[x] != x {
+                p[x] = p[p[x]];
+                x = p[x];
+            }
+            x
+        }
+        let mut by_point: HashMap<u32, usize> = HashMap::new();
+        for (i, &pi) in c.pieces.iter().enumerate() {
+            for &q in &d.pieces[pi as usize].points {
+                match by_point.get(&q) {
+                    Some(&j) => {
+                        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                        parent[a] = b;
+                    }
+                    None => {
+                        by_point.insert(q, i);
+                    }
+                }
+            }
+        }
+        let roots: BTreeSet<usize> = (0..c.pieces.len()).map(|i| root(&mut parent, i)).collect();
+        if roots.len() > 1 {
+            split_cells.push(ci);
+        }
+    }
+    let non_disk: Vec<(u32, i64, usize)> = d
+        .non_disk_cells()
+        .iter()
+        .map(|&c| {
+            let cell = &d.cells[c as usize];
+            (c, cell.euler_characteristic, cell.boundary.len())
+        })
+        .collect();
+    println!(
+        "dual problems {kinds:?}; cells in several pieces {split_cells:?}; non-disk cells \
+         (site, chi, loops) {non_disk:?}"
+    );
+}
