@@ -490,18 +490,9 @@ pub fn area_weighted_center(
 ) -> Result<[f64; 2], Error> {
     let (mut sum, mut total) = ([0.0; 2], 0.0);
     for (index, (corners, area)) in pieces.iter().enumerate() {
-        if !(area.is_finite() && *area >= 0.0) {
-            return Err(Error::InvalidWeights {
-                reason: format!("piece {index} has area {area}"),
-            });
-        }
-        if *area == 0.0 {
+        let Some(face) = piece_face(index, corners, *area)? else {
             continue;
-        }
-        let face = corners[0].face;
-        if corners.iter().any(|c| c.face != face) {
-            return Err(Error::MixedFaces { index });
-        }
+        };
         for r in RULE {
             let bary = std::array::from_fn(|j| {
                 r[0] * corners[0].bary[j] + r[1] * corners[1].bary[j] + r[2] * corners[2].bary[j]
@@ -518,6 +509,31 @@ pub fn area_weighted_center(
         });
     }
     Ok([sum[0] / total, sum[1] / total])
+}
+
+/// The face of piece `index` (`None` for a piece of zero area, which is skipped).
+///
+/// # Errors
+/// [`Error::InvalidWeights`] for a negative or non-finite area, [`Error::MixedFaces`] for
+/// corners in different faces.
+fn piece_face(
+    index: usize,
+    corners: &[SurfacePoint; 3],
+    area: f64,
+) -> Result<Option<halfedge::FaceId>, Error> {
+    if !(area.is_finite() && area >= 0.0) {
+        return Err(Error::InvalidWeights {
+            reason: format!("piece {index} has area {area}"),
+        });
+    }
+    if area == 0.0 {
+        return Ok(None);
+    }
+    let face = corners[0].face;
+    if corners.iter().any(|c| c.face != face) {
+        return Err(Error::MixedFaces { index });
+    }
+    Ok(Some(face))
 }
 
 /// Counters of one [`area_weighted_center_adaptive`] run.
@@ -592,18 +608,9 @@ pub fn area_weighted_center_adaptive(
     let mut stats = CenterStats::default();
     let (mut sum, mut total) = ([0.0; 2], 0.0);
     for (index, (corners, area)) in pieces.iter().enumerate() {
-        if !(area.is_finite() && *area >= 0.0) {
-            return Err(Error::InvalidWeights {
-                reason: format!("piece {index} has area {area}"),
-            });
-        }
-        if *area == 0.0 {
+        let Some(face) = piece_face(index, corners, *area)? else {
             continue;
-        }
-        let face = corners[0].face;
-        if corners.iter().any(|c| c.face != face) {
-            return Err(Error::MixedFaces { index });
-        }
+        };
         let mut eval = |bary: [f64; 3]| {
             stats.evaluations += 1;
             log(&SurfacePoint { face, bary }).ok_or(Error::Unreachable { index })

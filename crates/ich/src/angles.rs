@@ -152,11 +152,7 @@ impl Angles {
 
     /// The departure angle of the geodesic to vertex `v` (NaN where there is none).
     pub(crate) fn vertex_at(&self, v: u32) -> f64 {
-        self.slots
-            .get(v)
-            .and_then(|s| self.vertex.get(s))
-            .copied()
-            .unwrap_or(f64::NAN)
+        self.slots.read(&self.vertex, v, f64::NAN)
     }
 
     /// Builds the rotation data and the departure angles of the `reached` vertices

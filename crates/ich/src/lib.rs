@@ -167,6 +167,14 @@ impl Slots {
             Some(ids) => ids.binary_search(&v).ok(),
         }
     }
+    /// The entry of `v` in `values` (stored by slot), or `missing`.
+    #[inline]
+    pub(crate) fn read<T: Copy>(&self, values: &[T], v: u32, missing: T) -> T {
+        self.get(v)
+            .and_then(|s| values.get(s))
+            .copied()
+            .unwrap_or(missing)
+    }
     fn memory_bytes(&self) -> usize {
         self.sparse.as_ref().map_or(0, |ids| ids.capacity() * 4)
     }
@@ -243,28 +251,16 @@ impl DistanceField {
     /// Distance of vertex `v` (infinite if unreached).
     #[inline]
     pub(crate) fn dist(&self, v: u32) -> f64 {
-        self.slots
-            .get(v)
-            .and_then(|s| self.distance.get(s))
-            .copied()
-            .unwrap_or(f64::INFINITY)
+        self.slots.read(&self.distance, v, f64::INFINITY)
     }
     /// Nearest source of vertex `v` ([`NONE`] if unreached).
     #[inline]
     pub(crate) fn src(&self, v: u32) -> u32 {
-        self.slots
-            .get(v)
-            .and_then(|s| self.source.get(s))
-            .copied()
-            .unwrap_or(NONE)
+        self.slots.read(&self.source, v, NONE)
     }
     /// How vertex `v` got its distance (kept windows only).
     pub(crate) fn via_of(&self, v: u32) -> Via {
-        self.slots
-            .get(v)
-            .and_then(|s| self.vertex_via.get(s))
-            .copied()
-            .unwrap_or(Via::None)
+        self.slots.read(&self.vertex_via, v, Via::None)
     }
     /// The kept windows lighting face `f`.
     pub(crate) fn windows_of(&self, f: FaceId) -> &[u32] {
