@@ -17,7 +17,7 @@
 //! strictly shorter. Saddle vertices (angle sum > 2π) and boundary vertices with angle sum
 //! > π become pseudo-sources, so geodesics bend around them.
 //!
-//! Order: windows wait on their half-edge, and the priority queue (a radix heap) holds
+//! Order: windows wait on their half-edge, and the priority queue (an indexed heap) holds
 //! half-edges, each under the least minimum distance of its waiting windows, plus the
 //! pseudo-source vertices. Popping a half-edge propagates all its waiting windows
 //! together, after comparing them with one another (a batch, as in VTP's window lists,
