@@ -195,8 +195,9 @@ fn normalized(d: [f64; 2]) -> [f64; 2] {
     }
 }
 
-/// Distance, source, unit direction, winning candidate, and the point in the face layout.
-type BestAt = (f64, usize, [f64; 2], Best, [f64; 2]);
+/// Distance, source, unit direction, winning candidate, the point in the face layout, and
+/// that layout.
+type BestAt = (f64, usize, [f64; 2], Best, [f64; 2], [[f64; 2]; 3]);
 
 /// The winning candidate at a point.
 #[derive(Clone, Copy, Debug)]
@@ -209,14 +210,15 @@ enum Best {
 impl DistanceField {
     /// Calls `offer(distance, source, from, how)` for every candidate path to `p`: sources
     /// in its face, the face's corners, and the kept windows lighting the face. `from` is
-    /// where the last straight piece starts, in the face's layout; `x` is `p` there.
+    /// where the last straight piece starts, in the face's layout; returns `p` there and
+    /// the layout.
     fn for_each_candidate(
         &self,
         mesh: &Mesh,
         geometry: &IntrinsicGeometry,
         p: &SurfacePoint,
         mut offer: impl FnMut(f64, u32, [f64; 2], Best),
-    ) -> [f64; 2] {
+    ) -> ([f64; 2], [[f64; 2]; 3]) {
         let f = p.face;
         let c = geometry.face_layout(mesh, f);
         let x = point_in_layout(&c, p.bary);
@@ -260,7 +262,7 @@ impl DistanceField {
                 }
             }
         }
-        x
+        (x, c)
     }
 
     /// The best candidate at `p`, over all sources or only source `only`. Ties go to the
@@ -273,7 +275,7 @@ impl DistanceField {
         only: Option<u32>,
     ) -> Option<BestAt> {
         let mut best: Option<(f64, usize, [f64; 2], Best)> = None;
-        let x = self.for_each_candidate(mesh, geometry, p, |d, k, from, how| {
+        let (x, c) = self.for_each_candidate(mesh, geometry, p, |d, k, from, how| {
             if k == NONE || !d.is_finite() || only.is_some_and(|o| o != k) {
                 return;
             }
@@ -285,7 +287,10 @@ impl DistanceField {
                 best = Some((d, k as usize, from, how));
             }
         });
-        best.map(|(d, k, from, how)| (d, k, normalized([x[0] - from[0], x[1] - from[1]]), how, x))
+        best.map(|(d, k, from, how)| {
+            let dir = normalized([x[0] - from[0], x[1] - from[1]]);
+            (d, k, dir, how, x, c)
+        })
     }
 
     fn best_at(
@@ -295,7 +300,7 @@ impl DistanceField {
         p: &SurfacePoint,
     ) -> Option<(f64, usize, [f64; 2], Best)> {
         self.best_at_filtered(mesh, geometry, p, None)
-            .map(|(d, k, dir, how, _)| (d, k, dir, how))
+            .map(|(d, k, dir, how, _, _)| (d, k, dir, how))
     }
 
     /// The shortest candidate distance of every source that reaches `p` through its face
@@ -451,9 +456,8 @@ impl DistanceField {
         if !self.kept || p.face.idx() >= mesh.n_faces() {
             return None;
         }
-        let (distance, source, _, how, x) = self.best_at_filtered(mesh, geometry, p, only)?;
+        let (distance, source, _, how, x, c) = self.best_at_filtered(mesh, geometry, p, only)?;
         let f = p.face;
-        let c = geometry.face_layout(mesh, f);
         let angle = match how {
             Best::Source(k) => {
                 let s = &self.sources[k as usize];
