@@ -1,26 +1,10 @@
 //! `icvt geodesic`: output formats, point queries and errors, on the committed fixtures.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name)
-}
-
-fn icvt(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_icvt"))
-        .args(args)
-        .output()
-        .expect("run icvt");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{fixture, icvt};
 
 #[test]
 fn geodesic_writes_csv_with_nearest_source_and_answers_point_queries_in_order() {

@@ -5,26 +5,10 @@
 use halfedge::io::read_path;
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name)
-}
-
-fn icvt(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_icvt"))
-        .args(args)
-        .output()
-        .expect("run icvt");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{fixture, icvt};
 
 fn read_mesh(path: &Path) -> (Vec<glam::DVec3>, Mesh, IntrinsicGeometry) {
     let soup = read_path(path).unwrap();

@@ -9,7 +9,6 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use expmap::{KarcherOptions, LogMap, exp_map, karcher_mean};
-use glam::DVec3;
 use halfedge::io::read_path;
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::GeodesicSolver;
@@ -22,67 +21,9 @@ fn load(path: &Path) -> (Mesh, IntrinsicGeometry) {
     soup.to_mesh().expect("valid mesh")
 }
 
-/// The unit icosphere with `levels` subdivisions (the fixture's construction).
-fn icosphere(levels: usize) -> (Mesh, IntrinsicGeometry) {
-    let phi = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut pos: Vec<DVec3> = [
-        [-1.0, phi, 0.0],
-        [1.0, phi, 0.0],
-        [-1.0, -phi, 0.0],
-        [1.0, -phi, 0.0],
-        [0.0, -1.0, phi],
-        [0.0, 1.0, phi],
-        [0.0, -1.0, -phi],
-        [0.0, 1.0, -phi],
-        [phi, 0.0, -1.0],
-        [phi, 0.0, 1.0],
-        [-phi, 0.0, -1.0],
-        [-phi, 0.0, 1.0],
-    ]
-    .iter()
-    .map(|&p| DVec3::from(p).normalize())
-    .collect();
-    let mut faces: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid = std::collections::HashMap::new();
-        let mut midpoint = |pos: &mut Vec<DVec3>, a: u32, b: u32| -> u32 {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                pos.push((pos[a as usize] + pos[b as usize]).normalize());
-                pos.len() as u32 - 1
-            })
-        };
-        for [a, b, c] in std::mem::take(&mut faces) {
-            let ab = midpoint(&mut pos, a, b);
-            let bc = midpoint(&mut pos, b, c);
-            let ca = midpoint(&mut pos, c, a);
-            faces.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-    }
-    let mesh = Mesh::from_triangles(pos.len(), &faces).unwrap();
-    let geom = IntrinsicGeometry::from_positions(&mesh, &pos).unwrap();
-    (mesh, geom)
-}
+/// The test helpers (icospheres built the fixture's way, among others).
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 /// The radius that reaches `k` vertices from `x` (the k-th smallest vertex distance, plus
 /// a hair).
@@ -143,7 +84,7 @@ fn scaling(c: &mut Criterion) {
     let mut meshes: Vec<(String, Mesh, IntrinsicGeometry)> = [5, 6, 7]
         .into_iter()
         .map(|l| {
-            let (m, g) = icosphere(l);
+            let (_, m, g) = common::icosphere(l);
             (format!("icosphere{}", m.n_vertices()), m, g)
         })
         .collect();
