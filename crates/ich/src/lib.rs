@@ -49,7 +49,7 @@ mod window;
 
 use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
 use queue::IndexedHeap;
-use window::{Window, line_hit, to_frame};
+use window::{Window, line_hit, to_frame_len};
 
 pub use query::{Candidate, FaceCandidates, GeodesicPath, LogQuery, PointQuery};
 
@@ -332,11 +332,31 @@ struct Scratch {
     next_on_edge: Vec<u32>,
     windows: Vec<Window>,
     free: Vec<u32>,
-    batch_buf: Vec<u32>,
+    bufs: Bufs,
     /// Vertices whose entries differ from the clean state.
     touched_v: Vec<u32>,
     /// Half-edges that had waiting windows.
     touched_h: Vec<u32>,
+}
+
+/// Small per-run lists, kept between runs so that no event allocates.
+#[derive(Debug, Default)]
+struct Bufs {
+    /// Scratch list of one half-edge's waiting windows.
+    batch: Vec<u32>,
+    /// Their intervals, to sort them along the edge.
+    batch_keys: Vec<(f64, f64, u32)>,
+    /// Per vertex, the last of its tied arrivals in `ties` (else [`NONE`]).
+    tie_head: Vec<u32>,
+    /// Arrivals at pseudo-source vertices that tie with the recorded one, each with the
+    /// index of the vertex's previous tie.
+    ties: Vec<(Via, Window, u32)>,
+    /// A pseudo-source's arrivals, the arcs they leave open, merged.
+    vias: Vec<(Via, Window)>,
+    arcs: Vec<(f64, f64)>,
+    merged: Vec<(f64, f64)>,
+    /// The part of one corner inside the arcs.
+    pieces: Vec<(f64, f64)>,
 }
 
 impl Scratch {
@@ -352,12 +372,17 @@ impl Scratch {
                 apex_he: vec![NONE; n],
                 apex_q: vec![0.0; n],
                 edge_head: vec![NONE; nh],
+                bufs: Bufs {
+                    tie_head: vec![NONE; n],
+                    ..Bufs::default()
+                },
                 ..Scratch::default()
             };
             return;
         }
         for &v in &self.touched_v {
             let i = v as usize;
+            self.bufs.tie_head[i] = NONE;
             self.distance[i] = f64::INFINITY;
             self.source[i] = NONE;
             self.via[i] = Via::None;
@@ -371,6 +396,7 @@ impl Scratch {
         self.next_on_edge.clear();
         self.windows.clear();
         self.free.clear();
+        self.bufs.ties.clear();
     }
 }
 
@@ -477,7 +503,6 @@ impl<'a> GeodesicSolver<'a> {
             arrival: sc.arrival,
             apex_he: sc.apex_he,
             apex_q: sc.apex_q,
-            ties: std::collections::HashMap::new(),
             edge_head: sc.edge_head,
             next_on_edge: sc.next_on_edge,
             windows: sc.windows,
@@ -486,7 +511,7 @@ impl<'a> GeodesicSolver<'a> {
             max_distance: options.max_distance,
             keep: options.keep_windows,
             free: sc.free,
-            batch_buf: sc.batch_buf,
+            bufs: sc.bufs,
             touched_v: sc.touched_v,
             touched_h: sc.touched_h,
         };
@@ -540,8 +565,6 @@ struct Run<'s, 'a> {
     /// [`NONE`]) and where the ray to the apex crosses it (Chen–Han's one angle, one split).
     apex_he: Vec<u32>,
     apex_q: Vec<f64>,
-    /// Arrivals at pseudo-source vertices that tie with the recorded one.
-    ties: std::collections::HashMap<u32, Vec<(Via, Window)>>,
     /// Per half-edge, the last window waiting on it (created, not yet propagated); the
     /// waiting windows chain to the previous one through `next_on_edge`.
     edge_head: Vec<u32>,
@@ -554,8 +577,7 @@ struct Run<'s, 'a> {
     keep: bool,
     /// Window slots free for reuse (runs that keep no windows).
     free: Vec<u32>,
-    /// Scratch list of one half-edge's waiting windows.
-    batch_buf: Vec<u32>,
+    bufs: Bufs,
     /// Vertices written this run, and half-edges that had waiting windows (to reset).
     touched_v: Vec<u32>,
     touched_h: Vec<u32>,
@@ -580,12 +602,12 @@ impl Run<'_, '_> {
             if self.solver.pseudo[i] {
                 // Keep the replaced arrival if it ties: both directions bound the shadow.
                 if cur - d <= TIE * d {
-                    let old = (self.via[i], self.arrival[i]);
-                    self.ties.entry(v).or_default().push(old);
-                } else if !self.ties.is_empty()
-                    && let Some(t) = self.ties.get_mut(&v)
-                {
-                    t.clear();
+                    if !self.continues(&self.arrival[i], win) {
+                        let (via, arrival) = (self.via[i], self.arrival[i]);
+                        self.add_tie(v, via, arrival);
+                    }
+                } else {
+                    self.bufs.tie_head[i] = NONE;
                 }
                 self.arrival[i] = *win;
             }
@@ -602,10 +624,39 @@ impl Run<'_, '_> {
             true
         } else {
             if self.solver.pseudo[i] && d - cur <= TIE * cur && d.is_finite() {
-                self.ties.entry(v).or_default().push((via, *win));
+                let head = self.bufs.tie_head[i];
+                let repeats = self.continues(&self.arrival[i], win)
+                    || (head != NONE && self.continues(&self.bufs.ties[head as usize].1, win));
+                if !repeats {
+                    self.add_tie(v, via, *win);
+                }
             }
             false
         }
+    }
+
+    /// Whether `win` is a child of a window with the same unfolded source as `arrival` (same
+    /// half-edge, source point and σ): then both reach a vertex along the same straight
+    /// segment in that frame, so a tie between them adds no direction. (A child is created
+    /// while its parent is propagated, before the parent's slot can be reused.)
+    fn continues(&self, arrival: &Window, win: &Window) -> bool {
+        if win.parent == NONE {
+            return false;
+        }
+        let p = &self.windows[win.parent as usize];
+        p.he == arrival.he
+            && p.sx == arrival.sx
+            && p.sy == arrival.sy
+            && p.sigma == arrival.sigma
+            && p.source == arrival.source
+    }
+
+    /// Records an arrival at pseudo-source `v` that ties with its recorded one.
+    fn add_tie(&mut self, v: u32, via: Via, win: Window) {
+        let b = &mut self.bufs;
+        let prev = b.tie_head[v as usize];
+        b.tie_head[v as usize] = b.ties.len() as u32;
+        b.ties.push((via, win, prev));
     }
 
     /// Queues a window after updating the vertices its interval touches.
@@ -675,20 +726,25 @@ impl Run<'_, '_> {
 
     /// Propagates every window waiting on half-edge `he`, in one go.
     fn propagate_list(&mut self, he: u32) {
-        let mut batch = std::mem::take(&mut self.batch_buf);
+        let mut batch = std::mem::take(&mut self.bufs.batch);
         batch.clear();
+        let mut keys = std::mem::take(&mut self.bufs.batch_keys);
+        keys.clear();
         let mut wi = std::mem::replace(&mut self.edge_head[he as usize], NONE);
         while wi != NONE {
-            batch.push(wi);
+            let w = &self.windows[wi as usize];
+            keys.push((w.b0, w.b1, wi));
             wi = self.next_on_edge[wi as usize];
         }
         // Windows on the same half-edge beat one another: trim each to where no other is
         // strictly shorter, comparing with its neighbours along the edge.
+        if keys.len() > 1 {
+            // Sorted on copied keys: the comparisons then read no window.
+            keys.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        }
+        batch.extend(keys.iter().map(|k| k.2));
+        self.bufs.batch_keys = keys;
         if batch.len() > 1 {
-            batch.sort_unstable_by(|&a, &b| {
-                let (a, b) = (&self.windows[a as usize], &self.windows[b as usize]);
-                a.b0.total_cmp(&b.b0).then(a.b1.total_cmp(&b.b1))
-            });
             for i in 0..batch.len() {
                 let lo = i.saturating_sub(PAIR_SCAN);
                 let hi = (i + PAIR_SCAN + 1).min(batch.len());
@@ -707,7 +763,7 @@ impl Run<'_, '_> {
                 self.free.push(wi);
             }
         }
-        self.batch_buf = batch;
+        self.bufs.batch = batch;
     }
 
     /// Starts the propagation from source `k`.
@@ -762,8 +818,8 @@ impl Run<'_, '_> {
             let Some(g) = mesh.twin(h) else { continue };
             let (a, b) = (corners[i], corners[(i + 1) % 3]);
             // In h's frame (tail a, tip b) the point is above; g's frame is flipped.
-            let ph = to_frame(p, a, b);
             let len = geom.halfedge_length(mesh, h);
+            let ph = to_frame_len(p, a, b, len);
             self.add_window(Window {
                 he: g.0,
                 b0: 0.0,
@@ -789,11 +845,10 @@ impl Run<'_, '_> {
     ) {
         let mesh = self.solver.mesh;
         let geom = self.solver.geometry;
-        let outgoing: Vec<HalfedgeId> = mesh.outgoing(VertexId(v)).collect();
         let pseudo = if pseudo == NONE { v } else { pseudo };
         let mut start = 0.0;
-        let mut pieces: Vec<(f64, f64)> = Vec::new();
-        for &h0 in &outgoing {
+        let mut pieces = std::mem::take(&mut self.bufs.pieces);
+        for h0 in mesh.outgoing(VertexId(v)) {
             let alpha = geom.corner_angle(h0);
             let (lo, hi) = (start, start + alpha);
             start = hi;
@@ -860,29 +915,39 @@ impl Run<'_, '_> {
                 });
             }
         }
+        self.bufs.pieces = pieces;
     }
 
+    /// Emits windows from pseudo-source `v` (its distance now final) over the directions
+    /// its arrivals leave open.
     fn emit_pseudo_source(&mut self, v: u32) {
         self.stats.pseudo_sources += 1;
         let d = self.distance[v as usize];
         let k = self.source[v as usize];
-        let mut vias = vec![(self.via[v as usize], self.arrival[v as usize])];
-        if !self.ties.is_empty()
-            && let Some(t) = self.ties.remove(&v)
-        {
-            vias.extend(t);
+        let mut vias = std::mem::take(&mut self.bufs.vias);
+        let mut arcs = std::mem::take(&mut self.bufs.arcs);
+        let mut merged = std::mem::take(&mut self.bufs.merged);
+        vias.clear();
+        arcs.clear();
+        merged.clear();
+        vias.push((self.via[v as usize], self.arrival[v as usize]));
+        let mut t = std::mem::replace(&mut self.bufs.tie_head[v as usize], NONE);
+        while t != NONE {
+            let (via, win, prev) = self.bufs.ties[t as usize];
+            vias.push((via, win));
+            t = prev;
         }
         let mesh = self.solver.mesh;
         let geom = self.solver.geometry;
         let total = geom.angle_sum(VertexId(v));
         let boundary = mesh.is_boundary_vertex(VertexId(v));
         let pi = std::f64::consts::PI;
-        let mut arcs = Vec::new();
-        for (via, win) in vias {
+        let mut all = false;
+        for &(via, win) in &vias {
             let Some(t) = self.incoming_angle(v, via, &win) else {
                 // Unknown arrival direction: light everything (always correct).
-                self.emit_from_vertex(v, d, k, v, None);
-                return;
+                all = true;
+                break;
             };
             // Geodesics through v leave at least π away from the arrival on both sides.
             if boundary {
@@ -895,16 +960,22 @@ impl Run<'_, '_> {
                 }
             }
         }
-        // Ties often repeat a direction: merge overlapping arcs.
-        arcs.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut merged: Vec<(f64, f64)> = Vec::with_capacity(arcs.len());
-        for (a, b) in arcs {
-            match merged.last_mut() {
-                Some(last) if a <= last.1 => last.1 = last.1.max(b),
-                _ => merged.push((a, b)),
+        if all {
+            self.emit_from_vertex(v, d, k, v, None);
+        } else {
+            // Ties often repeat a direction: merge overlapping arcs.
+            arcs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            for &(a, b) in &arcs {
+                match merged.last_mut() {
+                    Some(last) if a <= last.1 => last.1 = last.1.max(b),
+                    _ => merged.push((a, b)),
+                }
             }
+            self.emit_from_vertex(v, d, k, v, Some(&merged));
         }
-        self.emit_from_vertex(v, d, k, v, Some(&merged));
+        self.bufs.vias = vias;
+        self.bufs.arcs = arcs;
+        self.bufs.merged = merged;
     }
 
     /// The angle around `v` (measured counter-clockwise from its first outgoing half-edge,
@@ -1007,8 +1078,8 @@ impl Run<'_, '_> {
         let da = self.distance[mesh.tail(h).idx()];
         let db = self.distance[mesh.tip(h).idx()];
         let dc = self.distance[mesh.opposite_vertex(h).idx()];
-        let d0 = w.distance_at(w.b0, 0.0);
-        let d1 = w.distance_at(w.b1, 0.0);
+        let mut d0 = w.distance_at(w.b0, 0.0);
+        let mut d1 = w.distance_at(w.b1, 0.0);
         if da + w.b1 < d1 || db + (len - w.b0) < d0 {
             return true;
         }
@@ -1020,6 +1091,7 @@ impl Run<'_, '_> {
             let x = (r2 - k * k) / (2.0 * (k + sx));
             if x > w.b0 && x < w.b1 {
                 w.b0 = x;
+                d0 = w.distance_at(x, 0.0);
             }
         }
         if db + (len - w.b1) < d1 {
@@ -1028,12 +1100,14 @@ impl Run<'_, '_> {
             let x = (r2 - m * m) / (2.0 * (sx - m));
             if x > w.b0 && x < w.b1 {
                 w.b1 = x;
+                d1 = w.distance_at(x, 0.0);
             }
         }
-        if dc.is_finite() {
-            let c = self.solver.apex[h.idx()];
-            let g = |x: f64| w.distance_at(x, 0.0) - len2(x - c[0], c[1]);
-            let mut gmin = g(w.b0).min(g(w.b1));
+        let c = self.solver.apex[h.idx()];
+        // `|C q| >= c_y`, so the minimum below is at most `min(d0, d1) − c_y`: a C no
+        // nearer than that cannot beat the window (this skips the square roots).
+        if dc < d0.min(d1) - c[1] {
+            let mut gmin = (d0 - len2(w.b0 - c[0], c[1])).min(d1 - len2(w.b1 - c[0], c[1]));
             // Mirror of C below the edge; S strictly between the edge and C' gives the minimum.
             let (mx, my) = (c[0], -c[1]);
             // (`sy == 0`: the line meets the edge at S itself, t = 0.)
@@ -1056,16 +1130,14 @@ impl Run<'_, '_> {
     fn propagate(&mut self, wi: u32) {
         let mesh = self.solver.mesh;
         let geom = self.solver.geometry;
-        let mut w = self.windows[wi as usize];
+        let w = self.windows[wi as usize];
         let h = HalfedgeId(w.he);
         let len = geom.halfedge_length(mesh, h);
         let c = self.solver.apex[h.idx()];
         let vc = mesh.opposite_vertex(h);
-        if self.useless(&mut w) {
-            return;
-        }
-        // Point queries use the narrowed interval.
-        self.windows[wi as usize] = w;
+        // No second filter here: the one at creation (`add_window`), with the apex lit at
+        // the same time, leaves almost nothing for it (62 of 360 k windows on kitten), and
+        // it cost a tenth of the run.
         let dist = |p: [f64; 2], q: [f64; 2]| len2(p[0] - q[0], p[1] - q[1]);
         self.stats.windows_propagated += 1;
         if self.keep {
@@ -1082,8 +1154,10 @@ impl Run<'_, '_> {
         // crossing that segment is beaten there, so it is cut off on that side of q1.
         let mut left_end = w.b1.min(xc);
         let mut right_start = w.b0.max(xc);
-        let wc = w.sigma + dist(s, c);
-        if xc > w.b0 && xc < w.b1 && self.apex_he[vc.idx()] == w.he && self.distance[vc.idx()] < wc
+        if xc > w.b0
+            && xc < w.b1
+            && self.apex_he[vc.idx()] == w.he
+            && self.distance[vc.idx()] < w.sigma + dist(s, c)
         {
             let q1 = self.apex_q[vc.idx()];
             if q1 < xc {
@@ -1143,7 +1217,7 @@ impl Run<'_, '_> {
         if !(b1 > b0) {
             return;
         }
-        let src = to_frame([w.sx, w.sy], p, q);
+        let src = to_frame_len([w.sx, w.sy], p, q, lg);
         // In g's frame the far face is on the left; the source lies on our side (right).
         self.add_window(Window {
             he: g.0,
@@ -1280,7 +1354,7 @@ impl Run<'_, '_> {
             next_on_edge: self.next_on_edge,
             windows: self.windows,
             free: self.free,
-            batch_buf: self.batch_buf,
+            bufs: self.bufs,
             touched_v: self.touched_v,
             touched_h: self.touched_h,
         };
@@ -1335,13 +1409,8 @@ fn beaten_parts(w: &Window, other: &Window, out: &mut [(f64, f64)], len: &mut us
     if !(hi > lo) {
         return;
     }
-    // Quick exit: `w` is convex along the edge, so its largest value on [lo, hi] is at an
-    // end; `other` is nowhere below σ' plus the distance from its source to [lo, hi].
-    let w_max = w.distance_at(lo, 0.0).max(w.distance_at(hi, 0.0));
-    let nearest = other.sx.clamp(lo, hi);
-    if other.distance_at(nearest, 0.0) >= w_max {
-        return;
-    }
+    // (A quick exit comparing `other`'s least value on [lo, hi] with `w`'s largest was
+    // tried: it let 97% of the overlapping pairs through on kitten, for three roots each.)
     let k = other.sigma - w.sigma;
     let alpha = -2.0 * (w.sx - other.sx);
     let beta = w.sx * w.sx + w.sy * w.sy - other.sx * other.sx - other.sy * other.sy;

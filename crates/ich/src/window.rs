@@ -96,7 +96,14 @@ pub(crate) fn line_hit(s0: [f64; 2], x: [f64; 2], p: [f64; 2], q: [f64; 2]) -> f
 #[inline]
 pub(crate) fn to_frame(pt: [f64; 2], p: [f64; 2], q: [f64; 2]) -> [f64; 2] {
     let d = sub(q, p);
-    let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    to_frame_len(pt, p, q, (d[0] * d[0] + d[1] * d[1]).sqrt())
+}
+
+/// [`to_frame`] given `len = |q − p|` (an edge's length, which the propagation knows: a
+/// square root saved per window).
+#[inline]
+pub(crate) fn to_frame_len(pt: [f64; 2], p: [f64; 2], q: [f64; 2], len: f64) -> [f64; 2] {
+    let d = sub(q, p);
     let u = [d[0] / len, d[1] / len];
     let r = sub(pt, p);
     [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]]
