@@ -357,6 +357,25 @@ struct Bufs {
     merged: Vec<(f64, f64)>,
     /// The part of one corner inside the arcs.
     pieces: Vec<(f64, f64)>,
+    /// Per window of a batch, the parts where a neighbour beats it.
+    cover: Vec<Cover>,
+}
+
+/// The parts of a window's interval where its neighbours along the edge are strictly
+/// shorter: at most three per neighbour (two crossings), [`PAIR_SCAN`] neighbours a side.
+#[derive(Clone, Copy, Debug, Default)]
+struct Cover {
+    n: u8,
+    parts: [(f64, f64); 6 * PAIR_SCAN],
+}
+
+impl Cover {
+    fn push(&mut self, a: f64, b: f64) {
+        if (self.n as usize) < self.parts.len() {
+            self.parts[self.n as usize] = (a, b);
+            self.n += 1;
+        }
+    }
 }
 
 impl Scratch {
@@ -664,14 +683,13 @@ impl Run<'_, '_> {
         if !(w.b1 > w.b0) || !(w.sy <= 0.0) {
             return;
         }
-        let key = w.min_distance();
-        if !(key <= self.max_distance) {
-            return;
-        }
         // A useless window holds no shortest path to any point, its interval ends included
         // (the filter is strict), so it need not even update them.
         let mut w = w;
-        if self.useless(&mut w) {
+        let Some(key) = self.useful(&mut w) else {
+            return;
+        };
+        if !(key <= self.max_distance) {
             return;
         }
         let reuse = if !self.keep { self.free.pop() } else { None };
@@ -745,15 +763,36 @@ impl Run<'_, '_> {
         batch.extend(keys.iter().map(|k| k.2));
         self.bufs.batch_keys = keys;
         if batch.len() > 1 {
-            for i in 0..batch.len() {
-                let lo = i.saturating_sub(PAIR_SCAN);
-                let hi = (i + PAIR_SCAN + 1).min(batch.len());
-                let mut w = self.windows[batch[i] as usize];
-                if w.b1 > w.b0 && self.beaten_by(&mut w, &batch[lo..hi], batch[i]) {
-                    w.b1 = w.b0;
+            // Each pair of neighbours is compared once, both ways, on the windows as they
+            // came: a window's distance is a real path length all over its interval, so a
+            // part of another where it is strictly shorter is never a shortest path, trimmed
+            // or not (and at any point the shortest window is beaten by none).
+            let m = batch.len();
+            let mut cover = std::mem::take(&mut self.bufs.cover);
+            cover.clear();
+            cover.resize(m, Cover::default());
+            for i in 0..m {
+                let a = self.windows[batch[i] as usize];
+                if !(a.b1 > a.b0) {
+                    continue;
                 }
-                self.windows[batch[i] as usize] = w;
+                for j in i + 1..(i + PAIR_SCAN + 1).min(m) {
+                    let b = &self.windows[batch[j] as usize];
+                    if b.b1 > b.b0 {
+                        let (left, right) = cover.split_at_mut(j);
+                        compare_pair(&a, b, &mut left[i], &mut right[0]);
+                    }
+                }
             }
+            for (i, c) in cover.iter_mut().enumerate() {
+                if c.n > 0 {
+                    let w = &mut self.windows[batch[i] as usize];
+                    if trim_covered(w, &mut c.parts[..c.n as usize]) {
+                        w.b1 = w.b0;
+                    }
+                }
+            }
+            self.bufs.cover = cover;
         }
         for &wi in &batch {
             if self.windows[wi as usize].b1 > self.windows[wi as usize].b0 {
@@ -1040,25 +1079,9 @@ impl Run<'_, '_> {
         }
     }
 
-    /// Whether the windows `others` (on the same half-edge; `skip` among them is `w`
-    /// itself) together beat `w` strictly at every point of its interval; trims the beaten
-    /// ends of `w` otherwise.
-    fn beaten_by(&self, w: &mut Window, others: &[u32], skip: u32) -> bool {
-        let mut buf = [(0.0, 0.0); 3 * (2 * PAIR_SCAN + 1)];
-        let mut n = 0;
-        for &o in others {
-            if o != skip {
-                let other = &self.windows[o as usize];
-                if other.b1 > other.b0 {
-                    beaten_parts(w, other, &mut buf, &mut n);
-                }
-            }
-        }
-        trim_covered(w, &mut buf[..n])
-    }
-
-    /// Xin–Wang's filter: whether a vertex of the face the window enters reaches every point
-    /// the window could light at least as fast (so the window can be dropped).
+    /// Xin–Wang's filter: `None` if a vertex of the face the window enters reaches every
+    /// point the window could light at least as fast (so the window can be dropped), else
+    /// the window's least distance over its narrowed interval (its queue key).
     ///
     /// For the edge's ends A (tail) and B (tip) the test at the interval's far end from
     /// the vertex suffices: `d(A) + x - (σ + |S − (x, 0)|)` is non-decreasing in `x`, and a
@@ -1071,7 +1094,7 @@ impl Run<'_, '_> {
     /// strictly shorter (an interval `[b0, x*)`), and likewise next to B, hold no shortest
     /// path (equality only at the crossing itself for a non-degenerate window), so the
     /// window keeps only the rest (`w` is narrowed in place).
-    fn useless(&self, w: &mut Window) -> bool {
+    fn useful(&self, w: &mut Window) -> Option<f64> {
         let mesh = self.solver.mesh;
         let h = HalfedgeId(w.he);
         let len = self.solver.geometry.halfedge_length(mesh, h);
@@ -1081,7 +1104,7 @@ impl Run<'_, '_> {
         let mut d0 = w.distance_at(w.b0, 0.0);
         let mut d1 = w.distance_at(w.b1, 0.0);
         if da + w.b1 < d1 || db + (len - w.b0) < d0 {
-            return true;
+            return None;
         }
         let (sx, sy) = (w.sx, w.sy);
         let r2 = sx * sx + sy * sy;
@@ -1119,10 +1142,17 @@ impl Run<'_, '_> {
                 }
             }
             if dc < gmin {
-                return true;
+                return None;
             }
         }
-        false
+        // The least distance over the (narrowed) interval, from the ends already computed.
+        Some(if w.sx <= w.b0 {
+            d0
+        } else if w.sx >= w.b1 {
+            d1
+        } else {
+            w.sigma + w.sy.abs()
+        })
     }
 
     /// Filters window `wi` against the vertices of the face it enters, then splits it onto
@@ -1399,18 +1429,19 @@ fn trim_covered(w: &mut Window, covered: &mut [(f64, f64)]) -> bool {
     !(w.b1 > w.b0)
 }
 
-/// Appends to `out` the parts of `w`'s interval where `other` (on the same half-edge) is
-/// strictly shorter. The two distance functions cross where `|S − X| − |S' − X| = σ' − σ`,
-/// at most two points of the edge (a hyperbola meets a line); between crossings the sign is
-/// read at the midpoint.
-fn beaten_parts(w: &Window, other: &Window, out: &mut [(f64, f64)], len: &mut usize) {
-    let lo = w.b0.max(other.b0);
-    let hi = w.b1.min(other.b1);
+/// Compares two windows on the same half-edge over their common interval: appends to
+/// `ca` the parts where `b` is strictly shorter than `a`, and to `cb` those where `a` is.
+/// The two distance functions cross where `|S − X| − |S' − X| = σ' − σ`, at most two points
+/// of the edge (a hyperbola meets a line); between crossings the sign is read at the
+/// midpoint, and the ends must agree (not strictly), so rounding in a root cannot hand a
+/// part to the wrong window.
+fn compare_pair(a: &Window, b: &Window, ca: &mut Cover, cb: &mut Cover) {
+    let lo = a.b0.max(b.b0);
+    let hi = a.b1.min(b.b1);
     if !(hi > lo) {
         return;
     }
-    // (A quick exit comparing `other`'s least value on [lo, hi] with `w`'s largest was
-    // tried: it let 97% of the overlapping pairs through on kitten, for three roots each.)
+    let (w, other) = (a, b);
     let k = other.sigma - w.sigma;
     let alpha = -2.0 * (w.sx - other.sx);
     let beta = w.sx * w.sx + w.sy * w.sy - other.sx * other.sx - other.sy * other.sy;
@@ -1418,14 +1449,8 @@ fn beaten_parts(w: &Window, other: &Window, out: &mut [(f64, f64)], len: &mut us
     let qa = alpha * alpha - 4.0 * k * k;
     let qb = 2.0 * alpha * bk + 8.0 * k * k * other.sx;
     let qc = bk * bk - 4.0 * k * k * (other.sx * other.sx + other.sy * other.sy);
-    let mut cuts = [lo, hi, hi, hi];
-    let mut n = 1;
-    let add = |x: f64, cuts: &mut [f64; 4], n: &mut usize| {
-        if x > lo && x < hi {
-            cuts[*n] = x;
-            *n += 1;
-        }
-    };
+    // The roots, in order (NaN when absent).
+    let (mut r0, mut r1) = (f64::NAN, f64::NAN);
     if qa.abs() > 1e-300 {
         let disc = qb * qb - 4.0 * qa * qc;
         if disc >= 0.0 {
@@ -1433,32 +1458,41 @@ fn beaten_parts(w: &Window, other: &Window, out: &mut [(f64, f64)], len: &mut us
             // Numerically stable pair of roots.
             let q = -0.5 * (qb + qb.signum() * sq);
             if q != 0.0 {
-                add(q / qa, &mut cuts, &mut n);
-                add(qc / q, &mut cuts, &mut n);
+                (r0, r1) = (q / qa, qc / q);
             } else {
-                add(-qb / (2.0 * qa), &mut cuts, &mut n);
+                r0 = -qb / (2.0 * qa);
             }
         }
     } else if qb != 0.0 {
-        add(-qc / qb, &mut cuts, &mut n);
+        r0 = -qc / qb;
+    }
+    if r1 < r0 {
+        (r0, r1) = (r1, r0);
+    }
+    let mut cuts = [lo; 4];
+    let mut n = 1;
+    for r in [r0, r1] {
+        if r > lo && r < hi && r > cuts[n - 1] {
+            cuts[n] = r;
+            n += 1;
+        }
     }
     cuts[n] = hi;
     n += 1;
-    let cuts = &mut cuts[..n];
-    cuts.sort_by(f64::total_cmp);
-    for pair in cuts.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        if !(b > a) {
-            continue;
-        }
-        let m = 0.5 * (a + b);
-        if other.distance_at(m, 0.0) < w.distance_at(m, 0.0)
-            && other.distance_at(a, 0.0) <= w.distance_at(a, 0.0)
-            && other.distance_at(b, 0.0) <= w.distance_at(b, 0.0)
-            && *len < out.len()
-        {
-            out[*len] = (a, b);
-            *len += 1;
+    // Distances at the cuts, each computed once for both directions.
+    let mut da = [0.0; 4];
+    let mut db = [0.0; 4];
+    for i in 0..n {
+        da[i] = a.distance_at(cuts[i], 0.0);
+        db[i] = b.distance_at(cuts[i], 0.0);
+    }
+    for i in 0..n - 1 {
+        let m = 0.5 * (cuts[i] + cuts[i + 1]);
+        let (ma, mb) = (a.distance_at(m, 0.0), b.distance_at(m, 0.0));
+        if mb < ma && db[i] <= da[i] && db[i + 1] <= da[i + 1] {
+            ca.push(cuts[i], cuts[i + 1]);
+        } else if ma < mb && da[i] <= db[i] && da[i + 1] <= db[i + 1] {
+            cb.push(cuts[i], cuts[i + 1]);
         }
     }
 }

@@ -48,12 +48,6 @@ impl Window {
     pub fn distance_at(&self, x: f64, y: f64) -> f64 {
         self.sigma + ((x - self.sx) * (x - self.sx) + (y - self.sy) * (y - self.sy)).sqrt()
     }
-    /// Smallest distance over the interval.
-    #[inline]
-    pub fn min_distance(&self) -> f64 {
-        let x = self.sx.clamp(self.b0, self.b1);
-        self.sigma + ((x - self.sx) * (x - self.sx) + self.sy * self.sy).sqrt()
-    }
     /// Whether the point `(x, y)` (in the face, `y >= 0`) lies in the window's light cone:
     /// on the ray from the source through a point of the interval.
     pub fn sees(&self, x: f64, y: f64) -> Option<f64> {
