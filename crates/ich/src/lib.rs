@@ -776,8 +776,8 @@ impl Run<'_, '_> {
                 if !(a.b1 > a.b0) {
                     continue;
                 }
-                for j in i + 1..(i + PAIR_SCAN + 1).min(m) {
-                    let b = &self.windows[batch[j] as usize];
+                for (j, &bj) in batch.iter().enumerate().take(i + PAIR_SCAN + 1).skip(i + 1) {
+                    let b = &self.windows[bj as usize];
                     if b.b1 > b.b0 {
                         let (left, right) = cover.split_at_mut(j);
                         compare_pair(&a, b, &mut left[i], &mut right[0]);
