@@ -93,17 +93,36 @@ impl<'a> Eval<'a> {
         best.1
     }
 
-    /// The distance and gradient (face layout frame) of site `k` at a point, if the face
-    /// holds a candidate for it.
-    pub fn value(&mut self, face: FaceId, bary: [f64; 3], k: u32) -> Option<SiteValue> {
+    /// The distances and gradients of three sites at a point (one candidate evaluation),
+    /// if the face holds a candidate for each.
+    pub fn values(&mut self, face: FaceId, bary: [f64; 3], k: [u32; 3]) -> Option<[SiteValue; 3]> {
         self.fill(face, bary);
-        self.buf
-            .iter()
-            .find(|c| c.source == k as usize)
-            .map(|c| SiteValue {
-                distance: c.distance,
-                gradient: c.direction,
-            })
+        let mut out = [None; 3];
+        for c in &self.buf {
+            for (o, &s) in out.iter_mut().zip(&k) {
+                if c.source == s as usize {
+                    *o = Some(SiteValue {
+                        distance: c.distance,
+                        gradient: c.direction,
+                    });
+                }
+            }
+        }
+        Some([out[0]?, out[1]?, out[2]?])
+    }
+
+    /// The candidate distances of three sites at a point (`+∞` for a site without one).
+    pub fn distances(&mut self, face: FaceId, bary: [f64; 3], k: [u32; 3]) -> [f64; 3] {
+        self.fill(face, bary);
+        let mut out = [f64::INFINITY; 3];
+        for c in &self.buf {
+            for (o, &s) in out.iter_mut().zip(&k) {
+                if c.source == s as usize {
+                    *o = c.distance;
+                }
+            }
+        }
+        out
     }
 
     /// `d_a − d_b` at a point, with `+∞`/`−∞` when only one of the two reaches it.

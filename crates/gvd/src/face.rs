@@ -1,6 +1,7 @@
 //! The diagram inside one mesh face: its boundary's label sequence (corner labels and the
 //! exact bisector points on its edges), then one of three exact cases — one cell, one
-//! bisector curve between two cells, or a branch point where three cells meet — or, when
+//! bisector curve between two cells, or branch points where three or more cells meet
+//! (reduced ear by ear to branch points of three) — or, when
 //! the face holds more than that, a split at the centroid into three triangles that are
 //! solved the same way (the face's own edges are never split, so neighbours agree).
 //!
@@ -50,6 +51,9 @@ const MAX_EXTRA_SAMPLES: usize = 96;
 /// A point of a curve being refined, in the face layout, with the curve's unit tangent
 /// there if known.
 type End = ([f64; 2], Option<[f64; 2]>);
+
+/// `(d_a − d_b, d_a − d_c)` at a point and its Jacobian (rows: the two differences).
+type Residual = ([f64; 2], [[f64; 2]; 2]);
 
 /// A sample of a segment: parameter, nearest site, every site's candidate distance.
 type Sample = (f64, u32, Vec<(u32, f64)>);
@@ -443,8 +447,9 @@ impl FaceCtx<'_, '_> {
 
     /// Works out the bisector network inside the triangle from its boundary and one
     /// pairing of its bisector points ([`match_switches`]): paired points are joined by
-    /// curves; the rest, three or four with distinct cells, meet at one branch point or at
-    /// two joined by an inner bisector (the pair whose empty-circle test passes). Then
+    /// curves; the rest, three or more, meet in a network of branch points and inner
+    /// bisectors ([`FaceCtx::reduce`]: each branch point a true tie of its three cells as
+    /// the nearest sites, the empty-circle test). Then
     /// traces every curve, checks its chords (the left cell just left of each midpoint,
     /// the right cell just right of it) and walks the regions. `false`, with nothing
     /// added to the output, when the boundary does not fit these patterns or a curve does
@@ -487,19 +492,13 @@ impl FaceCtx<'_, '_> {
         let m = switches.len();
         let u = unmatched;
         let k = u.len();
-        if !(k == 0 || k == 3 || k == 4) {
+        if k == 1 || k == 2 {
             return false;
         }
-        if k > 0 {
-            let ok = (0..k).all(|i| lab[u[(i + 1) % k]].0 == lab[u[i]].1);
-            let mut ls: Vec<u32> = u.iter().map(|&n| lab[n].1).collect();
-            ls.sort_unstable();
-            ls.dedup();
-            if !ok || ls.len() != k {
-                return false;
-            }
+        if k > 0 && !(0..k).all(|i| lab[u[(i + 1) % k]].0 == lab[u[i]].1) {
+            return false;
         }
-        // Nodes: switches 0..m, then branch points m, m+1.
+        // Nodes: switches 0..m, then branch points m, m + 1, ...
         let mut branches: Vec<(Pt, Vec<u32>)> = Vec::new();
         // Curves: (from node, to node, left, right).
         let mut links: Vec<(usize, usize, u32, u32)> = Vec::new();
@@ -511,48 +510,8 @@ impl FaceCtx<'_, '_> {
             }
         }
         let pt = |n: usize| items[switches[n]].0;
-        let start: Vec<Pt> = u.iter().map(|&n| pt(n)).collect();
-        if k == 3 {
-            let sites: Vec<u32> = u.iter().map(|&n| lab[n].1).collect();
-            let Some(x) = self.branch(&start, &sites, corners) else {
-                return false;
-            };
-            branches.push((x, sites));
-            for &n in u {
-                links.push((n, m, lab[n].0, lab[n].1));
-            }
-        } else if k == 4 {
-            // Regions L_i = after(u_i); try the inner bisector L0 | L2, then L1 | L3.
-            let l: Vec<u32> = u.iter().map(|&n| lab[n].1).collect();
-            let mut done = false;
-            for rot in 0..2 {
-                let (a, b, c, d) = (l[rot], l[rot + 1], l[(rot + 2) % 4], l[(rot + 3) % 4]);
-                let Some(x) = self.branch(&start, &[a, b, c], corners) else {
-                    continue;
-                };
-                let Some(y) = self.branch(&start, &[c, d, a], corners) else {
-                    continue;
-                };
-                branches.push((x, vec![a, b, c]));
-                branches.push((y, vec![c, d, a]));
-                // Switches u_{rot+1} (a|b) and u_{rot+2} (b|c) go to x; the other two to y.
-                for (i, &n) in u.iter().enumerate() {
-                    let to = if i == (rot + 1) % 4 || i == (rot + 2) % 4 {
-                        m
-                    } else {
-                        m + 1
-                    };
-                    links.push((n, to, lab[n].0, lab[n].1));
-                }
-                // Inner bisector from x (next to b) to y (next to d): with a, b, c, d
-                // counter-clockwise, a is on its left and c on its right.
-                links.push((m, m + 1, a, c));
-                done = true;
-                break;
-            }
-            if !done {
-                return false;
-            }
+        if k > 0 && !self.reduce(u, lab, &pt, m, corners, &mut branches, &mut links) {
+            return false;
         }
         let node_pt = |n: usize, branches: &[(Pt, Vec<u32>)]| {
             if n < m { pt(n) } else { branches[n - m].0 }
@@ -673,11 +632,100 @@ impl FaceCtx<'_, '_> {
             self.polygon(&poly, cell);
         }
         for (x, sites) in branches {
+            let exact = self.is_tie(&x, &sites);
             self.out.branches.push(RawBranch {
                 pt: x,
                 sites,
-                exact: true,
+                exact,
             });
+        }
+        true
+    }
+
+    /// The bisector network of the unpaired bisector points `u` (in boundary order, each
+    /// from the cell before it to the one after, those cells chaining around): the cells
+    /// after them form a polygon, reduced one step at a time to nothing. A cell `B`
+    /// between two nodes `A | B` and `B | A` is a bay: the two are joined by a curve and
+    /// the `A`s merge. Otherwise three consecutive cells `A, B, C` (all distinct then) whose
+    /// branch point solves exactly inside the triangle — a true tie of the three as the
+    /// nearest sites, so a vertex of the diagram, and with `B` bordering only `A` and `C`
+    /// an ear of the network — take their two nodes there and leave the branch point as
+    /// the node `A | C` in their place. The last three cells meet at one branch point.
+    /// Branch points and curves go to `branches` (node `m + i`) and `links`; `false` when
+    /// no ear solves.
+    #[allow(clippy::too_many_arguments)]
+    fn reduce(
+        &mut self,
+        u: &[usize],
+        lab: &[(u32, u32)],
+        pt: &dyn Fn(usize) -> Pt,
+        m: usize,
+        corners: &[Pt; 3],
+        branches: &mut Vec<(Pt, Vec<u32>)>,
+        links: &mut Vec<(usize, usize, u32, u32)>,
+    ) -> bool {
+        // The polygon: (node, its point, cell before it, cell after it).
+        let mut poly: Vec<(usize, Pt, u32, u32)> =
+            u.iter().map(|&n| (n, pt(n), lab[n].0, lab[n].1)).collect();
+        // Ears that did not solve, by their two nodes (they stay the same until one of the
+        // nodes is replaced).
+        let mut failed: Vec<(usize, usize)> = Vec::new();
+        let mut guard = 0;
+        while poly.len() >= 2 {
+            guard += 1;
+            if guard > 4 * u.len() + 4 {
+                return false;
+            }
+            let len = poly.len();
+            // A bay: nodes A | B and B | A next to each other.
+            if let Some(i) = (0..len).find(|&i| {
+                let (p, q) = (&poly[i], &poly[(i + 1) % len]);
+                p.2 == q.3 && p.3 == q.2
+            }) {
+                let j = (i + 1) % len;
+                links.push((poly[i].0, poly[j].0, poly[i].2, poly[i].3));
+                let (hi, lo) = (i.max(j), i.min(j));
+                poly.remove(hi);
+                poly.remove(lo);
+                continue;
+            }
+            if len == 3 {
+                let sites: Vec<u32> = poly.iter().map(|p| p.3).collect();
+                let start: Vec<Pt> = poly.iter().map(|p| p.1).collect();
+                let Some(x) = self.branch(&start, &sites, corners) else {
+                    return false;
+                };
+                branches.push((x, sites));
+                for p in &poly {
+                    links.push((p.0, m + branches.len() - 1, p.2, p.3));
+                }
+                return true;
+            }
+            // An ear: nodes A | B and B | C next to each other.
+            let mut done = false;
+            for i in 0..len {
+                let j = (i + 1) % len;
+                let (p, q) = (poly[i], poly[j]);
+                if failed.contains(&(p.0, q.0)) {
+                    continue;
+                }
+                let sites = [p.2, p.3, q.3];
+                let Some(x) = self.branch(&[p.1, q.1], &sites, corners) else {
+                    failed.push((p.0, q.0));
+                    continue;
+                };
+                branches.push((x, sites.to_vec()));
+                let node = m + branches.len() - 1;
+                links.push((p.0, node, p.2, p.3));
+                links.push((q.0, node, q.2, q.3));
+                poly[i] = (node, x, p.2, q.3);
+                poly.remove(j);
+                done = true;
+                break;
+            }
+            if !done {
+                return false;
+            }
         }
         true
     }
@@ -972,43 +1020,26 @@ impl FaceCtx<'_, '_> {
         None
     }
 
-    /// The point equidistant to the three `sites` and no nearer to any other, by damped
-    /// Newton steps on the exact distance functions from the centroid of `start`; `None`
-    /// if it does not converge inside the triangle.
+    /// The point equidistant to the three `sites` and no nearer to any other, inside the
+    /// triangle `tri`, by damped Newton steps on the exact distance functions; `None` if
+    /// no start converges to such a point.
+    ///
+    /// A site's candidate distance away from its own cell can come from another window
+    /// than near the branch point (a jump where a pruned window ends), so the Newton path
+    /// from a single start can stall on the wrong piece of a distance function. The
+    /// starts are the centroid of `start` and the points of `start` nudged towards it,
+    /// tried in the order of their residuals (the nearest to a tie of all three first);
+    /// the iterates may leave the triangle (not the face) on the way, and each result is
+    /// accepted only if it is a true tie of the three as the nearest sites, inside the
+    /// triangle.
     fn branch(&mut self, start: &[Pt], sites: &[u32], tri: &[Pt; 3]) -> Option<Pt> {
         let (a, b, c) = (sites[0], sites[1], sites[2]);
-        let mut x = [0.0, 0.0];
+        let mut centroid = [0.0, 0.0];
         for s in start {
             let p = self.to2d(s.bary);
-            x[0] += p[0] / start.len() as f64;
-            x[1] += p[1] / start.len() as f64;
+            centroid[0] += p[0] / start.len() as f64;
+            centroid[1] += p[1] / start.len() as f64;
         }
-        let scale = self.layout[1][0].max(self.layout[2][0].hypot(self.layout[2][1]));
-        let f = self.f;
-        // Residual and Jacobian of (d_a − d_b, d_a − d_c) at a point, if all three reach it.
-        let eval = |ctx: &mut Self, x: [f64; 2]| -> Option<([f64; 2], [[f64; 2]; 2])> {
-            let bary = ctx.to_bary(x);
-            let va = ctx.ev.value(f, bary, a)?;
-            let vb = ctx.ev.value(f, bary, b)?;
-            let vc = ctx.ev.value(f, bary, c)?;
-            Some((
-                [va.distance - vb.distance, va.distance - vc.distance],
-                [
-                    [
-                        va.gradient[0] - vb.gradient[0],
-                        va.gradient[1] - vb.gradient[1],
-                    ],
-                    [
-                        va.gradient[0] - vc.gradient[0],
-                        va.gradient[1] - vc.gradient[1],
-                    ],
-                ],
-            ))
-        };
-        // Start at the centroid of the bisector points; where one of the sites reaches only
-        // a sliver of the triangle (no candidate at the centroid), start from the bisector
-        // points themselves, nudged towards the centroid, where all of them are close.
-        let centroid = x;
         let mut starts = vec![centroid];
         for s in start {
             let p = self.to2d(s.bary);
@@ -1019,30 +1050,92 @@ impl FaceCtx<'_, '_> {
                 ]);
             }
         }
-        let (mut r, mut j) = starts.iter().find_map(|&s0| {
-            let v = eval(self, s0)?;
-            x = s0;
-            Some(v)
-        })?;
+        let mut ranked: Vec<(f64, [f64; 2], Residual)> = starts
+            .iter()
+            .filter_map(|&x| {
+                let v = self.residual(x, a, b, c)?;
+                Some((v.0[0].hypot(v.0[1]), x, v))
+            })
+            .collect();
+        ranked.sort_by(|p, q| p.0.total_cmp(&q.0));
+        let mut tried: Vec<[f64; 2]> = Vec::new();
+        for (_, x0, v0) in ranked {
+            let x = self.newton(x0, v0, a, b, c);
+            // Starts that end at the same point are not retried.
+            if tried.contains(&x) {
+                continue;
+            }
+            tried.push(x);
+            if let Some(p) = self.accept_branch(x, a, b, c, tri) {
+                return Some(p);
+            }
+            if tried.len() >= 4 {
+                break;
+            }
+        }
+        None
+    }
+
+    /// Whether the three `sites` tie at `p` as the nearest ones, within the tie
+    /// tolerance.
+    fn is_tie(&mut self, p: &Pt, sites: &[u32]) -> bool {
+        let d: Vec<f64> = sites
+            .iter()
+            .map(|&k| {
+                self.ev
+                    .distances(self.f, p.bary, [k, k, k])
+                    .first()
+                    .copied()
+                    .unwrap_or(f64::INFINITY)
+            })
+            .collect();
+        let near = self.ev.nearest_distance(self.f, p.bary);
+        d.iter().all(|&x| (x - near).abs() <= self.tie_tol)
+    }
+
+    /// `(d_a − d_b, d_a − d_c)` and its Jacobian at a point of the face layout, if all
+    /// three sites reach it.
+    fn residual(&mut self, x: [f64; 2], a: u32, b: u32, c: u32) -> Option<Residual> {
+        let bary = self.to_bary(x);
+        let [va, vb, vc] = self.ev.values(self.f, bary, [a, b, c])?;
+        Some((
+            [va.distance - vb.distance, va.distance - vc.distance],
+            [
+                [
+                    va.gradient[0] - vb.gradient[0],
+                    va.gradient[1] - vb.gradient[1],
+                ],
+                [
+                    va.gradient[0] - vc.gradient[0],
+                    va.gradient[1] - vc.gradient[1],
+                ],
+            ],
+        ))
+    }
+
+    /// Damped Newton iteration for the tie of `a`, `b`, `c` from `x` (residual `v`),
+    /// staying inside the face; returns where it stops (converged, or stalled).
+    fn newton(&mut self, mut x: [f64; 2], v: Residual, a: u32, b: u32, c: u32) -> [f64; 2] {
+        let scale = self.layout[1][0].max(self.layout[2][0].hypot(self.layout[2][1]));
+        let (mut r, mut j) = v;
         for _ in 0..80 {
             let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
             if !(det.abs() > 1e-300) {
-                return None;
+                break;
             }
             let dx = (j[1][1] * r[0] - j[0][1] * r[1]) / det;
             let dy = (-j[1][0] * r[0] + j[0][0] * r[1]) / det;
             if !(dx.is_finite() && dy.is_finite()) {
-                return None;
+                break;
             }
-            // Damped step: stay inside the triangle and reduce the residual.
+            // Damped step: stay inside the face and reduce the residual.
             let norm = r[0].hypot(r[1]);
             let mut lambda = 1.0;
             let mut accepted = None;
             for _ in 0..40 {
                 let xn = [x[0] - lambda * dx, x[1] - lambda * dy];
-                let tb = self.tri_bary(tri, xn);
-                if tb.iter().all(|&w| w >= -1e-12)
-                    && let Some((rn, jn)) = eval(self, xn)
+                if self.to_bary(xn).iter().all(|&w| w >= -1e-12)
+                    && let Some((rn, jn)) = self.residual(xn, a, b, c)
                     && (rn[0].hypot(rn[1]) < norm || lambda * dx.hypot(dy) <= 1e-15 * scale)
                 {
                     accepted = Some((xn, rn, jn));
@@ -1061,15 +1154,19 @@ impl FaceCtx<'_, '_> {
                 break;
             }
         }
+        x
+    }
+
+    /// The face point at `x` if it lies in the triangle `tri` and the three sites tie
+    /// there as the nearest ones.
+    fn accept_branch(&mut self, x: [f64; 2], a: u32, b: u32, c: u32, tri: &[Pt; 3]) -> Option<Pt> {
         let tb = self.tri_bary(tri, x);
         if tb.iter().any(|&w| w < -1e-9) {
             return None;
         }
         let bary = self.to_bary(x);
-        let va = self.ev.value(f, bary, a)?;
-        let vb = self.ev.value(f, bary, b)?;
-        let vc = self.ev.value(f, bary, c)?;
-        let near = self.ev.nearest_distance(f, bary);
+        let [va, vb, vc] = self.ev.values(self.f, bary, [a, b, c])?;
+        let near = self.ev.nearest_distance(self.f, bary);
         let tol = self.tie_tol;
         if (va.distance - vb.distance).abs() > tol
             || (va.distance - vc.distance).abs() > tol

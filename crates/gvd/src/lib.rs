@@ -16,8 +16,12 @@
 //! 3. inside each face, from the label sequence around its boundary: one cell (the face
 //!    is a piece), two cells (one bisector curve, a line or hyperbola piece per window
 //!    pair, represented by exact points on it refined until every chord is within
-//!    [`Options::chord_tolerance`] of the curve), or three cells (a branch point solved by
-//!    Newton's method on the three exact distance functions, and three curves to it). Where
+//!    [`Options::chord_tolerance`] of the curve), or three or more cells (branch points
+//!    solved by Newton's method on the three exact distance functions, from several starts
+//!    in the order of their residuals, each accepted only as a true tie of its three sites
+//!    as the nearest ones; with more than three cells the network is built ear by ear, each
+//!    ear a branch point of three consecutive cells that solves, and bays of a cell between
+//!    two of another joined by a curve). Where
 //!    the labels pair up in more than one way (the same two cells crossing the face twice:
 //!    a thin band of one, or two bays of it), each pairing is traced and the first whose
 //!    curves can be followed and have the right cell on either side is kept. A face
