@@ -909,10 +909,13 @@ impl Run<'_, '_> {
             let w = mesh.tip(h0);
             let dw = d + geom.halfedge_length(mesh, h0);
             self.update_vertex(w.0, dw, k, Via::Vertex(v), &Window::EMPTY);
-            // The far end of a boundary fan's last edge.
-            let opp = mesh.opposite_vertex(h0);
-            let dopp = d + geom.halfedge_length(mesh, h0.prev());
-            self.update_vertex(opp.0, dopp, k, Via::Vertex(v), &Window::EMPTY);
+            // The far end of a boundary fan's last edge (elsewhere it is the next corner's
+            // tip).
+            if mesh.twin(h0.prev()).is_none() {
+                let opp = mesh.opposite_vertex(h0);
+                let dopp = d + geom.halfedge_length(mesh, h0.prev());
+                self.update_vertex(opp.0, dopp, k, Via::Vertex(v), &Window::EMPTY);
+            }
             if pieces.is_empty() {
                 continue;
             }
