@@ -72,8 +72,9 @@ fn len2(x: f64, y: f64) -> f64 {
 const TIE: f64 = 1e-10;
 
 /// Batch runs: how many neighbours on each side (in the order along the edge) a waiting
-/// window is compared with.
-const PAIR_SCAN: usize = 2;
+/// window is compared with. One is enough: two kept 0.5% fewer windows on horse (2.831 M
+/// against 2.846 M) for 4% more instructions on kitten; none doubles horse's windows.
+const PAIR_SCAN: usize = 1;
 
 /// Angular slack (radians) added to a pseudo-source's shadow on each side.
 const ARC_SLACK: f64 = 1e-9;
