@@ -58,11 +58,36 @@ impl IndexedHeap {
         self.pos[top.1 as usize] = ABSENT;
         let last = self.heap.pop()?;
         if !self.heap.is_empty() {
-            self.heap[0] = last;
-            self.pos[last.1 as usize] = 0;
-            self.sift_down(0);
+            self.fill_hole(last);
         }
         Some(top)
+    }
+
+    /// Refills the empty root with `last` bottom-up (Floyd): the hole sinks along the
+    /// smaller children to a leaf, then `last` rises from there. `last` came from the
+    /// bottom, so it rarely rises far, and each level costs one comparison fewer than
+    /// sifting `last` down from the root. The result is the same heap order (keys and ids
+    /// are totally ordered).
+    fn fill_hole(&mut self, last: (f64, u32)) {
+        let n = self.heap.len();
+        let mut i = 0;
+        loop {
+            let first = D * i + 1;
+            if first >= n {
+                break;
+            }
+            let mut best = first;
+            for c in first + 1..(first + D).min(n) {
+                if less(self.heap[c], self.heap[best]) {
+                    best = c;
+                }
+            }
+            self.heap[i] = self.heap[best];
+            self.pos[self.heap[i].1 as usize] = i as u32;
+            i = best;
+        }
+        self.heap[i] = last;
+        self.sift_up(i);
     }
 
     fn sift_up(&mut self, mut i: usize) {
@@ -75,31 +100,6 @@ impl IndexedHeap {
             self.heap[i] = self.heap[parent];
             self.pos[self.heap[i].1 as usize] = i as u32;
             i = parent;
-        }
-        self.heap[i] = item;
-        self.pos[item.1 as usize] = i as u32;
-    }
-
-    fn sift_down(&mut self, mut i: usize) {
-        let item = self.heap[i];
-        let n = self.heap.len();
-        loop {
-            let first = D * i + 1;
-            if first >= n {
-                break;
-            }
-            let mut best = first;
-            for c in first + 1..(first + D).min(n) {
-                if less(self.heap[c], self.heap[best]) {
-                    best = c;
-                }
-            }
-            if !less(self.heap[best], item) {
-                break;
-            }
-            self.heap[i] = self.heap[best];
-            self.pos[self.heap[i].1 as usize] = i as u32;
-            i = best;
         }
         self.heap[i] = item;
         self.pos[item.1 as usize] = i as u32;
