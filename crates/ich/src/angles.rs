@@ -42,7 +42,7 @@ fn wrap(a: f64) -> f64 {
 pub(crate) struct Ctx<'a> {
     pub mesh: &'a Mesh,
     pub geometry: &'a IntrinsicGeometry,
-    pub apex: &'a [[f64; 2]],
+    pub frames: &'a [crate::Frame],
     pub windows: &'a [Window],
     pub sources: &'a [SurfacePoint],
     pub distance: &'a [f64],
@@ -126,7 +126,7 @@ impl Ctx<'_> {
             let p = w.parent as usize;
             let pw = &self.windows[p];
             let ph = HalfedgeId(pw.he);
-            let c = self.apex[ph.idx()];
+            let c = self.frames[ph.idx()].c;
             let len = self.geometry.halfedge_length(self.mesh, ph);
             // The child's edge runs a -> c (twin of prev) or c -> b (twin of next).
             let phi = if self.mesh.twin(ph.prev()) == Some(g) {
@@ -252,7 +252,7 @@ impl Angles {
                 } else if mesh.tip(h) == v {
                     [len, 0.0]
                 } else {
-                    ctx.apex[h.idx()]
+                    ctx.frames[h.idx()].c
                 };
                 self.window_angle(ctx, wi, at)
             }

@@ -312,12 +312,27 @@ pub struct GeodesicSolver<'a> {
     geometry: &'a IntrinsicGeometry,
     /// Vertices around which geodesics can bend.
     pseudo: Vec<bool>,
-    /// Apex of each half-edge's face in the half-edge's frame.
-    apex: Vec<[f64; 2]>,
+    /// Per half-edge, what the propagation reads of it, side by side (a face's three in
+    /// 96 bytes: with many fronts every step lands somewhere new, and one cache line then
+    /// serves what separate arrays would take three for).
+    frames: Vec<Frame>,
     heap: IndexedHeap,
     /// Per-vertex and per-half-edge state kept between runs, so a run that reaches k
     /// vertices resets only what it touched (O(k), not O(n)).
     scratch: Scratch,
+}
+
+/// A half-edge as the propagation sees it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Frame {
+    /// The apex of its face in its frame (tail at the origin, tip on the +x axis).
+    pub c: [f64; 2],
+    /// Its length (as the geometry has it).
+    pub len: f64,
+    /// Its twin, or [`NONE`] on the boundary.
+    twin: u32,
+    /// Its tail vertex.
+    tail: u32,
 }
 
 /// A run's working arrays, lent to each [`Run`] and handed back clean.
@@ -436,7 +451,7 @@ impl<'a> GeodesicSolver<'a> {
                 }
             })
             .collect();
-        let apex = mesh
+        let frames = mesh
             .halfedges()
             .map(|h| {
                 let l = geometry.halfedge_length(mesh, h);
@@ -444,17 +459,56 @@ impl<'a> GeodesicSolver<'a> {
                 let a = geometry.halfedge_length(mesh, h.next());
                 let cx = (l * l + b * b - a * a) / (2.0 * l);
                 let cy = 2.0 * geometry.face_area(h.face()) / l;
-                [cx, cy]
+                Frame {
+                    c: [cx, cy],
+                    len: l,
+                    twin: mesh.twin(h).map_or(NONE, |t| t.0),
+                    tail: mesh.tail(h).0,
+                }
             })
             .collect();
         GeodesicSolver {
             mesh,
             geometry,
             pseudo,
-            apex,
+            frames,
             heap: IndexedHeap::default(),
             scratch: Scratch::default(),
         }
+    }
+
+    /// The apex of half-edge `h`'s face in `h`'s frame.
+    #[inline]
+    fn apex(&self, h: HalfedgeId) -> [f64; 2] {
+        self.frames[h.idx()].c
+    }
+
+    /// The length of half-edge `h`'s edge (as the geometry has it).
+    #[inline]
+    fn len(&self, h: HalfedgeId) -> f64 {
+        self.frames[h.idx()].len
+    }
+
+    /// `h`'s twin ([`Mesh::twin`]).
+    #[inline]
+    fn twin(&self, h: HalfedgeId) -> Option<HalfedgeId> {
+        let t = self.frames[h.idx()].twin;
+        (t != NONE).then_some(HalfedgeId(t))
+    }
+
+    /// `h`'s tail, tip and opposite vertex ([`Mesh::tail`], [`Mesh::tip`],
+    /// [`Mesh::opposite_vertex`]).
+    #[inline]
+    fn tail(&self, h: HalfedgeId) -> u32 {
+        self.frames[h.idx()].tail
+    }
+    #[inline]
+    fn tip(&self, h: HalfedgeId) -> u32 {
+        self.frames[h.next().idx()].tail
+    }
+    #[inline]
+    fn opp(&self, h: HalfedgeId) -> u32 {
+        self.frames[h.prev().idx()].tail
     }
 
     /// The mesh this solver works on.
@@ -699,19 +753,19 @@ impl Run<'_, '_> {
             return;
         }
         let h = HalfedgeId(w.he);
-        let len = self.solver.geometry.halfedge_length(self.solver.mesh, h);
+        let len = self.solver.len(h);
         let idx = reuse.unwrap_or(self.windows.len() as u32);
         // An interval end within rounding of a vertex lights the vertex: a ray exactly
         // through a vertex otherwise falls between two windows and lights neither.
         let snap = SNAP * len;
         if w.b0 <= snap {
             let d = w.distance_at(0.0, 0.0);
-            let v = self.solver.mesh.tail(h).0;
+            let v = self.solver.tail(h);
             self.update_vertex(v, d, w.source, Via::Window(idx), &w);
         }
         if w.b1 >= len - snap {
             let d = w.distance_at(len, 0.0);
-            let v = self.solver.mesh.tip(h).0;
+            let v = self.solver.tip(h);
             self.update_vertex(v, d, w.source, Via::Window(idx), &w);
         }
         let head = self.edge_head[w.he as usize];
@@ -729,11 +783,11 @@ impl Run<'_, '_> {
         self.stats.windows_created += 1;
         // Light the apex of the face the window enters now rather than when it is popped:
         // earlier vertex distances make the filter bite on the windows created meanwhile.
-        let c = self.solver.apex[h.idx()];
+        let c = self.solver.apex(h);
         let xc = w.sx + (c[0] - w.sx) * (-w.sy) / (c[1] - w.sy);
         if xc >= w.b0 - snap && xc <= w.b1 + snap {
             let d = w.sigma + len2(c[0] - w.sx, c[1] - w.sy);
-            let vc = self.solver.mesh.opposite_vertex(h).0;
+            let vc = self.solver.opp(h);
             if self.update_vertex(vc, d, w.source, Via::Window(idx), &w) {
                 self.apex_he[vc as usize] = w.he;
                 self.apex_q[vc as usize] = xc;
@@ -838,11 +892,10 @@ impl Run<'_, '_> {
     /// Windows from a point of face `f` (inside it or on its boundary) onto its edges.
     fn seed_in_face(&mut self, k: u32, f: FaceId, bary: [f64; 3]) {
         let mesh = self.solver.mesh;
-        let geom = self.solver.geometry;
         // Layout in the frame of half-edge 3f.
         let h0 = f.halfedge(0);
-        let l0 = geom.halfedge_length(mesh, h0);
-        let c = self.solver.apex[h0.idx()];
+        let l0 = self.solver.len(h0);
+        let c = self.solver.apex(h0);
         let corners = [[0.0, 0.0], [l0, 0.0], c];
         let p = [bary[1] * l0 + bary[2] * c[0], bary[2] * c[1]];
         for (v, corner) in mesh.face_vertices(f).into_iter().zip(corners) {
@@ -858,7 +911,7 @@ impl Run<'_, '_> {
             let Some(g) = mesh.twin(h) else { continue };
             let (a, b) = (corners[i], corners[(i + 1) % 3]);
             // In h's frame (tail a, tip b) the point is above; g's frame is flipped.
-            let len = geom.halfedge_length(mesh, h);
+            let len = self.solver.len(h);
             let ph = to_frame_len(p, a, b, len);
             self.add_window(Window {
                 he: g.0,
@@ -908,22 +961,24 @@ impl Run<'_, '_> {
             // Paths along the fan's edges are valid upper bounds whatever the arcs; they
             // make the filter bite early.
             let w = mesh.tip(h0);
-            let dw = d + geom.halfedge_length(mesh, h0);
+            let dw = d + self.solver.len(h0);
             self.update_vertex(w.0, dw, k, Via::Vertex(v), &Window::EMPTY);
             // The far end of a boundary fan's last edge (elsewhere it is the next corner's
             // tip).
             if mesh.twin(h0.prev()).is_none() {
                 let opp = mesh.opposite_vertex(h0);
-                let dopp = d + geom.halfedge_length(mesh, h0.prev());
+                let dopp = d + self.solver.len(h0.prev());
                 self.update_vertex(opp.0, dopp, k, Via::Vertex(v), &Window::EMPTY);
             }
             if pieces.is_empty() {
                 continue;
             }
             let e = h0.next();
-            let Some(g) = mesh.twin(e) else { continue };
-            let len = geom.halfedge_length(mesh, e);
-            let apex = self.solver.apex[e.idx()];
+            let Some(g) = self.solver.twin(e) else {
+                continue;
+            };
+            let len = self.solver.len(e);
+            let apex = self.solver.apex(e);
             // In e's frame (tip(h0) at 0, opp at len) v is the apex; a ray leaving v at
             // angle phi from v -> tip(h0) meets the edge at x(phi).
             let x_at = |phi: f64| -> f64 {
@@ -1059,10 +1114,10 @@ impl Run<'_, '_> {
             Via::Window(_) => {
                 let w = win;
                 let h = HalfedgeId(w.he);
-                let len = geom.halfedge_length(mesh, h);
+                let len = self.solver.len(h);
                 let s = [w.sx, w.sy];
                 if mesh.opposite_vertex(h).0 == v {
-                    let c = self.solver.apex[h.idx()];
+                    let c = self.solver.apex(h);
                     let (start, _) = corner_start(h.face())?;
                     // From C: ccw from C -> A.
                     return Some(start + angle([-c[0], -c[1]], [s[0] - c[0], s[1] - c[1]]));
@@ -1099,12 +1154,11 @@ impl Run<'_, '_> {
     /// path (equality only at the crossing itself for a non-degenerate window), so the
     /// window keeps only the rest (`w` is narrowed in place).
     fn useful(&self, w: &mut Window) -> Option<f64> {
-        let mesh = self.solver.mesh;
         let h = HalfedgeId(w.he);
-        let len = self.solver.geometry.halfedge_length(mesh, h);
-        let da = self.distance[mesh.tail(h).idx()];
-        let db = self.distance[mesh.tip(h).idx()];
-        let dc = self.distance[mesh.opposite_vertex(h).idx()];
+        let len = self.solver.len(h);
+        let da = self.distance[self.solver.tail(h) as usize];
+        let db = self.distance[self.solver.tip(h) as usize];
+        let dc = self.distance[self.solver.opp(h) as usize];
         let mut d0 = w.distance_at(w.b0, 0.0);
         let mut d1 = w.distance_at(w.b1, 0.0);
         if da + w.b1 < d1 || db + (len - w.b0) < d0 {
@@ -1130,7 +1184,7 @@ impl Run<'_, '_> {
                 d1 = w.distance_at(x, 0.0);
             }
         }
-        let c = self.solver.apex[h.idx()];
+        let c = self.solver.apex(h);
         // `|C q| >= c_y`, so the minimum below is at most `min(d0, d1) − c_y`: a C no
         // nearer than that cannot beat the window (this skips the square roots).
         if dc < d0.min(d1) - c[1] {
@@ -1162,13 +1216,11 @@ impl Run<'_, '_> {
     /// Filters window `wi` against the vertices of the face it enters, then splits it onto
     /// the two far edges.
     fn propagate(&mut self, wi: u32) {
-        let mesh = self.solver.mesh;
-        let geom = self.solver.geometry;
         let w = self.windows[wi as usize];
         let h = HalfedgeId(w.he);
-        let len = geom.halfedge_length(mesh, h);
-        let c = self.solver.apex[h.idx()];
-        let vc = mesh.opposite_vertex(h);
+        let len = self.solver.len(h);
+        let c = self.solver.apex(h);
+        let vc = VertexId(self.solver.opp(h));
         // No second filter here: the one at creation (`add_window`), with the apex lit at
         // the same time, leaves almost nothing for it (62 of 360 k windows on kitten), and
         // it cost a tenth of the run.
@@ -1210,7 +1262,7 @@ impl Run<'_, '_> {
             } else {
                 1.0
             };
-            if let Some(g) = mesh.twin(h.prev()) {
+            if let Some(g) = self.solver.twin(h.prev()) {
                 self.child(&w, wi, g, a, c, s0, s1);
             }
         }
@@ -1222,7 +1274,7 @@ impl Run<'_, '_> {
                 0.0
             };
             let s1 = line_hit(s, [w.b1, 0.0], c, b);
-            if let Some(g) = mesh.twin(h.next()) {
+            if let Some(g) = self.solver.twin(h.next()) {
                 self.child(&w, wi, g, c, b, s0, s1);
             }
         }
@@ -1244,7 +1296,7 @@ impl Run<'_, '_> {
         if !(s0.is_finite() && s1.is_finite()) {
             return;
         }
-        let lg = self.solver.geometry.halfedge_length(self.solver.mesh, g);
+        let lg = self.solver.len(g);
         let b0 = (s0.clamp(0.0, 1.0) * lg).min(lg);
         let b1 = (s1.clamp(0.0, 1.0) * lg).min(lg);
         let b1 = if s1 >= 1.0 { lg } else { b1 };
@@ -1346,7 +1398,7 @@ impl Run<'_, '_> {
                 &angles::Ctx {
                     mesh,
                     geometry: self.solver.geometry,
-                    apex: &self.solver.apex,
+                    frames: &self.solver.frames,
                     windows: &windows,
                     sources: &sources,
                     distance: &self.distance,
