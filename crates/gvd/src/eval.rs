@@ -111,6 +111,20 @@ impl<'a> Eval<'a> {
         Some([out[0]?, out[1]?, out[2]?])
     }
 
+    /// One site's candidate distance and gradient at a point, if the face holds one, with
+    /// the smallest distance of any site there.
+    pub fn site(&mut self, face: FaceId, bary: [f64; 3], k: u32) -> Option<(SiteValue, f64)> {
+        self.fill(face, bary);
+        let c = self.buf.iter().find(|c| c.source == k as usize)?;
+        Some((
+            SiteValue {
+                distance: c.distance,
+                gradient: c.direction,
+            },
+            self.last_min,
+        ))
+    }
+
     /// The candidate distances of three sites at a point (`+∞` for a site without one).
     pub fn distances(&mut self, face: FaceId, bary: [f64; 3], k: [u32; 3]) -> [f64; 3] {
         self.fill(face, bary);

@@ -1031,7 +1031,9 @@ impl FaceCtx<'_, '_> {
     /// tried in the order of their residuals (the nearest to a tie of all three first);
     /// the iterates may leave the triangle (not the face) on the way, and each result is
     /// accepted only if it is a true tie of the three as the nearest sites, inside the
-    /// triangle.
+    /// triangle. When none is, Newton runs again on each site's distance frozen as one
+    /// unfolded path ([`FaceCtx::branch_frozen`]), for a site whose candidate is missing
+    /// on part of the neighbourhood.
     fn branch(&mut self, start: &[Pt], sites: &[u32], tri: &[Pt; 3]) -> Option<Pt> {
         let (a, b, c) = (sites[0], sites[1], sites[2]);
         let mut centroid = [0.0, 0.0];
@@ -1072,6 +1074,169 @@ impl FaceCtx<'_, '_> {
             if tried.len() >= 4 {
                 break;
             }
+        }
+        let nodes: Vec<[f64; 2]> = start.iter().map(|s| self.to2d(s.bary)).collect();
+        self.branch_frozen(&nodes, &starts, [a, b, c], tri)
+    }
+
+    /// [`FaceCtx::branch`] where Newton on the candidate distances cannot get there: a
+    /// site's candidate exists only where its windows survived pruning (where it is
+    /// nearest or tied, and wherever else they happen to reach), so near a branch point
+    /// one of the three can be missing on part of the neighbourhood (its window trimmed
+    /// along a ray through the junction) and the residual is undefined there. Instead,
+    /// each site's distance is frozen, at the starts where it has a candidate (the
+    /// bisector points where it is nearest or tied first), as the single straight
+    /// unfolded path giving that candidate ([`Frozen`], smooth and defined everywhere),
+    /// and Newton runs on those; a site can switch windows within the face, so a few
+    /// combinations are tried. Each solution is polished on the true candidates where all
+    /// three exist and accepted only as a true tie of the three as the nearest sites
+    /// ([`FaceCtx::accept_branch`]).
+    fn branch_frozen(
+        &mut self,
+        nodes: &[[f64; 2]],
+        starts: &[[f64; 2]],
+        sites: [u32; 3],
+        tri: &[Pt; 3],
+    ) -> Option<Pt> {
+        let [a, b, c] = sites;
+        let scale = self.scale();
+        // Per site: its frozen functions at the bisector points (failing those, at the
+        // other starts), with their gaps to the nearest distance where they were taken,
+        // smallest gap first, distinct ones only.
+        let mut options: [Vec<(f64, Frozen)>; 3] = Default::default();
+        for (opts, &k) in options.iter_mut().zip(&sites) {
+            for pass in [nodes, starts] {
+                for &x in pass {
+                    let Some((gap, fz)) = self.freeze(x, k) else {
+                        continue;
+                    };
+                    let same = |o: &(f64, Frozen)| {
+                        (o.1.sigma - fz.sigma).abs() <= 1e-9 * scale
+                            && (o.1.s[0] - fz.s[0]).hypot(o.1.s[1] - fz.s[1]) <= 1e-9 * scale
+                    };
+                    match opts.iter_mut().find(|o| same(o)) {
+                        Some(o) => o.0 = o.0.min(gap),
+                        None => opts.push((gap, fz)),
+                    }
+                }
+                if !opts.is_empty() {
+                    break;
+                }
+            }
+            if opts.is_empty() {
+                return None;
+            }
+            opts.sort_by(|p, q| p.0.total_cmp(&q.0));
+            opts.truncate(2);
+        }
+        let mut tried: Vec<[f64; 2]> = Vec::new();
+        for fa in &options[0] {
+            for fb in &options[1] {
+                for fc in &options[2] {
+                    let fz = [fa.1, fb.1, fc.1];
+                    let Some(x0) = starts
+                        .iter()
+                        .map(|&x| {
+                            let r = frozen_residual(&fz, x).0;
+                            (r[0].hypot(r[1]), x)
+                        })
+                        .filter(|e| e.0.is_finite())
+                        .min_by(|p, q| p.0.total_cmp(&q.0))
+                        .map(|e| e.1)
+                    else {
+                        continue;
+                    };
+                    let Some(x) = frozen_newton(&fz, x0, scale) else {
+                        continue;
+                    };
+                    if tried.contains(&x) {
+                        continue;
+                    }
+                    tried.push(x);
+                    if self.tri_bary(tri, x).iter().any(|&w| w < -1e-9) {
+                        continue;
+                    }
+                    // Polish on the true candidates where all three reach (the frozen
+                    // functions are those candidates only where their windows light).
+                    if self.to_bary(x).iter().all(|&w| w >= -1e-12)
+                        && let Some(v) = self.residual(x, a, b, c)
+                    {
+                        let y = self.newton(x, v, a, b, c);
+                        if let Some(p) = self.accept_branch(y, a, b, c, tri) {
+                            return Some(p);
+                        }
+                    }
+                    if let Some(p) = self.accept_branch(x, a, b, c, tri) {
+                        return Some(p);
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    /// The size of the face: its longest side from corner 0.
+    fn scale(&self) -> f64 {
+        self.layout[1][0].max(self.layout[2][0].hypot(self.layout[2][1]))
+    }
+
+    /// Site `k`'s candidate at `x` (face layout) as one straight unfolded path, with the
+    /// candidate's gap to the nearest distance there; `None` where `k` has no candidate,
+    /// or where no nearby second candidate (a small step across the path, either side)
+    /// comes from the same path. The unfolded source lies on the line back along each
+    /// candidate's gradient; the two lines meet at it, and the two candidates agreeing on
+    /// its offset `sigma` (distance minus the straight part) confirms the path is one.
+    fn freeze(&mut self, x: [f64; 2], k: u32) -> Option<(f64, Frozen)> {
+        let scale = self.scale();
+        let bary = self.to_bary(x);
+        if bary.iter().any(|&w| w < -1e-12) {
+            return None;
+        }
+        let (v, near) = self.ev.site(self.f, bary, k)?;
+        let gap = v.distance - near;
+        let g = v.gradient;
+        if g == [0.0, 0.0] {
+            // At the site itself, or a corner it reaches through.
+            return Some((
+                gap,
+                Frozen {
+                    s: x,
+                    sigma: v.distance,
+                },
+            ));
+        }
+        for h in [1e-3, -1e-3, 1e-5, -1e-5] {
+            let x2 = [x[0] - g[1] * h * scale, x[1] + g[0] * h * scale];
+            let b2 = self.to_bary(x2);
+            if b2.iter().any(|&w| w < -1e-12) {
+                continue;
+            }
+            let Some((v2, _)) = self.ev.site(self.f, b2, k) else {
+                continue;
+            };
+            let g2 = v2.gradient;
+            let den = cross2(g, g2);
+            if !(den.abs() > 1e-10) {
+                continue;
+            }
+            // x − t·g = x2 − t2·g2.
+            let w = [x[0] - x2[0], x[1] - x2[1]];
+            let t = cross2(w, g2) / den;
+            let t2 = cross2(w, g) / den;
+            if !(t > 0.0 && t2 > 0.0) {
+                continue;
+            }
+            let (s1, s2) = (v.distance - t, v2.distance - t2);
+            if (s1 - s2).abs() > 1e-9 * scale.max(v.distance) {
+                continue;
+            }
+            return Some((
+                gap,
+                Frozen {
+                    s: [x[0] - t * g[0], x[1] - t * g[1]],
+                    sigma: s1,
+                },
+            ));
         }
         None
     }
@@ -1183,6 +1348,93 @@ impl FaceCtx<'_, '_> {
             key: self.face_key(b),
         })
     }
+}
+
+/// One site's distance near a point as a single straight unfolded path in the face
+/// layout: `sigma + |x − s|`, the form of every candidate path (a window's unfolded source
+/// and offset, a corner and its distance, a site in the face); smooth away from `s` and
+/// defined beyond the path's light cone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Frozen {
+    /// The unfolded (pseudo-)source.
+    s: [f64; 2],
+    /// Its distance from the site.
+    sigma: f64,
+}
+
+impl Frozen {
+    /// The distance at `x` and its gradient (zero at `s`).
+    fn at(&self, x: [f64; 2]) -> (f64, [f64; 2]) {
+        let r = [x[0] - self.s[0], x[1] - self.s[1]];
+        let l = r[0].hypot(r[1]);
+        let g = if l > 0.0 {
+            [r[0] / l, r[1] / l]
+        } else {
+            [0.0, 0.0]
+        };
+        (self.sigma + l, g)
+    }
+}
+
+/// `(d_a − d_b, d_a − d_c)` and its Jacobian for three frozen distance functions.
+fn frozen_residual(f: &[Frozen; 3], x: [f64; 2]) -> Residual {
+    let (da, ga) = f[0].at(x);
+    let (db, gb) = f[1].at(x);
+    let (dc, gc) = f[2].at(x);
+    (
+        [da - db, da - dc],
+        [
+            [ga[0] - gb[0], ga[1] - gb[1]],
+            [ga[0] - gc[0], ga[1] - gc[1]],
+        ],
+    )
+}
+
+/// Damped Newton iteration for the tie of three frozen distance functions from `x`,
+/// within a few face sizes (`scale`) of it; the converged point, if any.
+fn frozen_newton(f: &[Frozen; 3], mut x: [f64; 2], scale: f64) -> Option<[f64; 2]> {
+    let x0 = x;
+    let (mut r, mut j) = frozen_residual(f, x);
+    for _ in 0..100 {
+        let norm = r[0].hypot(r[1]);
+        if norm == 0.0 {
+            break;
+        }
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        if !(det.abs() > 1e-300) {
+            return None;
+        }
+        let dx = (j[1][1] * r[0] - j[0][1] * r[1]) / det;
+        let dy = (-j[1][0] * r[0] + j[0][0] * r[1]) / det;
+        if !(dx.is_finite() && dy.is_finite()) {
+            return None;
+        }
+        let mut lambda = 1.0;
+        let mut accepted = None;
+        for _ in 0..50 {
+            let xn = [x[0] - lambda * dx, x[1] - lambda * dy];
+            let (rn, jn) = frozen_residual(f, xn);
+            if rn[0].hypot(rn[1]) < norm {
+                accepted = Some((xn, rn, jn));
+                break;
+            }
+            lambda *= 0.5;
+        }
+        let Some((xn, rn, jn)) = accepted else {
+            break;
+        };
+        let moved = (xn[0] - x[0]).hypot(xn[1] - x[1]);
+        x = xn;
+        r = rn;
+        j = jn;
+        if (x[0] - x0[0]).hypot(x[1] - x0[1]) > 4.0 * scale {
+            return None;
+        }
+        if moved <= 1e-16 * scale {
+            break;
+        }
+    }
+    (x[0].is_finite() && x[1].is_finite()).then_some(x)
 }
 
 /// Non-crossing pairings of the bisector points around a boundary: point `i` (labels
@@ -1426,6 +1678,49 @@ mod tests {
         let three = match_switches(&[(0, 1), (1, 2), (2, 0)]);
         assert_eq!(three.len(), 1);
         assert_eq!(three[0].1, vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn frozen_newton_finds_the_tie_of_three_unfolded_paths() {
+        // Three point sources with offsets: the tie of sigma_k + |x - s_k|, from a start
+        // away from it, to rounding.
+        let f = [
+            Frozen {
+                s: [0.0, -1.0],
+                sigma: 0.25,
+            },
+            Frozen {
+                s: [2.0, -0.5],
+                sigma: 0.0,
+            },
+            Frozen {
+                s: [1.0, 3.0],
+                sigma: 0.5,
+            },
+        ];
+        let x = frozen_newton(&f, [0.3, 0.2], 1.0).unwrap();
+        let d: Vec<f64> = f.iter().map(|g| g.at(x).0).collect();
+        assert!(
+            (d[0] - d[1]).abs() < 1e-14 && (d[0] - d[2]).abs() < 1e-14,
+            "{d:?}"
+        );
+        // Parallel unit gradients everywhere (collinear sources, equal offsets): no tie.
+        let line = [
+            Frozen {
+                s: [0.0, 0.0],
+                sigma: 0.0,
+            },
+            Frozen {
+                s: [-1.0, 0.0],
+                sigma: 1.0,
+            },
+            Frozen {
+                s: [-2.0, 0.0],
+                sigma: 2.0,
+            },
+        ];
+        let stop = frozen_newton(&line, [1.0, 0.0], 1.0);
+        assert!(stop.is_none_or(|x| x[0].is_finite()));
     }
 
     #[test]

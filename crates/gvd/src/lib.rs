@@ -19,7 +19,11 @@
 //!    [`Options::chord_tolerance`] of the curve), or three or more cells (branch points
 //!    solved by Newton's method on the three exact distance functions, from several starts
 //!    in the order of their residuals, each accepted only as a true tie of its three sites
-//!    as the nearest ones; with more than three cells the network is built ear by ear, each
+//!    as the nearest ones; where a site's candidate is missing on part of the neighbourhood
+//!    (its window pruned along a ray through the junction), Newton runs instead on each
+//!    site's distance frozen as the one unfolded path `σ + |x − S|` it has at the bisector
+//!    points, and the solution is checked the same way on the true distances; with more
+//!    than three cells the network is built ear by ear, each
 //!    ear a branch point of three consecutive cells that solves, and bays of a cell between
 //!    two of another joined by a curve). Where
 //!    the labels pair up in more than one way (the same two cells crossing the face twice:

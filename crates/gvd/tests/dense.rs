@@ -1,10 +1,13 @@
 //! Dense sites, where several cells meet in one face and branch points sit near face
 //! edges: 1500 sites uniform by area on the shared dragon (the case whose branch point
 //! Newton solve stalled against a face edge from its first start and fell back to the
-//! depth-limit fan). Every triangle must be solved exactly (no centroid labelling) and
-//! every piece must be nearest to its own site (up to the chord tolerance of curved
-//! bisectors). Needs `../shared` beside the checkout: prints SKIPPED without it, fails
-//! under CI=true.
+//! depth-limit fan), and 3000 on the shared small kitten (a thin cell poking into a face
+//! across one edge, whose branch point lies where one of its three sites has no candidate
+//! on part of the neighbourhood: that site's window was pruned along a ray through the
+//! junction). Every triangle must be solved exactly (no centroid labelling), every branch
+//! point must be exact, and every piece must be nearest to its own site (up to the chord
+//! tolerance of curved bisectors). Needs `../shared` beside the checkout: prints SKIPPED
+//! without it, fails under CI=true.
 
 use halfedge::io::read_path;
 use halfedge::{FaceId, SurfacePoint};
@@ -23,12 +26,13 @@ fn shared_dir() -> Option<PathBuf> {
     None
 }
 
-#[test]
-fn dense_sites_on_the_dragon_are_solved_exactly_with_no_misplaced_pieces() {
+/// The diagram of `n` sites uniform by area on the shared mesh `name`, checked: no
+/// triangle labelled by centroid, every branch point exact, no misplaced piece.
+fn dense_sites_are_solved_exactly(name: &str, n: usize) {
     let Some(shared) = shared_dir() else { return };
-    let soup = read_path(shared.join("meshes").join("dragon.obj")).unwrap();
+    let soup = read_path(shared.join("meshes").join(format!("{name}.obj"))).unwrap();
     let (mesh, geom) = soup.to_mesh().unwrap();
-    // 1500 sites uniform by area from the seed the diagnostic uses (tests/diagnose.rs).
+    // Sites uniform by area from the seed the diagnostic uses (tests/diagnose.rs).
     let mut state = 0x5eedu64;
     let mut next = || {
         state = state.wrapping_add(0x9e3779b97f4a7c15);
@@ -43,7 +47,7 @@ fn dense_sites_on_the_dragon_are_solved_exactly_with_no_misplaced_pieces() {
         total += geom.face_area(f);
         cumulative.push(total);
     }
-    let sites: Vec<SurfacePoint> = (0..1500)
+    let sites: Vec<SurfacePoint> = (0..n)
         .map(|_| {
             let t = next() * total;
             let f = cumulative
@@ -64,10 +68,13 @@ fn dense_sites_on_the_dragon_are_solved_exactly_with_no_misplaced_pieces() {
     let d = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
     assert_eq!(
         d.stats.approximate_triangles, 0,
-        "triangles labelled by centroid: {:?}",
+        "{name}: triangles labelled by centroid: {:?}",
         d.stats
     );
-    assert!(d.branch_points.iter().all(|b| b.exact));
+    assert!(
+        d.branch_points.iter().all(|b| b.exact),
+        "{name}: inexact branch points"
+    );
     let edge = geom.mean_edge_length();
     let tol = 1e-5 * edge;
     let mut cands = Vec::new();
@@ -88,6 +95,16 @@ fn dense_sites_on_the_dragon_are_solved_exactly_with_no_misplaced_pieces() {
     }
     assert!(
         misplaced.is_empty(),
-        "pieces nearer to another site (piece, face, excess in edges): {misplaced:?}"
+        "{name}: pieces nearer to another site (piece, face, excess in edges): {misplaced:?}"
     );
+}
+
+#[test]
+fn dense_sites_on_the_dragon_are_solved_exactly_with_no_misplaced_pieces() {
+    dense_sites_are_solved_exactly("dragon", 1500);
+}
+
+#[test]
+fn dense_sites_on_the_small_kitten_are_solved_exactly_with_no_misplaced_pieces() {
+    dense_sites_are_solved_exactly("kitten_small", 3000);
 }
