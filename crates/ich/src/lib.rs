@@ -697,7 +697,10 @@ impl Run<'_, '_> {
             self.apex_he[i] = NONE;
             true
         } else {
-            if self.solver.pseudo[i] && d - cur <= TIE * cur && d.is_finite() {
+            // A later arrival within `TIE` of the recorded one (not one beyond the radius
+            // limit at a vertex nothing has reached: that is no tie, and the vertex is not
+            // in this run's reset list).
+            if self.solver.pseudo[i] && cur.is_finite() && d >= cur && d - cur <= TIE * cur {
                 let head = self.bufs.tie_head[i];
                 let repeats = self.continues(&self.arrival[i], win)
                     || (head != NONE && self.continues(&self.bufs.ties[head as usize].1, win));

@@ -388,6 +388,54 @@ fn a_radius_limited_run_agrees_with_a_full_one_inside_the_radius() {
 }
 
 #[test]
+fn radius_limited_runs_on_a_mesh_with_saddles_leave_the_solver_clean() {
+    // Arrivals beyond the radius at saddle vertices (pseudo-sources) once left tie records
+    // at vertices the run never reached, so the next run read them (a panic, or a wrong
+    // shadow). The torus's inner ring is all saddles.
+    let (_, mesh, geom) = fixture("torus.obj");
+    let edge = geom.mean_edge_length();
+    let solver_pseudo = GeodesicSolver::new(&mesh, &geom);
+    assert!(
+        mesh.vertices()
+            .filter(|&v| solver_pseudo.is_pseudo_source_vertex(v))
+            .count()
+            > 10
+    );
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let full_options = Options::default();
+    // Limited runs back to back (large radius first, so later runs have fewer ties), then
+    // a full one.
+    let n = mesh.n_vertices() as u32;
+    for (k, s) in [3u32, 40, 77, 150, 201, 260, 333].into_iter().enumerate() {
+        let src = [vertex(&mesh, s % n)];
+        let limited = solver
+            .solve(
+                &src,
+                &Options {
+                    max_distance: (8.0 - k as f64) * edge,
+                    ..Options::default()
+                },
+            )
+            .unwrap();
+        let fresh = GeodesicSolver::new(&mesh, &geom)
+            .solve(&src, &full_options)
+            .unwrap();
+        for v in mesh.vertices() {
+            let d = limited.distance(v);
+            if d.is_finite() {
+                assert_eq!(d, fresh.distance(v), "source {s}, vertex {v}");
+            }
+        }
+    }
+    let src = [vertex(&mesh, 11)];
+    let fresh = GeodesicSolver::new(&mesh, &geom)
+        .solve(&src, &full_options)
+        .unwrap();
+    let reused = solver.solve(&src, &full_options).unwrap();
+    assert_eq!(reused.distances(), fresh.distances());
+}
+
+#[test]
 fn reusing_window_slots_gives_the_same_distances_as_keeping_every_window() {
     // Without kept windows the solver recycles the slots of propagated windows; the
     // arrival directions at pseudo-sources and the one-angle-one-split rule must not read a
