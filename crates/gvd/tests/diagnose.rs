@@ -20,6 +20,9 @@
 //! `GVD_DIAG_TOL` is in mean edge lengths (default 1e-5). Needs `../shared` beside the
 //! checkout.
 
+mod common;
+
+use common::{probe_pieces, random_face_sites, uniform_sites};
 use halfedge::io::read_path;
 use halfedge::{FaceId, SurfacePoint};
 use ich::{GeodesicSolver, Options};
@@ -54,50 +57,9 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
                 .unwrap_or(0x5eed);
             (n, seed)
         });
-    let mut state = uniform.map_or(99u64, |u| u.1);
-    let mut next = || {
-        state = state.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let sites: Vec<SurfacePoint> = match uniform {
-        None => (0..500)
-            .map(|_| {
-                let f = ((next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
-                let (a, b) = (next(), next());
-                let (a, b) = if a + b > 1.0 {
-                    (1.0 - a, 1.0 - b)
-                } else {
-                    (a, b)
-                };
-                SurfacePoint {
-                    face: FaceId(f),
-                    bary: [1.0 - a - b, a, b],
-                }
-            })
-            .collect(),
-        Some((n, _)) => {
-            let mut cumulative = Vec::with_capacity(mesh.n_faces());
-            let mut total = 0.0;
-            for f in mesh.faces() {
-                total += geom.face_area(f);
-                cumulative.push(total);
-            }
-            (0..n)
-                .map(|_| {
-                    let t = next() * total;
-                    let f = cumulative
-                        .partition_point(|&c| c <= t)
-                        .min(mesh.n_faces() - 1);
-                    let r = next().sqrt();
-                    let v = next();
-                    SurfacePoint::new(&mesh, FaceId(f as u32), [1.0 - r, r * (1.0 - v), r * v])
-                        .unwrap()
-                })
-                .collect()
-        }
+    let sites = match uniform {
+        None => random_face_sites(&mesh, 500, 99),
+        Some((n, seed)) => uniform_sites(&mesh, &geom, n, seed),
     };
     let options = Options {
         keep_windows: true,
@@ -118,17 +80,9 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
     let mut cands = Vec::new();
     let mut faces: BTreeMap<u32, usize> = BTreeMap::new();
     let mut worst: f64 = 0.0;
-    for (i, p) in d.pieces.iter().enumerate() {
-        let w = [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]][i % 3];
-        let bary: [f64; 3] = std::array::from_fn(|j| (0..3).map(|k| w[k] * p.bary[k][j]).sum());
-        let q = SurfacePoint { face: p.face, bary };
-        let best = field.query(&mesh, &geom, &q).unwrap();
-        field.candidates(&mesh, &geom, &q, &mut cands);
-        let own = cands
-            .iter()
-            .find(|c| c.source == p.cell as usize)
-            .map_or(f64::INFINITY, |c| c.distance);
-        let excess = (own - best.distance) / edge;
+    for probe in probe_pieces(&d, &field, &mesh, &geom) {
+        let (i, excess) = (probe.piece, probe.excess);
+        let p = &d.pieces[i];
         worst = worst.max(excess);
         if excess > tol_edges {
             *faces.entry(p.face.0).or_default() += 1;
@@ -136,7 +90,7 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
                 "piece {i}: face {} cell {} nearest {} area/face {:.2e} excess {excess:.2e} edges",
                 p.face.0,
                 p.cell,
-                best.source,
+                probe.nearest,
                 p.area / geom.face_area(p.face)
             );
         }

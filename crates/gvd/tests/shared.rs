@@ -3,22 +3,12 @@
 //! bisectors). Needs `../shared` beside the checkout: prints SKIPPED without it, fails under
 //! CI=true.
 
-use halfedge::io::read_path;
-use halfedge::{FaceId, SurfacePoint};
-use ich::{GeodesicSolver, Options};
-use std::path::{Path, PathBuf};
+mod common;
 
-fn shared_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if dir.join("meshes").is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("../shared is missing at {} and CI=true", dir.display());
-    }
-    eprintln!("SKIPPED: ../shared not found at {}", dir.display());
-    None
-}
+use common::{probe_pieces, random_face_sites, shared_dir, splitmix};
+use halfedge::SurfacePoint;
+use halfedge::io::read_path;
+use ich::{GeodesicSolver, Options};
 
 #[test]
 fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_mesh() {
@@ -41,29 +31,7 @@ fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_me
         let soup = read_path(shared.join("meshes").join(format!("{name}.obj"))).unwrap();
         let (mesh, geom) = soup.to_mesh().unwrap();
         // 500 sites at deterministic pseudo-random face points.
-        let mut state = 99u64;
-        let mut next = || {
-            state = state.wrapping_add(0x9e3779b97f4a7c15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let sites: Vec<SurfacePoint> = (0..500)
-            .map(|_| {
-                let f = ((next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
-                let (a, b) = (next(), next());
-                let (a, b) = if a + b > 1.0 {
-                    (1.0 - a, 1.0 - b)
-                } else {
-                    (a, b)
-                };
-                SurfacePoint {
-                    face: FaceId(f),
-                    bary: [1.0 - a - b, a, b],
-                }
-            })
-            .collect();
+        let sites = random_face_sites(&mesh, 500, 99);
         let options = Options {
             keep_windows: true,
             ..Options::default()
@@ -94,25 +62,10 @@ fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_me
         // (1e-6 edges) of the curves; a point that far off a bisector is nearer to its own
         // site than to the other by at most twice that (both distances are 1-Lipschitz).
         // The check allows 1e-5 edges and prints the worst.
+        let probes = probe_pieces(&d, &field, &mesh, &geom);
+        let worst = probes.iter().map(|p| p.excess).fold(0.0, f64::max);
+        let misplaced = probes.iter().filter(|p| p.excess > 1e-5).count();
         let tol = 1e-5 * edge;
-        let mut worst: f64 = 0.0;
-        let mut misplaced = 0usize;
-        let mut cands = Vec::new();
-        for (i, p) in d.pieces.iter().enumerate() {
-            let w = [[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]][i % 3];
-            let bary: [f64; 3] = std::array::from_fn(|j| (0..3).map(|k| w[k] * p.bary[k][j]).sum());
-            let q = SurfacePoint { face: p.face, bary };
-            let best = field.query(&mesh, &geom, &q).unwrap().distance;
-            field.candidates(&mesh, &geom, &q, &mut cands);
-            let own = cands
-                .iter()
-                .find(|c| c.source == p.cell as usize)
-                .map_or(f64::INFINITY, |c| c.distance);
-            worst = worst.max((own - best) / edge);
-            if own > best + tol {
-                misplaced += 1;
-            }
-        }
         assert_eq!(
             misplaced, 0,
             "{name}: {misplaced} pieces nearer to another site than {tol:e} (worst {worst:e} edges)"
@@ -154,14 +107,7 @@ fn random_point_check(
     options: &gvd::Options,
 ) -> (usize, f64, usize) {
     let edge = geom.mean_edge_length();
-    let mut state = 0x1234_5678u64;
-    let mut next = || {
-        state = state.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = splitmix(0x1234_5678);
     let (mut slivers, mut sliver_worst, mut points) = (0usize, 0.0f64, 0usize);
     let mut cands = Vec::new();
     for (ci, cell) in d.cells.iter().enumerate() {
