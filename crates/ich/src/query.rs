@@ -43,9 +43,9 @@ pub struct FaceCandidates {
     sources: Vec<(u32, [f64; 2])>,
     /// Per corner: its distance and nearest source.
     corners: [(f64, u32); 3],
-    /// Kept windows lighting the face: the edge they enter through, the window, and its
-    /// unfolded source in the layout.
-    windows: Vec<(u8, Window, [f64; 2])>,
+    /// Kept windows lighting the face: the edge they enter through, the window, its
+    /// unfolded source in the layout, and its interval widened by [`Window::sees`]'s slack.
+    windows: Vec<(u8, Window, [f64; 2], [f64; 2])>,
 }
 
 impl FaceCandidates {
@@ -97,10 +97,16 @@ impl FaceCandidates {
                     (-r[0] * u[1] + r[1] * u[0]).max(0.0),
                 ]
             });
-            for (corner, w, s) in &self.windows {
+            for (corner, w, s, [lo, hi]) in &self.windows {
                 let p = xl[*corner as usize];
-                if w.sees(p[0], p[1]).is_some() {
-                    offer(w.distance_at(p[0], p[1]), w.source, *s);
+                // `Window::sees` without its division: the ray from the source through p
+                // crosses the edge at xc = m / dy, with dy > 0.
+                let dy = p[1] - w.sy;
+                if dy > 0.0 {
+                    let m = w.sx * dy - w.sy * (p[0] - w.sx);
+                    if m >= lo * dy && m <= hi * dy {
+                        offer(w.distance_at(p[0], p[1]), w.source, *s);
+                    }
                 }
             }
         }
@@ -374,7 +380,9 @@ impl DistanceField {
                     a[0] + w.sx * u[0] - w.sy * u[1],
                     a[1] + w.sx * u[1] + w.sy * u[0],
                 ];
-                fc.windows.push((corner as u8, w, s));
+                let slack = w.slack();
+                fc.windows
+                    .push((corner as u8, w, s, [w.b0 - slack, w.b1 + slack]));
             }
         }
         fc

@@ -56,10 +56,21 @@ impl Window {
         if !(dy > 0.0) {
             return None;
         }
+        // The crossing is xc = m / dy (dy > 0): test it without dividing, and divide only
+        // for a point inside.
+        let slack = self.slack();
+        let m = self.sx * dy - self.sy * (x - self.sx);
+        if !(m >= (self.b0 - slack) * dy && m <= (self.b1 + slack) * dy) {
+            return None;
+        }
         let t = -self.sy / dy;
-        let xc = self.sx + t * (x - self.sx);
-        let slack = 1e-12 * (self.b1 - self.b0).max(self.b1.abs());
-        (xc >= self.b0 - slack && xc <= self.b1 + slack).then_some(xc)
+        Some(self.sx + t * (x - self.sx))
+    }
+    /// How far past its interval's ends [`Window::sees`] still counts a ray as the
+    /// window's (rounding of the crossing point).
+    #[inline]
+    pub fn slack(&self) -> f64 {
+        1e-12 * (self.b1 - self.b0).max(self.b1.abs())
     }
 }
 
