@@ -71,7 +71,7 @@ use face::{FaceCtx, FaceOut, Key, Pt, Switch};
 use halfedge::{EdgeId, FaceId, IntrinsicGeometry, Location, Mesh, SurfacePoint};
 use ich::DistanceField;
 use rayon::prelude::*;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// Label of a vertex, face or piece that no site reaches (another component).
 pub const UNREACHED: u32 = u32::MAX;
@@ -312,8 +312,8 @@ pub fn compute(
         .collect();
 
     // Sites on edges and inside faces.
-    let mut edge_sites: HashMap<u32, Vec<f64>> = HashMap::new();
-    let mut face_sites: HashMap<u32, Vec<(u32, [f64; 3])>> = HashMap::new();
+    let mut edge_sites: HashMap<u32, Vec<f64>> = HashMap::default();
+    let mut face_sites: HashMap<u32, Vec<(u32, [f64; 3])>> = HashMap::default();
     for (k, s) in sites.iter().enumerate() {
         match s.location(mesh) {
             Location::Edge(..) => {
@@ -459,7 +459,7 @@ pub fn compute(
         .collect();
 
     // Assemble: intern points in face order (deterministic).
-    let mut ids: HashMap<Key, u32> = HashMap::new();
+    let mut ids: HashMap<Key, u32> = HashMap::default();
     let mut points: Vec<SurfacePoint> = Vec::new();
     let mut intern = |f: FaceId, p: &Pt| -> u32 {
         *ids.entry(p.key).or_insert_with(|| {
@@ -539,7 +539,7 @@ pub fn compute(
     });
 
     // Coincident sites: same location, by the same canonical keys as the points.
-    let mut seen: HashMap<(u8, u32, u64, u64), u32> = HashMap::new();
+    let mut seen: HashMap<(u8, u32, u64, u64), u32> = HashMap::default();
     let mut coincident_sites = Vec::new();
     for (k, s) in sites.iter().enumerate() {
         let key = match s.location(mesh) {
