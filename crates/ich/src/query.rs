@@ -217,12 +217,14 @@ impl DistanceField {
     /// Calls `offer(distance, source, from, how)` for every candidate path to `p`: sources
     /// in its face, the face's corners, and the kept windows lighting the face. `from` is
     /// where the last straight piece starts, in the face's layout; returns `p` there and
-    /// the layout.
+    /// the layout. With `only`, windows of other sources are skipped (the caller still
+    /// filters the sources and corners).
     fn for_each_candidate(
         &self,
         mesh: &Mesh,
         geometry: &IntrinsicGeometry,
         p: &SurfacePoint,
+        only: Option<u32>,
         mut offer: impl FnMut(f64, u32, [f64; 2], Best),
     ) -> ([f64; 2], [[f64; 2]; 3]) {
         let f = p.face;
@@ -257,6 +259,10 @@ impl DistanceField {
             });
             for &wi in self.windows_of(f) {
                 let w: &Window = &self.windows[wi as usize];
+                if only.is_some_and(|o| o != w.source) {
+                    // Another source's window: not even its light cone is needed.
+                    continue;
+                }
                 let (a, u, xl) = frames[HalfedgeId(w.he).corner()];
                 if let Some(xc) = w.sees(xl[0], xl[1].max(0.0)) {
                     let d = w.distance_at(xl[0], xl[1].max(0.0));
@@ -281,7 +287,7 @@ impl DistanceField {
         only: Option<u32>,
     ) -> Option<BestAt> {
         let mut best: Option<(f64, usize, [f64; 2], Best)> = None;
-        let (x, c) = self.for_each_candidate(mesh, geometry, p, |d, k, from, how| {
+        let (x, c) = self.for_each_candidate(mesh, geometry, p, only, |d, k, from, how| {
             if k == NONE || !d.is_finite() || only.is_some_and(|o| o != k) {
                 return;
             }
