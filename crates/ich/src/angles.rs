@@ -9,7 +9,7 @@
 //! geodesics through `v`: their departure angle is `v`'s own.
 
 use crate::window::Window;
-use crate::{NONE, Via};
+use crate::{Frame, NONE, Via};
 use halfedge::{HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
 use std::f64::consts::PI;
 
@@ -42,7 +42,7 @@ fn wrap(a: f64) -> f64 {
 pub(crate) struct Ctx<'a> {
     pub mesh: &'a Mesh,
     pub geometry: &'a IntrinsicGeometry,
-    pub frames: &'a [crate::Frame],
+    pub frames: &'a [Frame],
     pub windows: &'a [Window],
     pub sources: &'a [SurfacePoint],
     pub distance: &'a [f64],
@@ -126,8 +126,7 @@ impl Ctx<'_> {
             let p = w.parent as usize;
             let pw = &self.windows[p];
             let ph = HalfedgeId(pw.he);
-            let c = self.frames[ph.idx()].c;
-            let len = self.geometry.halfedge_length(self.mesh, ph);
+            let Frame { c, len, .. } = self.frames[ph.idx()];
             // The child's edge runs a -> c (twin of prev) or c -> b (twin of next).
             let phi = if self.mesh.twin(ph.prev()) == Some(g) {
                 c[1].atan2(c[0])

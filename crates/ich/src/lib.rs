@@ -358,10 +358,8 @@ struct Scratch {
 /// Small per-run lists, kept between runs so that no event allocates.
 #[derive(Debug, Default)]
 struct Bufs {
-    /// Scratch list of one half-edge's waiting windows.
-    batch: Vec<u32>,
-    /// Their intervals, to sort them along the edge.
-    batch_keys: Vec<(f64, f64, u32)>,
+    /// One half-edge's waiting windows: interval (to sort them along the edge) and slot.
+    batch: Vec<(f64, f64, u32)>,
     /// Per vertex, the last of its tied arrivals in `ties` (else [`NONE`]).
     tie_head: Vec<u32>,
     /// Arrivals at pseudo-source vertices that tie with the recorded one, each with the
@@ -684,8 +682,6 @@ impl Run<'_, '_> {
                     self.bufs.tie_head[i] = NONE;
                 }
                 self.arrival[i] = *win;
-            }
-            if self.solver.pseudo[i] {
                 self.push(d, Event::Vertex(v));
             }
             if cur == f64::INFINITY {
@@ -802,25 +798,20 @@ impl Run<'_, '_> {
 
     /// Propagates every window waiting on half-edge `he`, in one go.
     fn propagate_list(&mut self, he: u32) {
+        // The waiting windows with their intervals, sorted along the edge on these copied
+        // keys (the comparisons then read no window).
         let mut batch = std::mem::take(&mut self.bufs.batch);
         batch.clear();
-        let mut keys = std::mem::take(&mut self.bufs.batch_keys);
-        keys.clear();
         let mut wi = std::mem::replace(&mut self.edge_head[he as usize], NONE);
         while wi != NONE {
             let w = &self.windows[wi as usize];
-            keys.push((w.b0, w.b1, wi));
+            batch.push((w.b0, w.b1, wi));
             wi = self.next_on_edge[wi as usize];
         }
         // Windows on the same half-edge beat one another: trim each to where no other is
         // strictly shorter, comparing with its neighbours along the edge.
-        if keys.len() > 1 {
-            // Sorted on copied keys: the comparisons then read no window.
-            keys.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        }
-        batch.extend(keys.iter().map(|k| k.2));
-        self.bufs.batch_keys = keys;
         if batch.len() > 1 {
+            batch.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
             // Each pair of neighbours is compared once, both ways, on the windows as they
             // came: a window's distance is a real path length all over its interval, so a
             // part of another where it is strictly shorter is never a shortest path, trimmed
@@ -830,11 +821,12 @@ impl Run<'_, '_> {
             cover.clear();
             cover.resize(m, Cover::default());
             for i in 0..m {
-                let a = self.windows[batch[i] as usize];
+                let a = self.windows[batch[i].2 as usize];
                 if !(a.b1 > a.b0) {
                     continue;
                 }
-                for (j, &bj) in batch.iter().enumerate().take(i + PAIR_SCAN + 1).skip(i + 1) {
+                for (j, &(_, _, bj)) in batch.iter().enumerate().take(i + PAIR_SCAN + 1).skip(i + 1)
+                {
                     let b = &self.windows[bj as usize];
                     if b.b1 > b.b0 {
                         let (left, right) = cover.split_at_mut(j);
@@ -842,9 +834,9 @@ impl Run<'_, '_> {
                     }
                 }
             }
-            for (i, c) in cover.iter_mut().enumerate() {
+            for (c, &(_, _, wi)) in cover.iter_mut().zip(&batch) {
                 if c.n > 0 {
-                    let w = &mut self.windows[batch[i] as usize];
+                    let w = &mut self.windows[wi as usize];
                     if trim_covered(w, &mut c.parts[..c.n as usize]) {
                         w.b1 = w.b0;
                     }
@@ -852,7 +844,7 @@ impl Run<'_, '_> {
             }
             self.bufs.cover = cover;
         }
-        for &wi in &batch {
+        for &(_, _, wi) in &batch {
             if self.windows[wi as usize].b1 > self.windows[wi as usize].b0 {
                 self.propagate(wi);
             }
@@ -1216,8 +1208,8 @@ impl Run<'_, '_> {
         })
     }
 
-    /// Filters window `wi` against the vertices of the face it enters, then splits it onto
-    /// the two far edges.
+    /// Splits window `wi` onto the two far edges of the face it enters (cut where another
+    /// window reaches the apex sooner), as children.
     fn propagate(&mut self, wi: u32) {
         let w = self.windows[wi as usize];
         let h = HalfedgeId(w.he);

@@ -99,14 +99,8 @@ impl FaceCandidates {
             });
             for (corner, w, s, [lo, hi]) in &self.windows {
                 let p = xl[*corner as usize];
-                // `Window::sees` without its division: the ray from the source through p
-                // crosses the edge at xc = m / dy, with dy > 0.
-                let dy = p[1] - w.sy;
-                if dy > 0.0 {
-                    let m = w.sx * dy - w.sy * (p[0] - w.sx);
-                    if m >= lo * dy && m <= hi * dy {
-                        offer(w.distance_at(p[0], p[1]), w.source, *s);
-                    }
+                if w.crosses_within(p[0], p[1], *lo, *hi) {
+                    offer(w.distance_at(p[0], p[1]), w.source, *s);
                 }
             }
         }

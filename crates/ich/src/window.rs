@@ -51,20 +51,25 @@ impl Window {
     /// Whether the point `(x, y)` (in the face, `y >= 0`) lies in the window's light cone:
     /// on the ray from the source through a point of the interval.
     pub fn sees(&self, x: f64, y: f64) -> Option<f64> {
-        // Where the line source -> p crosses y = 0.
+        let slack = self.slack();
+        if !self.crosses_within(x, y, self.b0 - slack, self.b1 + slack) {
+            return None;
+        }
+        // Where the line source -> p crosses y = 0 (divided only for a point inside).
+        let t = -self.sy / (y - self.sy);
+        Some(self.sx + t * (x - self.sx))
+    }
+    /// Whether the ray from the source through `(x, y)` (`y` above the source) crosses the
+    /// edge within `[lo, hi]`: the crossing is `xc = m / dy` with `dy > 0`, tested without
+    /// dividing.
+    #[inline]
+    pub fn crosses_within(&self, x: f64, y: f64, lo: f64, hi: f64) -> bool {
         let dy = y - self.sy;
         if !(dy > 0.0) {
-            return None;
+            return false;
         }
-        // The crossing is xc = m / dy (dy > 0): test it without dividing, and divide only
-        // for a point inside.
-        let slack = self.slack();
         let m = self.sx * dy - self.sy * (x - self.sx);
-        if !(m >= (self.b0 - slack) * dy && m <= (self.b1 + slack) * dy) {
-            return None;
-        }
-        let t = -self.sy / dy;
-        Some(self.sx + t * (x - self.sx))
+        m >= lo * dy && m <= hi * dy
     }
     /// How far past its interval's ends [`Window::sees`] still counts a ray as the
     /// window's (rounding of the crossing point).
