@@ -84,19 +84,11 @@ impl<'a> Eval<'a> {
     /// The nearest site at a point (ties to the smaller index); `u32::MAX` if none.
     pub fn label(&mut self, face: FaceId, bary: [f64; 3]) -> u32 {
         self.fill(face, bary);
-        let mut best = (f64::INFINITY, u32::MAX);
-        for c in &self.buf {
-            if c.distance < best.0 {
-                best = (c.distance, c.source as u32);
-            }
-        }
-        best.1
+        nearest(self.buf.iter().map(|c| (c.source as u32, c.distance)))
     }
 
-    /// The distances and gradients of three sites at a point (one candidate evaluation),
-    /// if the face holds a candidate for each.
-    pub fn values(&mut self, face: FaceId, bary: [f64; 3], k: [u32; 3]) -> Option<[SiteValue; 3]> {
-        self.fill(face, bary);
+    /// The candidates of three sites at the last evaluated point.
+    fn three(&self, k: [u32; 3]) -> [Option<SiteValue>; 3] {
         let mut out = [None; 3];
         for c in &self.buf {
             for (o, &s) in out.iter_mut().zip(&k) {
@@ -108,7 +100,15 @@ impl<'a> Eval<'a> {
                 }
             }
         }
-        Some([out[0]?, out[1]?, out[2]?])
+        out
+    }
+
+    /// The distances and gradients of three sites at a point (one candidate evaluation),
+    /// if the face holds a candidate for each.
+    pub fn values(&mut self, face: FaceId, bary: [f64; 3], k: [u32; 3]) -> Option<[SiteValue; 3]> {
+        self.fill(face, bary);
+        let [a, b, c] = self.three(k);
+        Some([a?, b?, c?])
     }
 
     /// One site's candidate distance and gradient at a point, if the face holds one, with
@@ -123,20 +123,6 @@ impl<'a> Eval<'a> {
             },
             self.last_min,
         ))
-    }
-
-    /// The candidate distances of three sites at a point (`+∞` for a site without one).
-    pub fn distances(&mut self, face: FaceId, bary: [f64; 3], k: [u32; 3]) -> [f64; 3] {
-        self.fill(face, bary);
-        let mut out = [f64::INFINITY; 3];
-        for c in &self.buf {
-            for (o, &s) in out.iter_mut().zip(&k) {
-                if c.source == s as usize {
-                    *o = c.distance;
-                }
-            }
-        }
-        out
     }
 
     /// `d_a − d_b` at a point, with `+∞`/`−∞` when only one of the two reaches it.
@@ -164,13 +150,9 @@ impl<'a> Eval<'a> {
         da - db
     }
 
-    /// The smallest distance of any site at a point.
-    pub fn nearest_distance(&mut self, face: FaceId, bary: [f64; 3]) -> f64 {
-        self.fill(face, bary);
-        self.buf
-            .iter()
-            .map(|c| c.distance)
-            .fold(f64::INFINITY, f64::min)
+    /// The smallest distance of any site at the last evaluated point.
+    pub fn last_nearest(&self) -> f64 {
+        self.last_min
     }
 }
 
@@ -181,7 +163,7 @@ impl Eval<'_> {
         self.fill(face, bary);
         out.clear();
         out.extend(self.buf.iter().map(|c| (c.source as u32, c.distance)));
-        nearest(out)
+        nearest(out.iter().copied())
     }
 
     /// Every site's smallest candidate distance at parameter `t` of half-edge `h`, over
@@ -206,7 +188,7 @@ impl Eval<'_> {
                 }
             }
         }
-        nearest(out)
+        nearest(out.iter().copied())
     }
 
     /// The nearest site at parameter `t` of half-edge `h` (tail to tip), from the
@@ -274,10 +256,10 @@ impl Eval<'_> {
     }
 }
 
-/// The nearest site of a by-site distance list (ties to the smaller index).
-fn nearest(sites: &[(u32, f64)]) -> u32 {
+/// The nearest site of a by-site distance list in site order (ties to the smaller index).
+fn nearest(sites: impl IntoIterator<Item = (u32, f64)>) -> u32 {
     let mut best = (f64::INFINITY, u32::MAX);
-    for &(k, d) in sites {
+    for (k, d) in sites {
         if d < best.0 {
             best = (d, k);
         }

@@ -1241,21 +1241,17 @@ impl FaceCtx<'_, '_> {
         None
     }
 
-    /// Whether the three `sites` tie at `p` as the nearest ones, within the tie
-    /// tolerance.
+    /// Whether the `sites` tie at `p` as the nearest ones, within the tie tolerance (one
+    /// evaluation of the candidates there).
     fn is_tie(&mut self, p: &Pt, sites: &[u32]) -> bool {
-        let d: Vec<f64> = sites
-            .iter()
-            .map(|&k| {
-                self.ev
-                    .distances(self.f, p.bary, [k, k, k])
-                    .first()
-                    .copied()
-                    .unwrap_or(f64::INFINITY)
-            })
-            .collect();
-        let near = self.ev.nearest_distance(self.f, p.bary);
-        d.iter().all(|&x| (x - near).abs() <= self.tie_tol)
+        let mut all = Vec::new();
+        self.ev.sites(self.f, p.bary, &mut all);
+        let near = all.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
+        sites.iter().all(|&k| {
+            all.iter()
+                .find(|e| e.0 == k)
+                .is_some_and(|e| (e.1 - near).abs() <= self.tie_tol)
+        })
     }
 
     /// `(d_a − d_b, d_a − d_c)` and its Jacobian at a point of the face layout, if all
@@ -1281,41 +1277,25 @@ impl FaceCtx<'_, '_> {
     /// Damped Newton iteration for the tie of `a`, `b`, `c` from `x` (residual `v`),
     /// staying inside the face; returns where it stops (converged, or stalled).
     fn newton(&mut self, mut x: [f64; 2], v: Residual, a: u32, b: u32, c: u32) -> [f64; 2] {
-        let scale = self.layout[1][0].max(self.layout[2][0].hypot(self.layout[2][1]));
-        let (mut r, mut j) = v;
+        let scale = self.scale();
+        let mut v = v;
         for _ in 0..80 {
-            let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-            if !(det.abs() > 1e-300) {
-                break;
-            }
-            let dx = (j[1][1] * r[0] - j[0][1] * r[1]) / det;
-            let dy = (-j[1][0] * r[0] + j[0][0] * r[1]) / det;
-            if !(dx.is_finite() && dy.is_finite()) {
-                break;
-            }
-            // Damped step: stay inside the face and reduce the residual.
-            let norm = r[0].hypot(r[1]);
-            let mut lambda = 1.0;
-            let mut accepted = None;
-            for _ in 0..40 {
-                let xn = [x[0] - lambda * dx, x[1] - lambda * dy];
-                if self.to_bary(xn).iter().all(|&w| w >= -1e-12)
-                    && let Some((rn, jn)) = self.residual(xn, a, b, c)
-                    && (rn[0].hypot(rn[1]) < norm || lambda * dx.hypot(dy) <= 1e-15 * scale)
-                {
-                    accepted = Some((xn, rn, jn));
-                    break;
+            // Damped step: stay inside the face and reduce the residual (or move by a
+            // rounding-sized step).
+            let step = damped_step(x, v, 40, 1e-15 * scale, |xn| {
+                if self.to_bary(xn).iter().all(|&w| w >= -1e-12) {
+                    self.residual(xn, a, b, c)
+                } else {
+                    None
                 }
-                lambda *= 0.5;
-            }
-            let Some((xn, rn, jn)) = accepted else {
+            });
+            let Step::Moved(xn, vn) = step else {
                 break;
             };
             let moved = (xn[0] - x[0]).hypot(xn[1] - x[1]);
             x = xn;
-            r = rn;
-            j = jn;
-            if moved <= 1e-15 * scale || r[0].hypot(r[1]) == 0.0 {
+            v = vn;
+            if moved <= 1e-15 * scale || v.0[0].hypot(v.0[1]) == 0.0 {
                 break;
             }
         }
@@ -1331,7 +1311,7 @@ impl FaceCtx<'_, '_> {
         }
         let bary = self.to_bary(x);
         let [va, vb, vc] = self.ev.values(self.f, bary, [a, b, c])?;
-        let near = self.ev.nearest_distance(self.f, bary);
+        let near = self.ev.last_nearest();
         let tol = self.tie_tol;
         if (va.distance - vb.distance).abs() > tol
             || (va.distance - vc.distance).abs() > tol
@@ -1394,39 +1374,19 @@ fn frozen_residual(f: &[Frozen; 3], x: [f64; 2]) -> Residual {
 /// within a few face sizes (`scale`) of it; the converged point, if any.
 fn frozen_newton(f: &[Frozen; 3], mut x: [f64; 2], scale: f64) -> Option<[f64; 2]> {
     let x0 = x;
-    let (mut r, mut j) = frozen_residual(f, x);
+    let mut v = frozen_residual(f, x);
     for _ in 0..100 {
-        let norm = r[0].hypot(r[1]);
-        if norm == 0.0 {
+        if v.0[0].hypot(v.0[1]) == 0.0 {
             break;
         }
-        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-        if !(det.abs() > 1e-300) {
-            return None;
-        }
-        let dx = (j[1][1] * r[0] - j[0][1] * r[1]) / det;
-        let dy = (-j[1][0] * r[0] + j[0][0] * r[1]) / det;
-        if !(dx.is_finite() && dy.is_finite()) {
-            return None;
-        }
-        let mut lambda = 1.0;
-        let mut accepted = None;
-        for _ in 0..50 {
-            let xn = [x[0] - lambda * dx, x[1] - lambda * dy];
-            let (rn, jn) = frozen_residual(f, xn);
-            if rn[0].hypot(rn[1]) < norm {
-                accepted = Some((xn, rn, jn));
-                break;
-            }
-            lambda *= 0.5;
-        }
-        let Some((xn, rn, jn)) = accepted else {
-            break;
+        let (xn, vn) = match damped_step(x, v, 50, 0.0, |xn| Some(frozen_residual(f, xn))) {
+            Step::Singular => return None,
+            Step::Stalled => break,
+            Step::Moved(xn, vn) => (xn, vn),
         };
         let moved = (xn[0] - x[0]).hypot(xn[1] - x[1]);
         x = xn;
-        r = rn;
-        j = jn;
+        v = vn;
         if (x[0] - x0[0]).hypot(x[1] - x0[1]) > 4.0 * scale {
             return None;
         }
@@ -1435,6 +1395,49 @@ fn frozen_newton(f: &[Frozen; 3], mut x: [f64; 2], scale: f64) -> Option<[f64; 2
         }
     }
     (x[0].is_finite() && x[1].is_finite()).then_some(x)
+}
+
+/// What one damped Newton step did.
+enum Step {
+    /// The Jacobian is singular (or the step not finite).
+    Singular,
+    /// No step length reduced the residual.
+    Stalled,
+    /// Moved to this point, with its residual.
+    Moved([f64; 2], Residual),
+}
+
+/// One damped Newton step for a 2 × 2 residual `(r, j)` at `x`: the full step, halved up to
+/// `halvings` times, until `at` (the residual at a trial point, `None` where it is not
+/// allowed) shows a smaller residual, or the trial step is no longer than `tiny`.
+fn damped_step(
+    x: [f64; 2],
+    (r, j): Residual,
+    halvings: usize,
+    tiny: f64,
+    mut at: impl FnMut([f64; 2]) -> Option<Residual>,
+) -> Step {
+    let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+    if !(det.abs() > 1e-300) {
+        return Step::Singular;
+    }
+    let dx = (j[1][1] * r[0] - j[0][1] * r[1]) / det;
+    let dy = (-j[1][0] * r[0] + j[0][0] * r[1]) / det;
+    if !(dx.is_finite() && dy.is_finite()) {
+        return Step::Singular;
+    }
+    let norm = r[0].hypot(r[1]);
+    let mut lambda = 1.0;
+    for _ in 0..halvings {
+        let xn = [x[0] - lambda * dx, x[1] - lambda * dy];
+        if let Some(v) = at(xn)
+            && (v.0[0].hypot(v.0[1]) < norm || lambda * dx.hypot(dy) <= tiny)
+        {
+            return Step::Moved(xn, v);
+        }
+        lambda *= 0.5;
+    }
+    Step::Stalled
 }
 
 /// Non-crossing pairings of the bisector points around a boundary: point `i` (labels

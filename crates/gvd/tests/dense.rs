@@ -11,9 +11,8 @@
 
 mod common;
 
-use common::{probe_pieces, shared_dir, uniform_sites};
+use common::{kept_field, probe_pieces, shared_dir, uniform_sites};
 use halfedge::io::read_path;
-use ich::{GeodesicSolver, Options};
 
 /// The diagram of `n` sites uniform by area on the shared mesh `name`, checked: no
 /// triangle labelled by centroid, every branch point exact, no misplaced piece.
@@ -23,13 +22,7 @@ fn dense_sites_are_solved_exactly(name: &str, n: usize) {
     let (mesh, geom) = soup.to_mesh().unwrap();
     // Sites uniform by area from the seed the diagnostic uses (tests/diagnose.rs).
     let sites = uniform_sites(&mesh, &geom, n, 0x5eed);
-    let options = Options {
-        keep_windows: true,
-        ..Options::default()
-    };
-    let field = GeodesicSolver::new(&mesh, &geom)
-        .solve(&sites, &options)
-        .unwrap();
+    let field = kept_field(&mesh, &geom, &sites);
     let d = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
     assert_eq!(
         d.stats.approximate_triangles, 0,

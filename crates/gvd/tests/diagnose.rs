@@ -22,10 +22,9 @@
 
 mod common;
 
-use common::{probe_pieces, random_face_sites, uniform_sites};
+use common::{kept_field, probe_pieces, random_face_sites, uniform_sites};
 use halfedge::io::read_path;
 use halfedge::{FaceId, SurfacePoint};
-use ich::{GeodesicSolver, Options};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::Path;
 
@@ -61,13 +60,7 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
         None => random_face_sites(&mesh, 500, 99),
         Some((n, seed)) => uniform_sites(&mesh, &geom, n, seed),
     };
-    let options = Options {
-        keep_windows: true,
-        ..Options::default()
-    };
-    let field = GeodesicSolver::new(&mesh, &geom)
-        .solve(&sites, &options)
-        .unwrap();
+    let field = kept_field(&mesh, &geom, &sites);
     let d = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
     let edge = geom.mean_edge_length();
     let label = |q: &SurfacePoint| {

@@ -5,10 +5,9 @@
 
 mod common;
 
-use common::{probe_pieces, random_face_sites, shared_dir, splitmix};
+use common::{kept_field, probe_pieces, random_face_sites, shared_dir, splitmix};
 use halfedge::SurfacePoint;
 use halfedge::io::read_path;
-use ich::{GeodesicSolver, Options};
 
 #[test]
 fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_mesh() {
@@ -32,13 +31,7 @@ fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_me
         let (mesh, geom) = soup.to_mesh().unwrap();
         // 500 sites at deterministic pseudo-random face points.
         let sites = random_face_sites(&mesh, 500, 99);
-        let options = Options {
-            keep_windows: true,
-            ..Options::default()
-        };
-        let field = GeodesicSolver::new(&mesh, &geom)
-            .solve(&sites, &options)
-            .unwrap();
+        let field = kept_field(&mesh, &geom, &sites);
         // GVD_CHORD_TOL overrides the chord tolerance (for measuring its cost).
         let gopt = gvd::Options {
             chord_tolerance: std::env::var("GVD_CHORD_TOL")

@@ -3,7 +3,7 @@
 #![allow(dead_code)] // each test file uses some of them
 
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
-use ich::DistanceField;
+use ich::{DistanceField, GeodesicSolver, Options};
 use std::path::{Path, PathBuf};
 
 /// `../shared` beside the checkout, or `None` with a visible SKIPPED line (a panic under
@@ -77,6 +77,17 @@ pub fn uniform_sites(
             SurfacePoint::new(mesh, FaceId(f as u32), [1.0 - r, r * (1.0 - v), r * v]).unwrap()
         })
         .collect()
+}
+
+/// The multi-source field of `sites` with every window kept (what `gvd::compute` needs).
+pub fn kept_field(mesh: &Mesh, geom: &IntrinsicGeometry, sites: &[SurfacePoint]) -> DistanceField {
+    let options = Options {
+        keep_windows: true,
+        ..Options::default()
+    };
+    GeodesicSolver::new(mesh, geom)
+        .solve(sites, &options)
+        .unwrap()
 }
 
 /// One probed piece: how much farther its own site is than the nearest one (in mean
