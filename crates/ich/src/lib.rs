@@ -811,7 +811,7 @@ impl Run<'_, '_> {
         // Windows on the same half-edge beat one another: trim each to where no other is
         // strictly shorter, comparing with its neighbours along the edge.
         if batch.len() > 1 {
-            batch.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            sort_batch(&mut batch);
             // Each pair of neighbours is compared once, both ways, on the windows as they
             // came: a window's distance is a real path length all over its interval, so a
             // part of another where it is strictly shorter is never a shortest path, trimmed
@@ -1440,6 +1440,30 @@ impl Run<'_, '_> {
             touched_h: self.touched_h,
         };
         field
+    }
+}
+
+/// Sorts a batch along the edge (by interval start, then end). Windows reach a half-edge
+/// mostly in order along it (the list holds them newest first), so an insertion sort over
+/// the reversed list does little work; a long batch goes to the library sort.
+fn sort_batch(batch: &mut [(f64, f64, u32)]) {
+    #[inline]
+    fn less(a: &(f64, f64, u32), b: &(f64, f64, u32)) -> bool {
+        a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+    }
+    if batch.len() > 48 {
+        batch.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        return;
+    }
+    batch.reverse();
+    for i in 1..batch.len() {
+        let x = batch[i];
+        let mut j = i;
+        while j > 0 && less(&x, &batch[j - 1]) {
+            batch[j] = batch[j - 1];
+            j -= 1;
+        }
+        batch[j] = x;
     }
 }
 
