@@ -21,9 +21,15 @@
 //! half-edges, each under the least minimum distance of its waiting windows, plus the
 //! pseudo-source vertices. Popping a half-edge propagates all its waiting windows
 //! together, after comparing them with one another (a batch, as in VTP's window lists,
-//! Qin et al. 2016, but keyed by distance so that every distance below the popped key is
-//! final, which the early stops and the pseudo-sources rely on). When no windows are
-//! kept, the slots of propagated windows are reused, so the live set stays small.
+//! Qin et al. 2016, but keyed by distance). Keys are bucketed (four mean edges
+//! wide) and a bucket pops in index order: with many sources, exact distance order jumps
+//! from front to front and misses the cache at every step. No rule of the propagation
+//! needs the exact order: the filter and the trimming compare real path lengths, a vertex
+//! whose distance falls emits again, and a pseudo-source reached by a tied arrival after
+//! it emitted emits again over the directions that arrival opens. The early stops use
+//! the popped bucket's lower bound, below which nothing is queued any more. When no
+//! windows are kept, the slots of propagated windows are reused, so the live set stays
+//! small.
 //!
 //! ```
 //! use halfedge::{TriangleSoup, SurfacePoint, VertexId};
@@ -54,6 +60,16 @@ use window::{Window, line_hit, to_frame_len};
 pub use query::{Candidate, FaceCandidates, GeodesicPath, LogQuery, PointQuery};
 
 pub(crate) const NONE: u32 = u32::MAX;
+
+/// A pseudo-source that emitted from its arrival and ties as they were (see
+/// `Bufs::emitted`).
+const UNSAVED: u32 = u32::MAX - 1;
+
+/// Width of the queue's distance buckets, in mean edge lengths. Within a bucket,
+/// half-edges pop in index order, which walks memory in order where exact distance order
+/// jumps between fronts (many sources); every rule of the propagation holds in any order,
+/// so this trades a few more windows for fewer cache misses.
+const BUCKET: f64 = 4.0;
 
 /// Relative distance (to the edge length) within which a window's interval end or the
 /// ray through a face's apex counts as reaching the vertex. Rounding in the unfolding is
@@ -149,6 +165,9 @@ pub struct Stats {
     pub pseudo_sources: usize,
     /// Windows emitted by pseudo-source vertices.
     pub pseudo_windows: usize,
+    /// Pseudo-sources that emitted again over new directions: a tied arrival reached
+    /// them after they emitted.
+    pub pseudo_repeats: usize,
 }
 
 /// Where a field stores each vertex's entries: at the vertex's index (dense), or, for a
@@ -316,6 +335,10 @@ pub struct GeodesicSolver<'a> {
     /// 96 bytes: with many fronts every step lands somewhere new, and one cache line then
     /// serves what separate arrays would take three for).
     frames: Vec<Frame>,
+    /// Width of the queue's distance buckets ([`BUCKET`] mean edges) and its inverse (0
+    /// for a mesh without a usable edge length: one bucket, id order).
+    bucket: f64,
+    inv_bucket: f64,
     heap: IndexedHeap,
     /// Per-vertex and per-half-edge state kept between runs, so a run that reaches k
     /// vertices resets only what it touched (O(k), not O(n)).
@@ -362,6 +385,10 @@ struct Bufs {
     batch: Vec<(f64, f64, u32)>,
     /// Per vertex, the last of its tied arrivals in `ties` (else [`NONE`]).
     tie_head: Vec<u32>,
+    /// Per pseudo-source vertex, what it has emitted at its current distance: [`NONE`]
+    /// (nothing), [`UNSAVED`] (the arcs of its arrival and ties at that time), or an index
+    /// into `ties`: the arcs of its tied arrivals below that index.
+    emitted: Vec<u32>,
     /// Arrivals at pseudo-source vertices that tie with the recorded one, each with the
     /// index of the vertex's previous tie.
     ties: Vec<(Via, Window, u32)>,
@@ -369,6 +396,8 @@ struct Bufs {
     vias: Vec<(Via, Window)>,
     arcs: Vec<(f64, f64)>,
     merged: Vec<(f64, f64)>,
+    /// What a pseudo-source emitted before, when it emits again.
+    old: Vec<(f64, f64)>,
     /// The part of one corner inside the arcs.
     pieces: Vec<(f64, f64)>,
     /// Per window of a batch, the parts where a neighbour beats it.
@@ -407,6 +436,7 @@ impl Scratch {
                 edge_head: vec![NONE; nh],
                 bufs: Bufs {
                     tie_head: vec![NONE; n],
+                    emitted: vec![NONE; n],
                     ..Bufs::default()
                 },
                 ..Scratch::default()
@@ -416,6 +446,7 @@ impl Scratch {
         for &v in &self.touched_v {
             let i = v as usize;
             self.bufs.tie_head[i] = NONE;
+            self.bufs.emitted[i] = NONE;
             self.distance[i] = f64::INFINITY;
             self.source[i] = NONE;
             self.via[i] = Via::None;
@@ -465,14 +496,28 @@ impl<'a> GeodesicSolver<'a> {
                 }
             })
             .collect();
+        let bucket = BUCKET * geometry.mean_edge_length();
+        let (bucket, inv_bucket) = if bucket > 0.0 && bucket.is_finite() {
+            (bucket, 1.0 / bucket)
+        } else {
+            (0.0, 0.0)
+        };
         GeodesicSolver {
             mesh,
             geometry,
             pseudo,
             frames,
+            bucket,
+            inv_bucket,
             heap: IndexedHeap::default(),
             scratch: Scratch::default(),
         }
+    }
+
+    /// The queue bucket of distance `key` (saturating: huge keys share the last bucket).
+    #[inline]
+    fn prio(&self, key: f64) -> u32 {
+        (key * self.inv_bucket) as u32
     }
 
     /// The apex of half-edge `h`'s face in `h`'s frame.
@@ -592,7 +637,10 @@ impl<'a> GeodesicSolver<'a> {
         }
         let mut remaining_targets: Vec<VertexId> = options.targets.clone();
         let n_halfedges = mesh.n_halfedges() as u32;
-        while let Some((key, id)) = run.solver.heap.pop() {
+        while let Some((prio, id)) = run.solver.heap.pop() {
+            // Every key still queued, or queued from now on, is at least this (a bucket
+            // below the popped one, so that rounding in the bucketing cannot matter).
+            let key = (prio as f64 - 1.0).max(0.0) * run.solver.bucket;
             if key > run.max_distance {
                 break;
             }
@@ -615,8 +663,8 @@ impl<'a> GeodesicSolver<'a> {
                 run.propagate_list(id);
             } else {
                 let v = id - n_halfedges;
-                // Keys only fall with the distance, so this is the vertex's final one.
-                if key == run.distance[v as usize] {
+                // Queued whenever its distance falls, so this is its current one.
+                if run.solver.prio(run.distance[v as usize]) == prio {
                     run.emit_pseudo_source(v);
                 }
             }
@@ -662,7 +710,8 @@ impl Run<'_, '_> {
             Event::Edge(he) => he,
             Event::Vertex(v) => self.solver.mesh.n_halfedges() as u32 + v,
         };
-        self.solver.heap.push_or_decrease(id, key);
+        let prio = self.solver.prio(key);
+        self.solver.heap.push_or_decrease(id, prio);
     }
 
     /// Lowers `v`'s distance to `d` if that is shorter (reached through `via`; `win` is
@@ -674,12 +723,14 @@ impl Run<'_, '_> {
             if self.solver.pseudo[i] {
                 // Keep the replaced arrival if it ties: both directions bound the shadow.
                 if cur - d <= TIE * d {
-                    if !self.continues(&self.arrival[i], win) {
+                    // (Saving what was emitted keeps the replaced arrival already.)
+                    if !self.save_emitted(v) && !self.continues(&self.arrival[i], win) {
                         let (via, arrival) = (self.via[i], self.arrival[i]);
                         self.add_tie(v, via, arrival);
                     }
                 } else {
                     self.bufs.tie_head[i] = NONE;
+                    self.bufs.emitted[i] = NONE;
                 }
                 self.arrival[i] = *win;
                 self.push(d, Event::Vertex(v));
@@ -701,7 +752,14 @@ impl Run<'_, '_> {
                 let repeats = self.continues(&self.arrival[i], win)
                     || (head != NONE && self.continues(&self.bufs.ties[head as usize].1, win));
                 if !repeats {
+                    // A tie arriving after the vertex emitted (its bucket popped before the
+                    // window that brings it): queue the vertex again for the new directions.
+                    let late = self.bufs.emitted[i] != NONE;
+                    self.save_emitted(v);
                     self.add_tie(v, via, *win);
+                    if late {
+                        self.push(cur, Event::Vertex(v));
+                    }
                 }
             }
             false
@@ -722,6 +780,18 @@ impl Run<'_, '_> {
             && p.sy == arrival.sy
             && p.sigma == arrival.sigma
             && p.source == arrival.source
+    }
+
+    /// Before `v`'s arrivals change after it emitted: keeps its recorded arrival among its
+    /// ties and marks every tie so far as emitted; returns whether it had to keep it.
+    fn save_emitted(&mut self, v: u32) -> bool {
+        if self.bufs.emitted[v as usize] != UNSAVED {
+            return false;
+        }
+        let (via, arrival) = (self.via[v as usize], self.arrival[v as usize]);
+        self.add_tie(v, via, arrival);
+        self.bufs.emitted[v as usize] = self.bufs.ties.len() as u32;
+        true
     }
 
     /// Records an arrival at pseudo-source `v` that ties with its recorded one.
@@ -1011,36 +1081,80 @@ impl Run<'_, '_> {
         self.bufs.pieces = pieces;
     }
 
-    /// Emits windows from pseudo-source `v` (its distance now final) over the directions
-    /// its arrivals leave open.
+    /// Emits windows from pseudo-source `v` over the directions its arrivals leave open;
+    /// queued again after it emitted (a tie that came later), only over the directions
+    /// that are new.
     fn emit_pseudo_source(&mut self, v: u32) {
-        self.stats.pseudo_sources += 1;
         let d = self.distance[v as usize];
         let k = self.source[v as usize];
+        let emitted = self.bufs.emitted[v as usize];
         let mut vias = std::mem::take(&mut self.bufs.vias);
         let mut arcs = std::mem::take(&mut self.bufs.arcs);
         let mut merged = std::mem::take(&mut self.bufs.merged);
         vias.clear();
-        arcs.clear();
-        merged.clear();
         vias.push((self.via[v as usize], self.arrival[v as usize]));
-        let mut t = std::mem::replace(&mut self.bufs.tie_head[v as usize], NONE);
+        let mut t = self.bufs.tie_head[v as usize];
         while t != NONE {
             let (via, win, prev) = self.bufs.ties[t as usize];
             vias.push((via, win));
             t = prev;
         }
-        let mesh = self.solver.mesh;
-        let geom = self.solver.geometry;
-        let total = geom.angle_sum(VertexId(v));
-        let boundary = mesh.is_boundary_vertex(VertexId(v));
+        let all = self.open_arcs(v, &vias, &mut arcs, &mut merged);
+        if emitted == NONE {
+            self.stats.pseudo_sources += 1;
+            self.emit_from_vertex(v, d, k, v, (!all).then_some(&merged[..]));
+        } else if emitted != UNSAVED {
+            // What it emitted: the arcs of its ties below `emitted` (its arrival then
+            // among them), taken from what is open now.
+            vias.clear();
+            let mut t = self.bufs.tie_head[v as usize];
+            while t != NONE {
+                let (via, win, prev) = self.bufs.ties[t as usize];
+                if t < emitted {
+                    vias.push((via, win));
+                }
+                t = prev;
+            }
+            let mut old = std::mem::take(&mut self.bufs.old);
+            if !self.open_arcs(v, &vias, &mut arcs, &mut old) {
+                let open = if all {
+                    vec![(f64::NEG_INFINITY, f64::INFINITY)]
+                } else {
+                    std::mem::take(&mut merged)
+                };
+                subtract(&open, &old, &mut merged);
+                if !merged.is_empty() {
+                    self.stats.pseudo_repeats += 1;
+                    self.emit_from_vertex(v, d, k, v, Some(&merged));
+                }
+            }
+            self.bufs.old = old;
+        }
+        self.bufs.emitted[v as usize] = UNSAVED;
+        self.bufs.vias = vias;
+        self.bufs.arcs = arcs;
+        self.bufs.merged = merged;
+    }
+
+    /// The directions around `v` that arrivals `vias` leave open to geodesics, merged and
+    /// sorted into `merged` (`arcs` is scratch); returns `true` for every direction (an
+    /// arrival whose direction cannot be told).
+    fn open_arcs(
+        &self,
+        v: u32,
+        vias: &[(Via, Window)],
+        arcs: &mut Vec<(f64, f64)>,
+        merged: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        arcs.clear();
+        merged.clear();
+        let total = self.solver.geometry.angle_sum(VertexId(v));
+        let boundary = self.solver.mesh.is_boundary_vertex(VertexId(v));
         let pi = std::f64::consts::PI;
-        let mut all = false;
-        for &(via, win) in &vias {
+        for &(via, win) in vias {
             let Some(t) = self.incoming_angle(v, via, &win) else {
                 // Unknown arrival direction: light everything (always correct).
-                all = true;
-                break;
+                return true;
             };
             // Geodesics through v leave at least π away from the arrival on both sides.
             if boundary {
@@ -1053,22 +1167,15 @@ impl Run<'_, '_> {
                 }
             }
         }
-        if all {
-            self.emit_from_vertex(v, d, k, v, None);
-        } else {
-            // Ties often repeat a direction: merge overlapping arcs.
-            arcs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-            for &(a, b) in &arcs {
-                match merged.last_mut() {
-                    Some(last) if a <= last.1 => last.1 = last.1.max(b),
-                    _ => merged.push((a, b)),
-                }
+        // Ties often repeat a direction: merge overlapping arcs.
+        arcs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        for &(a, b) in arcs.iter() {
+            match merged.last_mut() {
+                Some(last) if a <= last.1 => last.1 = last.1.max(b),
+                _ => merged.push((a, b)),
             }
-            self.emit_from_vertex(v, d, k, v, Some(&merged));
         }
-        self.bufs.vias = vias;
-        self.bufs.arcs = arcs;
-        self.bufs.merged = merged;
+        false
     }
 
     /// The angle around `v` (measured counter-clockwise from its first outgoing half-edge,
@@ -1440,6 +1547,28 @@ impl Run<'_, '_> {
             touched_h: self.touched_h,
         };
         field
+    }
+}
+
+/// The parts of `a` outside `b` (both sorted, disjoint interval lists), into `out`.
+fn subtract(a: &[(f64, f64)], b: &[(f64, f64)], out: &mut Vec<(f64, f64)>) {
+    out.clear();
+    let mut j = 0;
+    for &(mut lo, hi) in a {
+        while j < b.len() && b[j].1 <= lo {
+            j += 1;
+        }
+        let mut i = j;
+        while i < b.len() && b[i].0 < hi {
+            if b[i].0 > lo {
+                out.push((lo, b[i].0));
+            }
+            lo = lo.max(b[i].1);
+            i += 1;
+        }
+        if lo < hi {
+            out.push((lo, hi));
+        }
     }
 }
 

@@ -1,36 +1,42 @@
 //! The propagation's priority queue: an indexed 4-ary min-heap with decrease-key.
 //!
 //! Items are dense ids (half-edges, then vertices), each in the heap at most once: queuing
-//! an id already in it lowers its key if the new one is smaller. A half-edge collects
+//! an id already in it lowers its priority if the new one is smaller. A half-edge collects
 //! windows with ever smaller keys as they arrive, so a heap with one entry per id pops
 //! each batch once, where a heap of entries pops every stale key too (nine in ten on a
-//! scanned mesh). The heap holds the front only (a few thousand entries), so it stays in
-//! cache. Equal keys pop in id order, so runs are deterministic.
+//! scanned mesh). Priorities are small integers (the propagation's distance buckets), and
+//! equal priorities pop in id order, so runs are deterministic.
 
 /// Marks an id that is not in the heap.
 const ABSENT: u32 = u32::MAX;
 
-/// Branching factor: shallower than binary, and four children share a cache line or two.
+/// Branching factor: shallower than binary, and four children share a cache line.
 const D: usize = 4;
 
-/// An indexed min-heap of `(key, id)`.
+/// An indexed min-heap of `(priority, id)`, each entry one `u64` (priority above id), so
+/// that one integer comparison orders by priority, then id.
 #[derive(Debug, Default)]
 pub(crate) struct IndexedHeap {
-    heap: Vec<(f64, u32)>,
+    heap: Vec<u64>,
     /// Per id, its slot in `heap`, or [`ABSENT`].
     pos: Vec<u32>,
 }
 
 #[inline]
-fn less(a: (f64, u32), b: (f64, u32)) -> bool {
-    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+fn entry(prio: u32, id: u32) -> u64 {
+    ((prio as u64) << 32) | id as u64
+}
+
+#[inline]
+fn id_of(e: u64) -> u32 {
+    e as u32
 }
 
 impl IndexedHeap {
     /// Empties the heap and makes room for ids `0..n`.
     pub fn reset(&mut self, n: usize) {
-        for &(_, id) in &self.heap {
-            self.pos[id as usize] = ABSENT;
+        for &e in &self.heap {
+            self.pos[id_of(e) as usize] = ABSENT;
         }
         self.heap.clear();
         if self.pos.len() != n {
@@ -39,36 +45,37 @@ impl IndexedHeap {
         }
     }
 
-    /// Queues `id` under `key`, or lowers its key if it is queued under a larger one.
+    /// Queues `id` under `prio`, or lowers its priority if it is queued under a larger one.
     #[inline]
-    pub fn push_or_decrease(&mut self, id: u32, key: f64) {
+    pub fn push_or_decrease(&mut self, id: u32, prio: u32) {
         let p = self.pos[id as usize];
+        let e = entry(prio, id);
         if p == ABSENT {
-            self.heap.push((key, id));
+            self.heap.push(e);
             self.sift_up(self.heap.len() - 1);
-        } else if key < self.heap[p as usize].0 {
-            self.heap[p as usize].0 = key;
+        } else if e < self.heap[p as usize] {
+            self.heap[p as usize] = e;
             self.sift_up(p as usize);
         }
     }
 
-    /// Removes and returns the smallest `(key, id)`.
-    pub fn pop(&mut self) -> Option<(f64, u32)> {
+    /// Removes and returns the smallest `(priority, id)`.
+    pub fn pop(&mut self) -> Option<(u32, u32)> {
         let top = *self.heap.first()?;
-        self.pos[top.1 as usize] = ABSENT;
+        self.pos[id_of(top) as usize] = ABSENT;
         let last = self.heap.pop()?;
         if !self.heap.is_empty() {
             self.fill_hole(last);
         }
-        Some(top)
+        Some(((top >> 32) as u32, id_of(top)))
     }
 
     /// Refills the empty root with `last` bottom-up (Floyd): the hole sinks along the
     /// smaller children to a leaf, then `last` rises from there. `last` came from the
     /// bottom, so it rarely rises far, and each level costs one comparison fewer than
-    /// sifting `last` down from the root. The result is the same heap order (keys and ids
-    /// are totally ordered).
-    fn fill_hole(&mut self, last: (f64, u32)) {
+    /// sifting `last` down from the root. The result is the same heap order (entries are
+    /// distinct integers).
+    fn fill_hole(&mut self, last: u64) {
         let n = self.heap.len();
         let mut i = 0;
         loop {
@@ -78,12 +85,12 @@ impl IndexedHeap {
             }
             let mut best = first;
             for c in first + 1..(first + D).min(n) {
-                if less(self.heap[c], self.heap[best]) {
+                if self.heap[c] < self.heap[best] {
                     best = c;
                 }
             }
             self.heap[i] = self.heap[best];
-            self.pos[self.heap[i].1 as usize] = i as u32;
+            self.pos[id_of(self.heap[i]) as usize] = i as u32;
             i = best;
         }
         self.heap[i] = last;
@@ -94,15 +101,15 @@ impl IndexedHeap {
         let item = self.heap[i];
         while i > 0 {
             let parent = (i - 1) / D;
-            if !less(item, self.heap[parent]) {
+            if item >= self.heap[parent] {
                 break;
             }
             self.heap[i] = self.heap[parent];
-            self.pos[self.heap[i].1 as usize] = i as u32;
+            self.pos[id_of(self.heap[i]) as usize] = i as u32;
             i = parent;
         }
         self.heap[i] = item;
-        self.pos[item.1 as usize] = i as u32;
+        self.pos[id_of(item) as usize] = i as u32;
     }
 }
 
@@ -111,73 +118,74 @@ mod tests {
     use super::*;
 
     #[test]
-    fn pops_in_key_order_ties_by_id_and_a_requeued_id_keeps_its_smallest_key() {
+    fn pops_by_priority_then_id_and_a_requeued_id_keeps_its_smallest_priority() {
         let mut q = IndexedHeap::default();
         q.reset(10);
         for (id, k) in [
-            (3, 3.0),
-            (1, 1.0),
-            (2, 2.0),
-            (4, 1.0),
-            (9, 10.0),
-            (5, 0.0),
-            (6, 2.5),
+            (3, 30),
+            (1, 10),
+            (2, 20),
+            (4, 10),
+            (9, 100),
+            (5, 0),
+            (6, 25),
         ] {
             q.push_or_decrease(id, k);
         }
         // Lowering works, raising is ignored.
-        q.push_or_decrease(9, 0.5);
-        q.push_or_decrease(5, 7.0);
+        q.push_or_decrease(9, 5);
+        q.push_or_decrease(5, 70);
         let mut out = Vec::new();
         while let Some(e) = q.pop() {
             out.push(e);
             if e.1 == 2 {
                 // An id popped before can be queued again.
-                q.push_or_decrease(1, 2.25);
+                q.push_or_decrease(1, 22);
             }
         }
         assert_eq!(
             out,
             vec![
-                (0.0, 5),
-                (0.5, 9),
-                (1.0, 1),
-                (1.0, 4),
-                (2.0, 2),
-                (2.25, 1),
-                (2.5, 6),
-                (3.0, 3)
+                (0, 5),
+                (5, 9),
+                (10, 1),
+                (10, 4),
+                (20, 2),
+                (22, 1),
+                (25, 6),
+                (30, 3)
             ]
         );
         // Reset clears whatever was left.
-        q.push_or_decrease(7, 1.0);
+        q.push_or_decrease(7, 1);
         q.reset(10);
         assert_eq!(q.pop(), None);
     }
 
     #[test]
-    fn random_keys_pop_sorted() {
+    fn random_priorities_pop_sorted_each_id_under_its_least() {
         let mut q = IndexedHeap::default();
         q.reset(1000);
         let mut state = 7u64;
-        let mut best = vec![f64::INFINITY; 1000];
+        let mut best = vec![u32::MAX; 1000];
         for _ in 0..5000 {
             state = state
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             let id = (state >> 33) as u32 % 1000;
-            let key = (state >> 11) as f64 / (1u64 << 53) as f64;
-            q.push_or_decrease(id, key);
-            best[id as usize] = best[id as usize].min(key);
+            // Few distinct priorities, so that ties by id are exercised.
+            let prio = (state >> 20) as u32 % 64;
+            q.push_or_decrease(id, prio);
+            best[id as usize] = best[id as usize].min(prio);
         }
-        let mut last = (f64::NEG_INFINITY, 0);
+        let mut last = (0, 0);
         let mut n = 0;
         while let Some(e) = q.pop() {
-            assert!(!less(e, last), "{e:?} after {last:?}");
+            assert!(e >= last, "{e:?} after {last:?}");
             assert_eq!(e.0, best[e.1 as usize]);
             last = e;
             n += 1;
         }
-        assert_eq!(n, best.iter().filter(|b| b.is_finite()).count());
+        assert_eq!(n, best.iter().filter(|&&b| b != u32::MAX).count());
     }
 }
