@@ -335,6 +335,10 @@ pub struct GeodesicSolver<'a> {
     /// 96 bytes: with many fronts every step lands somewhere new, and one cache line then
     /// serves what separate arrays would take three for).
     frames: Vec<Frame>,
+    /// Per half-edge, the angle at its tail from the tail's first outgoing half-edge to it
+    /// (summed in the same order as [`IntrinsicGeometry::corner_start`], so the same
+    /// value): a pseudo-source finds its arrival's direction without walking its fan.
+    corner_start: Vec<f64>,
     /// Width of the queue's distance buckets ([`BUCKET`] mean edges) and its inverse (0
     /// for a mesh without a usable edge length: one bucket, id order).
     bucket: f64,
@@ -496,6 +500,14 @@ impl<'a> GeodesicSolver<'a> {
                 }
             })
             .collect();
+        let mut corner_start = vec![0.0; mesh.n_halfedges()];
+        for v in mesh.vertices() {
+            let mut start = 0.0;
+            for g in mesh.outgoing(v) {
+                corner_start[g.idx()] = start;
+                start += geometry.corner_angle(g);
+            }
+        }
         let bucket = BUCKET * geometry.mean_edge_length();
         let (bucket, inv_bucket) = if bucket > 0.0 && bucket.is_finite() {
             (bucket, 1.0 / bucket)
@@ -507,6 +519,7 @@ impl<'a> GeodesicSolver<'a> {
             geometry,
             pseudo,
             frames,
+            corner_start,
             bucket,
             inv_bucket,
             heap: IndexedHeap::default(),
@@ -1167,8 +1180,11 @@ impl Run<'_, '_> {
                 }
             }
         }
-        // Ties often repeat a direction: merge overlapping arcs.
-        arcs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        // Ties often repeat a direction: merge overlapping arcs (one arrival's are in
+        // order already).
+        if vias.len() > 1 {
+            insertion_sort(arcs, |a, b| a.0 < b.0 || (a.0 == b.0 && a.1 < b.1));
+        }
         for &(a, b) in arcs.iter() {
             match merged.last_mut() {
                 Some(last) if a <= last.1 => last.1 = last.1.max(b),
@@ -1184,17 +1200,7 @@ impl Run<'_, '_> {
     fn incoming_angle(&self, v: u32, via: Via, win: &Window) -> Option<f64> {
         let mesh = self.solver.mesh;
         let geom = self.solver.geometry;
-        // Start angle of the corner of face f at v.
-        let corner_start = |f: FaceId| -> Option<(f64, HalfedgeId)> {
-            let mut start = 0.0;
-            for h in mesh.outgoing(VertexId(v)) {
-                if h.face() == f {
-                    return Some((start, h));
-                }
-                start += geom.corner_angle(h);
-            }
-            None
-        };
+        let start = |h: HalfedgeId| self.solver.corner_start[h.idx()];
         let angle =
             |e: [f64; 2], d: [f64; 2]| (e[0] * d[1] - e[1] * d[0]).atan2(e[0] * d[0] + e[1] * d[1]);
         match via {
@@ -1218,21 +1224,22 @@ impl Run<'_, '_> {
                 let h = HalfedgeId(w.he);
                 let len = self.solver.len(h);
                 let s = [w.sx, w.sy];
-                if mesh.opposite_vertex(h).0 == v {
+                // The corner of h's face at v starts at the half-edge leaving v in it.
+                if self.solver.opp(h) == v {
                     let c = self.solver.apex(h);
-                    let (start, _) = corner_start(h.face())?;
                     // From C: ccw from C -> A.
-                    return Some(start + angle([-c[0], -c[1]], [s[0] - c[0], s[1] - c[1]]));
+                    return Some(
+                        start(h.prev()) + angle([-c[0], -c[1]], [s[0] - c[0], s[1] - c[1]]),
+                    );
                 }
-                if mesh.tail(h).0 == v {
+                if self.solver.tail(h) == v {
                     // Arrives through the face across h, just clockwise of A -> B.
-                    let (start, _) = corner_start(h.face())?;
                     // -|sy|: a source exactly on the edge line (+0.0) must not flip to +π.
-                    return Some(start + (-s[1].abs()).atan2(s[0]));
+                    return Some(start(h) + (-s[1].abs()).atan2(s[0]));
                 }
-                if mesh.tip(h).0 == v {
-                    let (start, hb) = corner_start(h.face())?;
-                    let end = start + geom.corner_angle(hb);
+                if self.solver.tip(h) == v {
+                    let hb = h.next();
+                    let end = start(hb) + geom.corner_angle(hb);
                     return Some(end + s[1].abs().atan2(len - s[0]));
                 }
                 None
@@ -1576,23 +1583,24 @@ fn subtract(a: &[(f64, f64)], b: &[(f64, f64)], out: &mut Vec<(f64, f64)>) {
 /// mostly in order along it (the list holds them newest first), so an insertion sort over
 /// the reversed list does little work; a long batch goes to the library sort.
 fn sort_batch(batch: &mut [(f64, f64, u32)]) {
-    #[inline]
-    fn less(a: &(f64, f64, u32), b: &(f64, f64, u32)) -> bool {
-        a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
-    }
     if batch.len() > 48 {
         batch.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
         return;
     }
     batch.reverse();
-    for i in 1..batch.len() {
-        let x = batch[i];
+    insertion_sort(batch, |a, b| a.0 < b.0 || (a.0 == b.0 && a.1 < b.1));
+}
+
+/// Sorts a short or nearly sorted slice (the library sort's set-up costs more there).
+fn insertion_sort<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
+    for i in 1..v.len() {
+        let x = v[i];
         let mut j = i;
-        while j > 0 && less(&x, &batch[j - 1]) {
-            batch[j] = batch[j - 1];
+        while j > 0 && less(&x, &v[j - 1]) {
+            v[j] = v[j - 1];
             j -= 1;
         }
-        batch[j] = x;
+        v[j] = x;
     }
 }
 
@@ -1697,6 +1705,70 @@ fn compare_pair(a: &Window, b: &Window, ca: &mut Cover, cb: &mut Cover) {
             ca.push(cuts[i], cuts[i + 1]);
         } else if ma < mb && da[i] <= db[i] && da[i + 1] <= db[i + 1] {
             cb.push(cuts[i], cuts[i + 1]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subtract_keeps_the_parts_of_a_outside_b() {
+        let mut out = Vec::new();
+        subtract(
+            &[(0.0, 10.0), (20.0, 30.0)],
+            &[(2.0, 3.0), (9.0, 21.0)],
+            &mut out,
+        );
+        assert_eq!(out, vec![(0.0, 2.0), (3.0, 9.0), (21.0, 30.0)]);
+        subtract(&[(0.0, 1.0)], &[(-1.0, 2.0)], &mut out);
+        assert!(out.is_empty());
+        subtract(
+            &[(f64::NEG_INFINITY, f64::INFINITY)],
+            &[(0.0, 1.0), (2.0, 3.0)],
+            &mut out,
+        );
+        assert_eq!(
+            out,
+            vec![(f64::NEG_INFINITY, 0.0), (1.0, 2.0), (3.0, f64::INFINITY)]
+        );
+        subtract(&[(0.0, 1.0)], &[], &mut out);
+        assert_eq!(out, vec![(0.0, 1.0)]);
+    }
+
+    /// The bucketed order must give the distances of (nearly) exact distance order: one run
+    /// with the default buckets, one with buckets a millionth of a mean edge wide, on a
+    /// mesh with saddle vertices (the torus's inner ring) and many sources.
+    #[test]
+    fn bucketed_order_gives_the_distances_of_exact_order() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/torus.obj");
+        let (mesh, geom) = halfedge::io::read_path(&path).unwrap().to_mesh().unwrap();
+        let mut state = 0x1234_u64;
+        let sources: Vec<SurfacePoint> = (0..40)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let f = FaceId((state >> 33) as u32 % mesh.n_faces() as u32);
+                let (u, w) = ((state >> 11) as f64 / (1u64 << 53) as f64, 0.3);
+                SurfacePoint::new(&mesh, f, [u * (1.0 - w), (1.0 - u) * (1.0 - w), w]).unwrap()
+            })
+            .collect();
+        let mut solver = GeodesicSolver::new(&mesh, &geom);
+        assert!(solver.bucket > 0.0);
+        let coarse = solver.solve(&sources, &Options::default()).unwrap();
+        solver.bucket = 1e-6 * geom.mean_edge_length();
+        solver.inv_bucket = 1.0 / solver.bucket;
+        let fine = solver.solve(&sources, &Options::default()).unwrap();
+        assert!(fine.stats.pseudo_sources > 0, "no saddle vertex reached");
+        for v in mesh.vertices() {
+            let (a, b) = (coarse.distance(v), fine.distance(v));
+            assert!(
+                (a - b).abs() <= 1e-12 * b.max(geom.mean_edge_length()),
+                "vertex {v}: {a} bucketed, {b} exact order"
+            );
         }
     }
 }
