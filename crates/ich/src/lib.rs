@@ -54,7 +54,7 @@ mod queue;
 mod window;
 
 use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
-use queue::IndexedHeap;
+use queue::BucketQueue;
 use window::{Window, line_hit, to_frame_len};
 
 pub use query::{Candidate, FaceCandidates, GeodesicPath, LogQuery, PointQuery};
@@ -343,7 +343,7 @@ pub struct GeodesicSolver<'a> {
     /// for a mesh without a usable edge length: one bucket, id order).
     bucket: f64,
     inv_bucket: f64,
-    heap: IndexedHeap,
+    heap: BucketQueue,
     /// Per-vertex and per-half-edge state kept between runs, so a run that reaches k
     /// vertices resets only what it touched (O(k), not O(n)).
     scratch: Scratch,
@@ -522,7 +522,7 @@ impl<'a> GeodesicSolver<'a> {
             corner_start,
             bucket,
             inv_bucket,
-            heap: IndexedHeap::default(),
+            heap: BucketQueue::default(),
             scratch: Scratch::default(),
         }
     }
@@ -675,11 +675,8 @@ impl<'a> GeodesicSolver<'a> {
             if id < n_halfedges {
                 run.propagate_list(id);
             } else {
-                let v = id - n_halfedges;
-                // Queued whenever its distance falls, so this is its current one.
-                if run.solver.prio(run.distance[v as usize]) == prio {
-                    run.emit_pseudo_source(v);
-                }
+                // Queued once, and again whenever its distance falls or a tie comes late.
+                run.emit_pseudo_source(id - n_halfedges);
             }
         }
         Ok(run.finish(checked))

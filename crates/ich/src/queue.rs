@@ -1,14 +1,208 @@
-//! The propagation's priority queue: an indexed 4-ary min-heap with decrease-key.
+//! The propagation's priority queue: distance buckets, each swept in id order.
 //!
-//! Items are dense ids (half-edges, then vertices), each in the heap at most once: queuing
-//! an id already in it lowers its priority if the new one is smaller. A half-edge collects
-//! windows with ever smaller keys as they arrive, so a heap with one entry per id pops
-//! each batch once, where a heap of entries pops every stale key too (nine in ten on a
-//! scanned mesh). Priorities are small integers (the propagation's distance buckets), and
-//! equal priorities pop in id order, so runs are deterministic.
+//! Items are dense ids (half-edges, then vertices), each queued at most once under a
+//! bucket number: queuing an id already queued moves it to a smaller bucket, never to a
+//! larger one. A half-edge collects windows with ever smaller keys as they arrive, so one
+//! entry per id pops each batch once. Within a bucket, the least id pops first, so the
+//! per-id arrays are walked in memory order where exact distance order would jump from
+//! front to front, and a window's children, queued on neighbouring half-edges, mostly pop
+//! while their data is still in cache (a plain sweep that leaves ids queued behind it
+//! for a second pass pops fewer times but misses the cache more). The next
+//! [`RING`] buckets are bitsets (a bit per id, and a bit per nonzero word to skip empty
+//! stretches); later ones wait in an indexed heap. Runs are deterministic.
 
-/// Marks an id that is not in the heap.
+/// Marks an id that is not queued.
 const ABSENT: u32 = u32::MAX;
+
+/// Buckets held as bitsets: the current one and the next few (a window's key exceeds its
+/// parent's by at most an edge, under a bucket's width of four mean edges).
+const RING: u32 = 4;
+
+/// One bucket: a bit per id, a bit per nonzero word of those, and how many are set.
+#[derive(Debug, Default)]
+struct Bits {
+    words: Vec<u64>,
+    summary: Vec<u64>,
+    count: usize,
+}
+
+impl Bits {
+    fn sized(n: usize) -> Self {
+        let nw = n.div_ceil(64);
+        Bits {
+            words: vec![0; nw],
+            summary: vec![0; nw.div_ceil(64)],
+            count: 0,
+        }
+    }
+
+    #[inline]
+    fn set(&mut self, id: u32) {
+        let (w, b) = (id as usize / 64, id % 64);
+        if self.words[w] == 0 {
+            self.summary[w / 64] |= 1 << (w % 64);
+        }
+        self.words[w] |= 1 << b;
+        self.count += 1;
+    }
+
+    #[inline]
+    fn clear(&mut self, id: u32) {
+        let (w, b) = (id as usize / 64, id % 64);
+        self.words[w] &= !(1 << b);
+        if self.words[w] == 0 {
+            self.summary[w / 64] &= !(1 << (w % 64));
+        }
+        self.count -= 1;
+    }
+
+    /// The first id at or after `from` that is set, if any.
+    fn next_from(&self, from: usize) -> Option<u32> {
+        let w = from / 64;
+        if w >= self.words.len() {
+            return None;
+        }
+        let first = self.words[w] & (!0u64 << (from % 64));
+        if first != 0 {
+            return Some((w * 64 + first.trailing_zeros() as usize) as u32);
+        }
+        // The next nonzero word, from the summary.
+        let w1 = w + 1;
+        let mut s = w1 / 64;
+        if s >= self.summary.len() {
+            return None;
+        }
+        let mut bits = self.summary[s] & (!0u64 << (w1 % 64));
+        loop {
+            if bits != 0 {
+                let wi = s * 64 + bits.trailing_zeros() as usize;
+                return Some((wi * 64 + self.words[wi].trailing_zeros() as usize) as u32);
+            }
+            s += 1;
+            if s >= self.summary.len() {
+                return None;
+            }
+            bits = self.summary[s];
+        }
+    }
+}
+
+/// The propagation's queue: buckets `base .. base + RING` as bitsets, later ones in a
+/// heap. Pops return the bucket an id was queued under (below `base` for one queued
+/// late, which joins the current bucket) and the id, the least id of the least bucket.
+#[derive(Debug, Default)]
+pub(crate) struct BucketQueue {
+    /// Per id, the bucket it is queued under, or [`ABSENT`].
+    slot: Vec<u32>,
+    ring: Vec<Bits>,
+    base: u32,
+    /// No id below this is queued in bucket `base`.
+    low: usize,
+    far: IndexedHeap,
+    len: usize,
+}
+
+impl BucketQueue {
+    /// Empties the queue and makes room for ids `0..n`: O(queued ids) after a run on the
+    /// same mesh.
+    pub fn reset(&mut self, n: usize) {
+        if self.slot.len() != n {
+            *self = BucketQueue {
+                slot: vec![ABSENT; n],
+                ring: (0..RING).map(|_| Bits::sized(n)).collect(),
+                ..BucketQueue::default()
+            };
+            self.far.reset(n);
+            return;
+        }
+        for bits in &mut self.ring {
+            let mut from = 0;
+            while let Some(id) = bits.next_from(from) {
+                bits.clear(id);
+                self.slot[id as usize] = ABSENT;
+                from = id as usize + 1;
+            }
+        }
+        while let Some((_, id)) = self.far.pop() {
+            self.slot[id as usize] = ABSENT;
+        }
+        self.base = 0;
+        self.low = 0;
+        self.len = 0;
+    }
+
+    /// The ring bucket that holds bucket `b` (`b < base + RING`; one below `base` waits
+    /// in the current bucket).
+    #[inline]
+    fn ring_of(&self, b: u32) -> usize {
+        (b.max(self.base) % RING) as usize
+    }
+
+    /// Queues `id` under bucket `b`, or moves it there from a larger bucket.
+    #[inline]
+    pub fn push_or_decrease(&mut self, id: u32, b: u32) {
+        let cur = self.slot[id as usize];
+        if cur != ABSENT {
+            if cur <= b {
+                return;
+            }
+            if cur >= self.base + RING {
+                self.far.remove(id);
+            } else {
+                let r = self.ring_of(cur);
+                self.ring[r].clear(id);
+            }
+        } else {
+            self.len += 1;
+        }
+        self.slot[id as usize] = b;
+        if b >= self.base.saturating_add(RING) {
+            self.far.push_or_decrease(id, b);
+        } else {
+            if b <= self.base {
+                self.low = self.low.min(id as usize);
+            }
+            let r = self.ring_of(b);
+            self.ring[r].set(id);
+        }
+    }
+
+    /// Removes and returns the least id of the least bucket.
+    pub fn pop(&mut self) -> Option<(u32, u32)> {
+        if self.len == 0 {
+            return None;
+        }
+        loop {
+            let r = (self.base % RING) as usize;
+            if self.ring[r].count > 0 {
+                let bits = &mut self.ring[r];
+                // No id below `low` is set in this bucket, so this is its least.
+                let id = bits.next_from(self.low)?;
+                bits.clear(id);
+                self.low = id as usize + 1;
+                self.len -= 1;
+                let b = std::mem::replace(&mut self.slot[id as usize], ABSENT);
+                return Some((b, id));
+            }
+            // The current bucket is empty: move on (straight to the heap's least bucket
+            // when the ring is empty), taking in what the heap holds for the ring.
+            let ring_empty = self.ring.iter().all(|bits| bits.count == 0);
+            self.base = match (ring_empty, self.far.min_prio()) {
+                (true, Some(m)) => m,
+                _ => self.base + 1,
+            };
+            self.low = 0;
+            while let Some(m) = self.far.min_prio() {
+                if m >= self.base.saturating_add(RING) {
+                    break;
+                }
+                let (_, id) = self.far.pop()?;
+                let r = self.ring_of(m);
+                self.ring[r].set(id);
+            }
+        }
+    }
+}
 
 /// Branching factor: shallower than binary, and four children share a cache line.
 const D: usize = 4;
@@ -57,6 +251,56 @@ impl IndexedHeap {
             self.heap[p as usize] = e;
             self.sift_up(p as usize);
         }
+    }
+
+    /// The smallest priority queued.
+    pub fn min_prio(&self) -> Option<u32> {
+        self.heap.first().map(|&e| (e >> 32) as u32)
+    }
+
+    /// Takes `id` out of the heap if it is in it.
+    pub fn remove(&mut self, id: u32) {
+        let p = self.pos[id as usize];
+        if p == ABSENT {
+            return;
+        }
+        self.pos[id as usize] = ABSENT;
+        let Some(last) = self.heap.pop() else {
+            return;
+        };
+        let p = p as usize;
+        if p < self.heap.len() {
+            // `last` fills the hole: it may need to go up or down.
+            self.heap[p] = last;
+            self.sift_up(p);
+            let q = self.pos[id_of(last) as usize] as usize;
+            self.sift_down(q);
+        }
+    }
+
+    fn sift_down(&mut self, mut i: usize) {
+        let n = self.heap.len();
+        let item = self.heap[i];
+        loop {
+            let first = D * i + 1;
+            if first >= n {
+                break;
+            }
+            let mut best = first;
+            for c in first + 1..(first + D).min(n) {
+                if self.heap[c] < self.heap[best] {
+                    best = c;
+                }
+            }
+            if self.heap[best] >= item {
+                break;
+            }
+            self.heap[i] = self.heap[best];
+            self.pos[id_of(self.heap[i]) as usize] = i as u32;
+            i = best;
+        }
+        self.heap[i] = item;
+        self.pos[id_of(item) as usize] = i as u32;
     }
 
     /// Removes and returns the smallest `(priority, id)`.
@@ -116,6 +360,108 @@ impl IndexedHeap {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn buckets_pop_in_order_least_id_first_and_far_buckets_come_back() {
+        let mut q = BucketQueue::default();
+        q.reset(300);
+        for (id, b) in [
+            (200, 0),
+            (5, 0),
+            (70, 1),
+            (9, 1),
+            (250, 9),
+            (3, 100),
+            (130, 2),
+        ] {
+            q.push_or_decrease(id, b);
+        }
+        // Moving to a smaller bucket works (from the heap and within the ring), to a
+        // larger one is ignored.
+        q.push_or_decrease(250, 1);
+        q.push_or_decrease(3, 50);
+        q.push_or_decrease(5, 7);
+        let mut out = Vec::new();
+        while let Some(e) = q.pop() {
+            out.push(e);
+            if e.1 == 70 {
+                // Below the current bucket: it joins it, and is its least id now.
+                q.push_or_decrease(1, 0);
+            }
+        }
+        assert_eq!(
+            out,
+            vec![
+                (0, 5),
+                (0, 200),
+                (1, 9),
+                (1, 70),
+                (0, 1),
+                (1, 250),
+                (2, 130),
+                (50, 3)
+            ]
+        );
+        q.push_or_decrease(7, 3);
+        q.push_or_decrease(8, 1000);
+        q.reset(300);
+        assert_eq!(q.pop(), None);
+        q.push_or_decrease(7, 2);
+        assert_eq!(q.pop(), Some((2, 7)));
+        assert_eq!(q.pop(), None);
+    }
+
+    #[test]
+    fn random_buckets_pop_each_id_once_under_its_least_and_never_below_an_earlier() {
+        let mut q = BucketQueue::default();
+        q.reset(5000);
+        let mut state = 11u64;
+        let mut best = vec![u32::MAX; 5000];
+        for _ in 0..20000 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let id = (state >> 33) as u32 % 5000;
+            let b = (state >> 20) as u32 % 40;
+            q.push_or_decrease(id, b);
+            best[id as usize] = best[id as usize].min(b);
+        }
+        let mut last = 0;
+        let mut n = 0;
+        let mut seen = vec![false; 5000];
+        while let Some((b, id)) = q.pop() {
+            assert!(b >= last, "bucket {b} after {last}");
+            assert_eq!(b, best[id as usize]);
+            assert!(!seen[id as usize]);
+            seen[id as usize] = true;
+            last = b;
+            n += 1;
+        }
+        assert_eq!(n, best.iter().filter(|&&b| b != u32::MAX).count());
+    }
+
+    #[test]
+    fn heap_removal_keeps_the_heap_order() {
+        let mut q = IndexedHeap::default();
+        q.reset(100);
+        for id in 0..100u32 {
+            q.push_or_decrease(id, (id * 37) % 101);
+        }
+        for id in (0..100u32).step_by(3) {
+            q.remove(id);
+        }
+        q.remove(1000 % 100);
+        let mut out = Vec::new();
+        while let Some(e) = q.pop() {
+            out.push(e);
+        }
+        let mut want: Vec<(u32, u32)> = (0..100u32)
+            .filter(|id| id % 3 != 0 && *id != 0)
+            .map(|id| ((id * 37) % 101, id))
+            .collect();
+        want.sort();
+        assert_eq!(out, want);
+    }
 
     #[test]
     fn pops_by_priority_then_id_and_a_requeued_id_keeps_its_smallest_priority() {
