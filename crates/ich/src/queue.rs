@@ -361,11 +361,103 @@ impl IndexedHeap {
 mod tests {
     use super::*;
 
+    /// What the tests drive of either queue.
+    trait Queue: Default {
+        fn reset(&mut self, n: usize);
+        fn push_or_decrease(&mut self, id: u32, prio: u32);
+        fn pop(&mut self) -> Option<(u32, u32)>;
+    }
+
+    impl Queue for BucketQueue {
+        fn reset(&mut self, n: usize) {
+            BucketQueue::reset(self, n)
+        }
+        fn push_or_decrease(&mut self, id: u32, prio: u32) {
+            BucketQueue::push_or_decrease(self, id, prio)
+        }
+        fn pop(&mut self) -> Option<(u32, u32)> {
+            BucketQueue::pop(self)
+        }
+    }
+
+    impl Queue for IndexedHeap {
+        fn reset(&mut self, n: usize) {
+            IndexedHeap::reset(self, n)
+        }
+        fn push_or_decrease(&mut self, id: u32, prio: u32) {
+            IndexedHeap::push_or_decrease(self, id, prio)
+        }
+        fn pop(&mut self) -> Option<(u32, u32)> {
+            IndexedHeap::pop(self)
+        }
+    }
+
+    /// Queues `pushes` (id, priority) in order, then pops everything, queuing `requeue`
+    /// right after id `after` pops; returns the pops.
+    fn scripted<Q: Queue>(
+        q: &mut Q,
+        n: usize,
+        pushes: &[(u32, u32)],
+        after: u32,
+        requeue: (u32, u32),
+    ) -> Vec<(u32, u32)> {
+        q.reset(n);
+        for &(id, p) in pushes {
+            q.push_or_decrease(id, p);
+        }
+        let mut out = Vec::new();
+        while let Some(e) = q.pop() {
+            out.push(e);
+            if e.1 == after {
+                q.push_or_decrease(requeue.0, requeue.1);
+            }
+        }
+        out
+    }
+
+    /// Queues `count` random (id, priority) pairs, priorities below `prios` (few, so that
+    /// ties by id are exercised), then checks that the pops come sorted by (priority, id),
+    /// each queued id once, under its least priority.
+    fn random_pops_sorted_each_id_once_under_its_least<Q: Queue>(
+        n: usize,
+        count: usize,
+        prios: u32,
+        seed: u64,
+    ) {
+        let mut q = Q::default();
+        q.reset(n);
+        let mut state = seed;
+        let mut best = vec![u32::MAX; n];
+        for _ in 0..count {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let id = (state >> 33) as u32 % n as u32;
+            let prio = (state >> 20) as u32 % prios;
+            q.push_or_decrease(id, prio);
+            best[id as usize] = best[id as usize].min(prio);
+        }
+        let mut last = (0, 0);
+        let mut popped = 0;
+        let mut seen = vec![false; n];
+        while let Some(e) = q.pop() {
+            assert!(e >= last, "{e:?} after {last:?}");
+            assert_eq!(e.0, best[e.1 as usize]);
+            assert!(!seen[e.1 as usize], "{} popped twice", e.1);
+            seen[e.1 as usize] = true;
+            last = e;
+            popped += 1;
+        }
+        assert_eq!(popped, best.iter().filter(|&&b| b != u32::MAX).count());
+    }
+
     #[test]
     fn buckets_pop_in_order_least_id_first_and_far_buckets_come_back() {
         let mut q = BucketQueue::default();
-        q.reset(300);
-        for (id, b) in [
+        // Moving to a smaller bucket works (from the heap and within the ring), to a
+        // larger one is ignored; 1 queued below the current bucket (once 70 popped) joins
+        // it and is its least id then.
+        let pushes = [
             (200, 0),
             (5, 0),
             (70, 1),
@@ -373,35 +465,22 @@ mod tests {
             (250, 9),
             (3, 100),
             (130, 2),
-        ] {
-            q.push_or_decrease(id, b);
-        }
-        // Moving to a smaller bucket works (from the heap and within the ring), to a
-        // larger one is ignored.
-        q.push_or_decrease(250, 1);
-        q.push_or_decrease(3, 50);
-        q.push_or_decrease(5, 7);
-        let mut out = Vec::new();
-        while let Some(e) = q.pop() {
-            out.push(e);
-            if e.1 == 70 {
-                // Below the current bucket: it joins it, and is its least id now.
-                q.push_or_decrease(1, 0);
-            }
-        }
-        assert_eq!(
-            out,
-            vec![
-                (0, 5),
-                (0, 200),
-                (1, 9),
-                (1, 70),
-                (0, 1),
-                (1, 250),
-                (2, 130),
-                (50, 3)
-            ]
-        );
+            (250, 1),
+            (3, 50),
+            (5, 7),
+        ];
+        let out = scripted(&mut q, 300, &pushes, 70, (1, 0));
+        let want = [
+            (0, 5),
+            (0, 200),
+            (1, 9),
+            (1, 70),
+            (0, 1),
+            (1, 250),
+            (2, 130),
+            (50, 3),
+        ];
+        assert_eq!(out, want);
         q.push_or_decrease(7, 3);
         q.push_or_decrease(8, 1000);
         q.reset(300);
@@ -412,32 +491,8 @@ mod tests {
     }
 
     #[test]
-    fn random_buckets_pop_each_id_once_under_its_least_and_never_below_an_earlier() {
-        let mut q = BucketQueue::default();
-        q.reset(5000);
-        let mut state = 11u64;
-        let mut best = vec![u32::MAX; 5000];
-        for _ in 0..20000 {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let id = (state >> 33) as u32 % 5000;
-            let b = (state >> 20) as u32 % 40;
-            q.push_or_decrease(id, b);
-            best[id as usize] = best[id as usize].min(b);
-        }
-        let mut last = 0;
-        let mut n = 0;
-        let mut seen = vec![false; 5000];
-        while let Some((b, id)) = q.pop() {
-            assert!(b >= last, "bucket {b} after {last}");
-            assert_eq!(b, best[id as usize]);
-            assert!(!seen[id as usize]);
-            seen[id as usize] = true;
-            last = b;
-            n += 1;
-        }
-        assert_eq!(n, best.iter().filter(|&&b| b != u32::MAX).count());
+    fn random_buckets_pop_sorted_each_id_once_under_its_least() {
+        random_pops_sorted_each_id_once_under_its_least::<BucketQueue>(5000, 20000, 40, 11);
     }
 
     #[test]
@@ -466,8 +521,9 @@ mod tests {
     #[test]
     fn pops_by_priority_then_id_and_a_requeued_id_keeps_its_smallest_priority() {
         let mut q = IndexedHeap::default();
-        q.reset(10);
-        for (id, k) in [
+        // Lowering works, raising is ignored; an id popped before can be queued again
+        // (1, once 2 popped).
+        let pushes = [
             (3, 30),
             (1, 10),
             (2, 20),
@@ -475,33 +531,21 @@ mod tests {
             (9, 100),
             (5, 0),
             (6, 25),
-        ] {
-            q.push_or_decrease(id, k);
-        }
-        // Lowering works, raising is ignored.
-        q.push_or_decrease(9, 5);
-        q.push_or_decrease(5, 70);
-        let mut out = Vec::new();
-        while let Some(e) = q.pop() {
-            out.push(e);
-            if e.1 == 2 {
-                // An id popped before can be queued again.
-                q.push_or_decrease(1, 22);
-            }
-        }
-        assert_eq!(
-            out,
-            vec![
-                (0, 5),
-                (5, 9),
-                (10, 1),
-                (10, 4),
-                (20, 2),
-                (22, 1),
-                (25, 6),
-                (30, 3)
-            ]
-        );
+            (9, 5),
+            (5, 70),
+        ];
+        let out = scripted(&mut q, 10, &pushes, 2, (1, 22));
+        let want = [
+            (0, 5),
+            (5, 9),
+            (10, 1),
+            (10, 4),
+            (20, 2),
+            (22, 1),
+            (25, 6),
+            (30, 3),
+        ];
+        assert_eq!(out, want);
         // Reset clears whatever was left.
         q.push_or_decrease(7, 1);
         q.reset(10);
@@ -509,29 +553,7 @@ mod tests {
     }
 
     #[test]
-    fn random_priorities_pop_sorted_each_id_under_its_least() {
-        let mut q = IndexedHeap::default();
-        q.reset(1000);
-        let mut state = 7u64;
-        let mut best = vec![u32::MAX; 1000];
-        for _ in 0..5000 {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let id = (state >> 33) as u32 % 1000;
-            // Few distinct priorities, so that ties by id are exercised.
-            let prio = (state >> 20) as u32 % 64;
-            q.push_or_decrease(id, prio);
-            best[id as usize] = best[id as usize].min(prio);
-        }
-        let mut last = (0, 0);
-        let mut n = 0;
-        while let Some(e) = q.pop() {
-            assert!(e >= last, "{e:?} after {last:?}");
-            assert_eq!(e.0, best[e.1 as usize]);
-            last = e;
-            n += 1;
-        }
-        assert_eq!(n, best.iter().filter(|&&b| b != u32::MAX).count());
+    fn random_priorities_pop_sorted_each_id_once_under_its_least() {
+        random_pops_sorted_each_id_once_under_its_least::<IndexedHeap>(1000, 5000, 64, 7);
     }
 }
