@@ -527,7 +527,8 @@ impl<'a> GeodesicSolver<'a> {
         }
     }
 
-    /// The queue bucket of distance `key` (saturating: huge keys share the last bucket).
+    /// The queue bucket of distance `key` (saturating: huge keys share the queue's last
+    /// bucket; NaN goes to bucket 0, where it joins the current one).
     #[inline]
     fn prio(&self, key: f64) -> u32 {
         (key * self.inv_bucket) as u32

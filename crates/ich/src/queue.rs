@@ -14,8 +14,12 @@
 /// Marks an id that is not queued.
 const ABSENT: u32 = u32::MAX;
 
-/// Buckets held as bitsets: the current one and the next few (a window's key exceeds its
-/// parent's by at most an edge, under a bucket's width of four mean edges).
+/// The largest bucket: larger ones are queued under it.
+const LAST: u32 = u32::MAX - 1;
+
+/// Buckets held as bitsets: the current one and the next few (a window's key mostly
+/// exceeds its parent's by at most an edge, under a bucket's width of four mean edges;
+/// larger steps wait in the heap, which only costs time).
 const RING: u32 = 4;
 
 /// One bucket: a bit per id, a bit per nonzero word of those, and how many are set.
@@ -103,8 +107,8 @@ pub(crate) struct BucketQueue {
 }
 
 impl BucketQueue {
-    /// Empties the queue and makes room for ids `0..n`: O(queued ids) after a run on the
-    /// same mesh.
+    /// Empties the queue and makes room for ids `0..n`: O(queued ids + n / 1024) when `n`
+    /// is unchanged (the summary words are scanned), else a reallocation.
     pub fn reset(&mut self, n: usize) {
         if self.slot.len() != n {
             *self = BucketQueue {
@@ -138,15 +142,23 @@ impl BucketQueue {
         (b.max(self.base) % RING) as usize
     }
 
-    /// Queues `id` under bucket `b`, or moves it there from a larger bucket.
+    /// Whether bucket `b` lies beyond the ring (`base + RING` computed without overflow).
+    #[inline]
+    fn is_far(&self, b: u32) -> bool {
+        b as u64 >= self.base as u64 + RING as u64
+    }
+
+    /// Queues `id` under bucket `b`, or moves it there from a larger bucket. Buckets above
+    /// [`LAST`] share bucket `LAST` (`u32::MAX` marks an id that is not queued).
     #[inline]
     pub fn push_or_decrease(&mut self, id: u32, b: u32) {
+        let b = b.min(LAST);
         let cur = self.slot[id as usize];
         if cur != ABSENT {
             if cur <= b {
                 return;
             }
-            if cur >= self.base + RING {
+            if self.is_far(cur) {
                 self.far.remove(id);
             } else {
                 let r = self.ring_of(cur);
@@ -156,7 +168,7 @@ impl BucketQueue {
             self.len += 1;
         }
         self.slot[id as usize] = b;
-        if b >= self.base.saturating_add(RING) {
+        if self.is_far(b) {
             self.far.push_or_decrease(id, b);
         } else {
             if b <= self.base {
@@ -193,7 +205,7 @@ impl BucketQueue {
             };
             self.low = 0;
             while let Some(m) = self.far.min_prio() {
-                if m >= self.base.saturating_add(RING) {
+                if self.is_far(m) {
                     break;
                 }
                 let (_, id) = self.far.pop()?;
@@ -487,6 +499,91 @@ mod tests {
         assert_eq!(q.pop(), None);
         q.push_or_decrease(7, 2);
         assert_eq!(q.pop(), Some((2, 7)));
+        assert_eq!(q.pop(), None);
+    }
+
+    /// Interleaved pushes and pops against a model: queued ids in a sorted set by
+    /// (effective bucket, id), where an id queued below the bucket last popped takes that
+    /// bucket (it joins the current one), buckets above [`LAST`] are `LAST`, and a pop
+    /// returns the id's own bucket. Buckets below, near and far beyond the current one, and
+    /// (one run in four) at the very top of the range, `u32::MAX` included.
+    #[test]
+    fn interleaved_pushes_and_pops_match_a_sorted_set_model() {
+        use std::collections::BTreeSet;
+        for seed in 0..400u64 {
+            let n = [1usize, 63, 64, 65, 300, 4097][seed as usize % 6];
+            let top = seed % 4 == 0;
+            let mut q = BucketQueue::default();
+            q.reset(n);
+            let mut raw = vec![ABSENT; n];
+            let mut set = BTreeSet::new();
+            let mut cur = 0u32;
+            let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+            let mut next = move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                state
+            };
+            for _ in 0..4000 {
+                let r = next();
+                if r % 100 < 55 {
+                    let id = (next() % n as u64) as u32;
+                    let base = if top { u32::MAX - 12 } else { cur };
+                    let base = base.max(cur);
+                    let b = match next() % 10 {
+                        0 => base.saturating_sub((next() % 6) as u32),
+                        1..=5 => base.saturating_add((next() % 8) as u32),
+                        6 | 7 => base.saturating_add((next() % 200) as u32),
+                        _ => base.saturating_add((next() % (1 << 20)) as u32),
+                    };
+                    q.push_or_decrease(id, b);
+                    let b = b.min(LAST);
+                    let old = raw[id as usize];
+                    if old == ABSENT || b < old {
+                        if old != ABSENT {
+                            set.remove(&(old.max(cur), id));
+                        }
+                        raw[id as usize] = b;
+                        set.insert((b.max(cur), id));
+                    }
+                } else {
+                    let want = set.pop_first().map(|(e, id)| {
+                        cur = e;
+                        (std::mem::replace(&mut raw[id as usize], ABSENT), id)
+                    });
+                    assert_eq!(q.pop(), want, "seed {seed}");
+                }
+            }
+            while let Some((e, id)) = set.pop_first() {
+                cur = e;
+                let b = std::mem::replace(&mut raw[id as usize], ABSENT);
+                assert_eq!(q.pop(), Some((b, id)), "seed {seed}, draining");
+            }
+            assert_eq!(q.pop(), None);
+        }
+    }
+
+    #[test]
+    fn buckets_at_the_top_of_the_range_pop_and_a_lowered_one_is_not_counted_twice() {
+        let mut q = BucketQueue::default();
+        q.reset(4);
+        q.push_or_decrease(0, u32::MAX);
+        assert_eq!(q.pop(), Some((LAST, 0)));
+        assert_eq!(q.pop(), None);
+        q.push_or_decrease(0, u32::MAX);
+        q.push_or_decrease(0, 2);
+        assert_eq!(q.pop(), Some((2, 0)));
+        assert_eq!(q.pop(), None);
+        // The ring's end past u32::MAX: lowering within the ring there.
+        q.reset(4);
+        q.push_or_decrease(1, u32::MAX - 2);
+        assert_eq!(q.pop(), Some((u32::MAX - 2, 1)));
+        q.push_or_decrease(0, u32::MAX - 1);
+        q.push_or_decrease(0, u32::MAX - 2);
+        assert_eq!(q.pop(), Some((u32::MAX - 2, 0)));
+        q.push_or_decrease(3, u32::MAX - 1);
+        assert_eq!(q.pop(), Some((u32::MAX - 1, 3)));
         assert_eq!(q.pop(), None);
     }
 
