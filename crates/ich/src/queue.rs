@@ -555,8 +555,7 @@ mod tests {
                     assert_eq!(q.pop(), want, "seed {seed}");
                 }
             }
-            while let Some((e, id)) = set.pop_first() {
-                cur = e;
+            while let Some((_, id)) = set.pop_first() {
                 let b = std::mem::replace(&mut raw[id as usize], ABSENT);
                 assert_eq!(q.pop(), Some((b, id)), "seed {seed}, draining");
             }
