@@ -1104,12 +1104,7 @@ impl Run<'_, '_> {
         let mut merged = std::mem::take(&mut self.bufs.merged);
         vias.clear();
         vias.push((self.via[v as usize], self.arrival[v as usize]));
-        let mut t = self.bufs.tie_head[v as usize];
-        while t != NONE {
-            let (via, win, prev) = self.bufs.ties[t as usize];
-            vias.push((via, win));
-            t = prev;
-        }
+        self.push_ties(v, NONE, &mut vias);
         let all = self.open_arcs(v, &vias, &mut arcs, &mut merged);
         if emitted == NONE {
             self.stats.pseudo_sources += 1;
@@ -1118,22 +1113,12 @@ impl Run<'_, '_> {
             // What it emitted: the arcs of its ties below `emitted` (its arrival then
             // among them), taken from what is open now.
             vias.clear();
-            let mut t = self.bufs.tie_head[v as usize];
-            while t != NONE {
-                let (via, win, prev) = self.bufs.ties[t as usize];
-                if t < emitted {
-                    vias.push((via, win));
-                }
-                t = prev;
-            }
+            self.push_ties(v, emitted, &mut vias);
             let mut old = std::mem::take(&mut self.bufs.old);
             if !self.open_arcs(v, &vias, &mut arcs, &mut old) {
-                let open = if all {
-                    vec![(f64::NEG_INFINITY, f64::INFINITY)]
-                } else {
-                    std::mem::take(&mut merged)
-                };
-                subtract(&open, &old, &mut merged);
+                let now = std::mem::take(&mut merged);
+                let open: &[(f64, f64)] = if all { &FULL_CIRCLE } else { &now };
+                subtract(open, &old, &mut merged);
                 if !merged.is_empty() {
                     self.stats.pseudo_repeats += 1;
                     self.emit_from_vertex(v, d, k, v, Some(&merged));
@@ -1145,6 +1130,18 @@ impl Run<'_, '_> {
         self.bufs.vias = vias;
         self.bufs.arcs = arcs;
         self.bufs.merged = merged;
+    }
+
+    /// Appends `v`'s tied arrivals with an index below `below` in `ties` ([`NONE`]: all).
+    fn push_ties(&self, v: u32, below: u32, vias: &mut Vec<(Via, Window)>) {
+        let mut t = self.bufs.tie_head[v as usize];
+        while t != NONE {
+            let (via, win, prev) = self.bufs.ties[t as usize];
+            if t < below {
+                vias.push((via, win));
+            }
+            t = prev;
+        }
     }
 
     /// The directions around `v` that arrivals `vias` leave open to geodesics, merged and
@@ -1181,7 +1178,7 @@ impl Run<'_, '_> {
         // Ties often repeat a direction: merge overlapping arcs (one arrival's are in
         // order already).
         if vias.len() > 1 {
-            insertion_sort(arcs, |a, b| a.0 < b.0 || (a.0 == b.0 && a.1 < b.1));
+            insertion_sort(arcs, |a, b| interval_less((a.0, a.1), (b.0, b.1)));
         }
         for &(a, b) in arcs.iter() {
             match merged.last_mut() {
@@ -1204,18 +1201,16 @@ impl Run<'_, '_> {
         match via {
             Via::None | Via::Source(_) => None,
             Via::Vertex(u) => {
-                let mut start = 0.0;
                 let mut last = None;
                 for h in mesh.outgoing(VertexId(v)) {
                     if mesh.tip(h).0 == u {
-                        return Some(start);
+                        return Some(start(h));
                     }
-                    start += geom.corner_angle(h);
                     last = Some(h);
                 }
                 // The far end of a boundary fan's last edge.
                 last.filter(|&h| mesh.opposite_vertex(h).0 == u)
-                    .map(|_| start)
+                    .map(|h| start(h) + geom.corner_angle(h))
             }
             Via::Window(_) => {
                 let w = win;
@@ -1555,6 +1550,9 @@ impl Run<'_, '_> {
     }
 }
 
+/// Every direction around a vertex, as one arc.
+const FULL_CIRCLE: [(f64, f64); 1] = [(f64::NEG_INFINITY, f64::INFINITY)];
+
 /// The parts of `a` outside `b` (both sorted, disjoint interval lists), into `out`.
 fn subtract(a: &[(f64, f64)], b: &[(f64, f64)], out: &mut Vec<(f64, f64)>) {
     out.clear();
@@ -1586,7 +1584,13 @@ fn sort_batch(batch: &mut [(f64, f64, u32)]) {
         return;
     }
     batch.reverse();
-    insertion_sort(batch, |a, b| a.0 < b.0 || (a.0 == b.0 && a.1 < b.1));
+    insertion_sort(batch, |a, b| interval_less((a.0, a.1), (b.0, b.1)));
+}
+
+/// Intervals in order of start, then end.
+#[inline]
+fn interval_less(a: (f64, f64), b: (f64, f64)) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
 }
 
 /// Sorts a short or nearly sorted slice (the library sort's set-up costs more there).

@@ -290,20 +290,26 @@ impl IndexedHeap {
         }
     }
 
-    fn sift_down(&mut self, mut i: usize) {
+    /// The smallest of slot `i`'s children, if it has any.
+    #[inline]
+    fn min_child(&self, i: usize) -> Option<usize> {
         let n = self.heap.len();
+        let first = D * i + 1;
+        if first >= n {
+            return None;
+        }
+        let mut best = first;
+        for c in first + 1..(first + D).min(n) {
+            if self.heap[c] < self.heap[best] {
+                best = c;
+            }
+        }
+        Some(best)
+    }
+
+    fn sift_down(&mut self, mut i: usize) {
         let item = self.heap[i];
-        loop {
-            let first = D * i + 1;
-            if first >= n {
-                break;
-            }
-            let mut best = first;
-            for c in first + 1..(first + D).min(n) {
-                if self.heap[c] < self.heap[best] {
-                    best = c;
-                }
-            }
+        while let Some(best) = self.min_child(i) {
             if self.heap[best] >= item {
                 break;
             }
@@ -332,19 +338,8 @@ impl IndexedHeap {
     /// sifting `last` down from the root. The result is the same heap order (entries are
     /// distinct integers).
     fn fill_hole(&mut self, last: u64) {
-        let n = self.heap.len();
         let mut i = 0;
-        loop {
-            let first = D * i + 1;
-            if first >= n {
-                break;
-            }
-            let mut best = first;
-            for c in first + 1..(first + D).min(n) {
-                if self.heap[c] < self.heap[best] {
-                    best = c;
-                }
-            }
+        while let Some(best) = self.min_child(i) {
             self.heap[i] = self.heap[best];
             self.pos[id_of(self.heap[i]) as usize] = i as u32;
             i = best;
