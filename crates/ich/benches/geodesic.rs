@@ -2,8 +2,10 @@
 //! benchmark says so and measures nothing):
 //! - single source (vertex 0) to all vertices, distances only, on the meshes of
 //!   ../shared/ANCHORS.md's table;
-//! - nearest of 1000 random vertex sources on horse;
-//! - how multi-source time scales with the number of sources on turbineblade.
+//! - nearest of 1000 random vertex sources on horse, split in two parts (the default,
+//!   `Options::parts`) and in one run (`_one_part`, one thread);
+//! - how multi-source time scales with the number of sources on turbineblade (default
+//!   split; 1000 sources also in one run).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use halfedge::io::read_path;
@@ -76,6 +78,13 @@ fn multi_source(c: &mut Criterion) {
         g.bench_function("horse_1000", |b| {
             b.iter(|| black_box(solver.solve(&sources, &Options::default()).expect("solves")))
         });
+        let one = Options {
+            parts: 1,
+            ..Options::default()
+        };
+        g.bench_function("horse_1000_one_part", |b| {
+            b.iter(|| black_box(solver.solve(&sources, &one).expect("solves")))
+        });
     }
     if let Some((mesh, geom)) = load("turbineblade") {
         let mut solver = GeodesicSolver::new(&mesh, &geom);
@@ -85,6 +94,14 @@ fn multi_source(c: &mut Criterion) {
                 b.iter(|| black_box(solver.solve(s, &Options::default()).expect("solves")))
             });
         }
+        let sources = random_vertices(&mesh, 1000);
+        let one = Options {
+            parts: 1,
+            ..Options::default()
+        };
+        g.bench_function("turbineblade_1000_one_part", |b| {
+            b.iter(|| black_box(solver.solve(&sources, &one).expect("solves")))
+        });
     }
     g.finish();
 }

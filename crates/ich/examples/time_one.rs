@@ -1,6 +1,6 @@
 //! Times one propagation: `time_one MESH VERTEX` (single source) or
-//! `time_one MESH rN` (N random vertex sources, the bench's generator), and prints the
-//! window counters.
+//! `time_one MESH rN` (N random vertex sources, the bench's generator), optionally `keep`
+//! (keep windows) and `pN` (split into N parts), and prints the window counters.
 use halfedge::{Mesh, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
 
@@ -28,10 +28,16 @@ fn main() {
         Some(n) => random_vertices(&mesh, n.parse().unwrap()),
         None => vec![SurfacePoint::at_vertex(&mesh, VertexId(args[2].parse().unwrap())).unwrap()],
     };
-    let keep = args.get(3).is_some_and(|a| a == "keep");
+    let keep = args[3..].iter().any(|a| a == "keep");
+    // `pN`: split into N parts (default: as `Options::parts` = 0 picks).
+    let parts = args[3..]
+        .iter()
+        .find_map(|a| a.strip_prefix('p').and_then(|n| n.parse().ok()))
+        .unwrap_or(0);
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let options = Options {
         keep_windows: keep,
+        parts,
         ..Options::default()
     };
     let mut best = f64::INFINITY;

@@ -31,6 +31,14 @@
 //! windows are kept, the slots of propagated windows are reused, so the live set stays
 //! small.
 //!
+//! Parallelism: a run with many sources is split ([`Options::parts`]; two parts by
+//! default from [`AUTO_SPLIT_SOURCES`] sources on, when no windows are kept): the sources
+//! are grouped into bands across the surface, each group propagates as one rayon task,
+//! every vertex starting from an edge-path upper bound of its distance to all sources (a
+//! real path length, so the filter stays exact and a group's windows stop where another
+//! group's sources are nearer), and each vertex takes the nearest answer. The result
+//! depends on the number of parts, never on the number of threads.
+//!
 //! ```
 //! use halfedge::{TriangleSoup, SurfacePoint, VertexId};
 //! use ich::{GeodesicSolver, Options};
@@ -51,6 +59,7 @@
 mod angles;
 mod query;
 mod queue;
+mod split;
 mod window;
 
 use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
@@ -141,7 +150,25 @@ pub struct Options {
     /// `keep_windows`, point queries on them are then exact). Combined with `targets`:
     /// both must be met.
     pub target_faces: Vec<FaceId>,
+    /// Into how many parts a run is split, each propagated as a task of rayon's pool
+    /// (see [`GeodesicSolver::solve`]): 0 (the default) splits into [`AUTO_PARTS`] from
+    /// [`AUTO_SPLIT_SOURCES`] sources on, 1 runs unsplit; at most one part per source and
+    /// [`MAX_PARTS`] in all (each part holds its own O(n) arrays). A run that keeps windows or stops at targets is never
+    /// split. Exact either way; the result depends on the number of parts, never on the
+    /// number of threads.
+    pub parts: usize,
 }
+
+/// Parts that [`Options::parts`] = 0 splits a run into: measured best on two cores
+/// (docs/BENCHMARKS.md); more parts on more cores are for the caller to ask.
+pub const AUTO_PARTS: usize = 2;
+
+/// Most parts a run is split into, whatever [`Options::parts`] asks.
+pub const MAX_PARTS: usize = 32;
+
+/// Sources from which [`Options::parts`] = 0 splits a run: with fewer, parts rarely get
+/// regions of equal size, and the bound pass is paid for little.
+pub const AUTO_SPLIT_SOURCES: usize = 8;
 
 impl Default for Options {
     fn default() -> Self {
@@ -150,6 +177,7 @@ impl Default for Options {
             max_distance: f64::INFINITY,
             targets: Vec::new(),
             target_faces: Vec::new(),
+            parts: 0,
         }
     }
 }
@@ -243,6 +271,47 @@ pub(crate) enum Via {
 }
 
 impl DistanceField {
+    /// The field of a split run: per vertex, the nearest of the parts' answers (the
+    /// lower source index on a tie), their counters summed; no windows.
+    fn nearest_of(mesh: &Mesh, sources: Vec<SurfacePoint>, parts: Vec<DistanceField>) -> Self {
+        let n = mesh.n_vertices();
+        let mut distance = vec![f64::INFINITY; n];
+        let mut source = vec![NONE; n];
+        let mut stats = Stats::default();
+        for part in &parts {
+            for (v, (d, s)) in distance.iter_mut().zip(source.iter_mut()).enumerate() {
+                let (pd, ps) = (part.dist(v as u32), part.src(v as u32));
+                if ps != NONE && (pd < *d || (pd == *d && ps < *s)) {
+                    *d = pd;
+                    *s = ps;
+                }
+            }
+            let t = part.stats;
+            stats.windows_created += t.windows_created;
+            stats.windows_propagated += t.windows_propagated;
+            stats.pseudo_sources += t.pseudo_sources;
+            stats.pseudo_windows += t.pseudo_windows;
+            stats.pseudo_repeats += t.pseudo_repeats;
+        }
+        DistanceField {
+            slots: Slots::default(),
+            n_vertices: n,
+            distance,
+            source,
+            dense: std::sync::OnceLock::new(),
+            face_sources: query::face_sources(mesh, &sources),
+            sources,
+            windows: Vec::new(),
+            face_slots: Slots::default(),
+            face_start: Vec::new(),
+            face_windows: Vec::new(),
+            vertex_via: Vec::new(),
+            kept: false,
+            angles: angles::Angles::default(),
+            stats,
+        }
+    }
+
     /// Exact geodesic distance from `v` to its nearest source; infinite if unreached.
     #[inline]
     pub fn distance(&self, v: VertexId) -> f64 {
@@ -327,6 +396,22 @@ enum Event {
 /// run starts from a clean state, so reuse gives the same result as a fresh solver.
 #[derive(Debug)]
 pub struct GeodesicSolver<'a> {
+    core: Core<'a>,
+    /// One queue and set of working arrays per part of a split run (the first serves an
+    /// unsplit one), kept between runs.
+    work: Vec<Work>,
+}
+
+/// A part's queue and working arrays.
+#[derive(Debug, Default)]
+struct Work {
+    heap: BucketQueue,
+    scratch: Scratch,
+}
+
+/// What every run reads of the mesh (shared by the parts of a split run).
+#[derive(Debug)]
+struct Core<'a> {
     mesh: &'a Mesh,
     geometry: &'a IntrinsicGeometry,
     /// Vertices around which geodesics can bend.
@@ -343,10 +428,8 @@ pub struct GeodesicSolver<'a> {
     /// for a mesh without a usable edge length: one bucket, id order).
     bucket: f64,
     inv_bucket: f64,
-    heap: BucketQueue,
-    /// Per-vertex and per-half-edge state kept between runs, so a run that reaches k
-    /// vertices resets only what it touched (O(k), not O(n)).
-    scratch: Scratch,
+    /// The vertex graph, for splitting runs (built on the first split run).
+    adjacency: std::sync::OnceLock<split::Adjacency>,
 }
 
 /// A half-edge as the propagation sees it.
@@ -515,16 +598,121 @@ impl<'a> GeodesicSolver<'a> {
             (0.0, 0.0)
         };
         GeodesicSolver {
-            mesh,
-            geometry,
-            pseudo,
-            frames,
-            corner_start,
-            bucket,
-            inv_bucket,
-            heap: BucketQueue::default(),
-            scratch: Scratch::default(),
+            core: Core {
+                mesh,
+                geometry,
+                pseudo,
+                frames,
+                corner_start,
+                bucket,
+                inv_bucket,
+                adjacency: std::sync::OnceLock::new(),
+            },
+            work: Vec::new(),
         }
+    }
+
+    /// The mesh this solver works on.
+    pub fn mesh(&self) -> &'a Mesh {
+        self.core.mesh
+    }
+
+    /// Whether geodesics may bend at `v` (saddle, or boundary vertex with angle > π).
+    pub fn is_pseudo_source_vertex(&self, v: VertexId) -> bool {
+        self.core.pseudo[v.idx()]
+    }
+
+    /// Exact distances from all `sources` at once.
+    ///
+    /// With many sources the run is split ([`Options::parts`]): the sources are grouped
+    /// into compact parts, each part propagates on its own thread, every vertex starting
+    /// from an edge-path upper bound of its distance to *all* sources (so that a part's
+    /// windows stop where another part's sources are nearer), and each vertex takes the
+    /// nearest of the parts' answers. Exact either way; the result depends on the number of
+    /// parts, never on the number of threads.
+    ///
+    /// # Errors
+    /// [`Error::NoSources`], or [`Error::InvalidSource`] for a point outside the mesh or
+    /// with invalid barycentric coordinates.
+    pub fn solve(
+        &mut self,
+        sources: &[SurfacePoint],
+        options: &Options,
+    ) -> Result<DistanceField, Error> {
+        if sources.is_empty() {
+            return Err(Error::NoSources);
+        }
+        let mesh = self.core.mesh;
+        let mut checked = Vec::with_capacity(sources.len());
+        for (i, s) in sources.iter().enumerate() {
+            let p = SurfacePoint::new(mesh, s.face, s.bary).map_err(|e| Error::InvalidSource {
+                index: i,
+                reason: e.to_string(),
+            })?;
+            checked.push(p);
+        }
+        if options.max_distance.is_nan() || options.max_distance < 0.0 {
+            return Err(Error::InvalidOption {
+                reason: format!("max_distance {} (must be >= 0)", options.max_distance),
+            });
+        }
+        if let Some(f) = options
+            .target_faces
+            .iter()
+            .find(|f| f.idx() >= mesh.n_faces())
+        {
+            return Err(Error::InvalidTarget {
+                reason: format!("face {f} does not exist ({} faces)", mesh.n_faces()),
+            });
+        }
+        if let Some(v) = options
+            .targets
+            .iter()
+            .find(|v| v.idx() >= mesh.n_vertices())
+        {
+            return Err(Error::InvalidTarget {
+                reason: format!("vertex {v} does not exist ({} vertices)", mesh.n_vertices()),
+            });
+        }
+        let parts = self.parts_for(checked.len(), options);
+        if self.work.len() < parts {
+            self.work.resize_with(parts, Work::default);
+        }
+        if parts <= 1 {
+            let own: Vec<u32> = (0..checked.len() as u32).collect();
+            let field = run_part(&self.core, &mut self.work[0], &checked, &own, None, options);
+            return Ok(field);
+        }
+        let (bound, groups) =
+            split::split_sources(&self.core, &mut self.work[0].heap, &checked, parts);
+        let core = &self.core;
+        use rayon::prelude::*;
+        let fields: Vec<DistanceField> = self.work[..groups.len()]
+            .par_iter_mut()
+            .zip(groups.par_iter())
+            .map(|(work, own)| run_part(core, work, &checked, own, Some(&bound), options))
+            .collect();
+        Ok(DistanceField::nearest_of(mesh, checked, fields))
+    }
+
+    /// How many parts a run of `n_sources` sources is split into ([`Options::parts`]).
+    fn parts_for(&self, n_sources: usize, options: &Options) -> usize {
+        if options.keep_windows || !options.targets.is_empty() || !options.target_faces.is_empty() {
+            return 1;
+        }
+        let parts = match options.parts {
+            0 if n_sources >= AUTO_SPLIT_SOURCES => AUTO_PARTS,
+            0 => 1,
+            p => p,
+        };
+        parts.min(n_sources).clamp(1, MAX_PARTS)
+    }
+}
+
+impl Core<'_> {
+    /// The vertex graph ([`split::Adjacency`]), built on first use.
+    fn adjacency(&self) -> &split::Adjacency {
+        self.adjacency.get_or_init(|| split::Adjacency::build(self))
     }
 
     /// The queue bucket of distance `key` (saturating: huge keys share the queue's last
@@ -567,125 +755,96 @@ impl<'a> GeodesicSolver<'a> {
     fn opp(&self, h: HalfedgeId) -> u32 {
         self.frames[h.prev().idx()].tail
     }
+}
 
-    /// The mesh this solver works on.
-    pub fn mesh(&self) -> &'a Mesh {
-        self.mesh
+/// One propagation from the sources `own` (indices into `sources`, which every window
+/// and vertex carries), on `work`'s queue and arrays. With `bound` (an upper bound of every
+/// vertex's distance to all sources, from [`split::split_sources`]) vertices start at it
+/// with no source: windows that cannot beat it stop, and a vertex this part's sources do
+/// not bring below it stays unreached.
+fn run_part(
+    core: &Core<'_>,
+    work: &mut Work,
+    sources: &[SurfacePoint],
+    own: &[u32],
+    bound: Option<&[f64]>,
+    options: &Options,
+) -> DistanceField {
+    let mesh = core.mesh;
+    work.heap.reset(mesh.n_halfedges() + mesh.n_vertices());
+    work.scratch.prepare(mesh.n_vertices(), mesh.n_halfedges());
+    let sc = std::mem::take(&mut work.scratch);
+    let mut run = Run {
+        solver: core,
+        heap: &mut work.heap,
+        distance: sc.distance,
+        source: sc.source,
+        via: sc.via,
+        arrival: sc.arrival,
+        apex_he: sc.apex_he,
+        apex_q: sc.apex_q,
+        edge_head: sc.edge_head,
+        next_on_edge: sc.next_on_edge,
+        windows: sc.windows,
+        kept: Vec::new(),
+        stats: Stats::default(),
+        max_distance: options.max_distance,
+        keep: options.keep_windows,
+        free: sc.free,
+        bufs: sc.bufs,
+        touched_v: sc.touched_v,
+        touched_h: sc.touched_h,
+    };
+    if let Some(bound) = bound {
+        for (v, (d, &u)) in run.distance.iter_mut().zip(bound).enumerate() {
+            if u.is_finite() {
+                *d = u;
+                run.touched_v.push(v as u32);
+            }
+        }
     }
-
-    /// Whether geodesics may bend at `v` (saddle, or boundary vertex with angle > π).
-    pub fn is_pseudo_source_vertex(&self, v: VertexId) -> bool {
-        self.pseudo[v.idx()]
+    for &k in own {
+        run.seed(k, &sources[k as usize]);
     }
-
-    /// Exact distances from all `sources` at once.
-    ///
-    /// # Errors
-    /// [`Error::NoSources`], or [`Error::InvalidSource`] for a point outside the mesh or
-    /// with invalid barycentric coordinates.
-    pub fn solve(
-        &mut self,
-        sources: &[SurfacePoint],
-        options: &Options,
-    ) -> Result<DistanceField, Error> {
-        if sources.is_empty() {
-            return Err(Error::NoSources);
+    let mut remaining_targets: Vec<VertexId> = options.targets.clone();
+    let n_halfedges = mesh.n_halfedges() as u32;
+    while let Some((prio, id)) = run.heap.pop() {
+        // Every key still queued, or queued from now on, is at least this (a bucket
+        // below the popped one, so that rounding in the bucketing cannot matter).
+        let key = (prio as f64 - 1.0).max(0.0) * run.solver.bucket;
+        if key > run.max_distance {
+            break;
         }
-        let mesh = self.mesh;
-        let mut checked = Vec::with_capacity(sources.len());
-        for (i, s) in sources.iter().enumerate() {
-            let p = SurfacePoint::new(mesh, s.face, s.bary).map_err(|e| Error::InvalidSource {
-                index: i,
-                reason: e.to_string(),
-            })?;
-            checked.push(p);
-        }
-        if options.max_distance.is_nan() || options.max_distance < 0.0 {
-            return Err(Error::InvalidOption {
-                reason: format!("max_distance {} (must be >= 0)", options.max_distance),
+        if !remaining_targets.is_empty() || !options.target_faces.is_empty() {
+            remaining_targets.retain(|&t| run.distance[t.idx()] > key);
+            // A point of face f is within the longest edge of a corner, so nothing
+            // popped at or beyond max corner distance + longest edge can improve it.
+            let faces_done = options.target_faces.iter().all(|&f| {
+                let corners = mesh.face_vertices(f).map(|v| run.distance[v.idx()]);
+                let longest = (0..3)
+                    .map(|i| run.solver.geometry.halfedge_length(mesh, f.halfedge(i)))
+                    .fold(0.0, f64::max);
+                key >= corners.iter().copied().fold(0.0, f64::max) + longest
             });
-        }
-        if let Some(f) = options
-            .target_faces
-            .iter()
-            .find(|f| f.idx() >= mesh.n_faces())
-        {
-            return Err(Error::InvalidTarget {
-                reason: format!("face {f} does not exist ({} faces)", mesh.n_faces()),
-            });
-        }
-        if let Some(v) = options
-            .targets
-            .iter()
-            .find(|v| v.idx() >= mesh.n_vertices())
-        {
-            return Err(Error::InvalidTarget {
-                reason: format!("vertex {v} does not exist ({} vertices)", mesh.n_vertices()),
-            });
-        }
-        self.heap.reset(mesh.n_halfedges() + mesh.n_vertices());
-        self.scratch.prepare(mesh.n_vertices(), mesh.n_halfedges());
-        let sc = std::mem::take(&mut self.scratch);
-        let mut run = Run {
-            solver: self,
-            distance: sc.distance,
-            source: sc.source,
-            via: sc.via,
-            arrival: sc.arrival,
-            apex_he: sc.apex_he,
-            apex_q: sc.apex_q,
-            edge_head: sc.edge_head,
-            next_on_edge: sc.next_on_edge,
-            windows: sc.windows,
-            kept: Vec::new(),
-            stats: Stats::default(),
-            max_distance: options.max_distance,
-            keep: options.keep_windows,
-            free: sc.free,
-            bufs: sc.bufs,
-            touched_v: sc.touched_v,
-            touched_h: sc.touched_h,
-        };
-        for (k, p) in checked.iter().enumerate() {
-            run.seed(k as u32, p);
-        }
-        let mut remaining_targets: Vec<VertexId> = options.targets.clone();
-        let n_halfedges = mesh.n_halfedges() as u32;
-        while let Some((prio, id)) = run.solver.heap.pop() {
-            // Every key still queued, or queued from now on, is at least this (a bucket
-            // below the popped one, so that rounding in the bucketing cannot matter).
-            let key = (prio as f64 - 1.0).max(0.0) * run.solver.bucket;
-            if key > run.max_distance {
+            if remaining_targets.is_empty() && faces_done {
                 break;
             }
-            if !remaining_targets.is_empty() || !options.target_faces.is_empty() {
-                remaining_targets.retain(|&t| run.distance[t.idx()] > key);
-                // A point of face f is within the longest edge of a corner, so nothing
-                // popped at or beyond max corner distance + longest edge can improve it.
-                let faces_done = options.target_faces.iter().all(|&f| {
-                    let corners = mesh.face_vertices(f).map(|v| run.distance[v.idx()]);
-                    let longest = (0..3)
-                        .map(|i| run.solver.geometry.halfedge_length(mesh, f.halfedge(i)))
-                        .fold(0.0, f64::max);
-                    key >= corners.iter().copied().fold(0.0, f64::max) + longest
-                });
-                if remaining_targets.is_empty() && faces_done {
-                    break;
-                }
-            }
-            if id < n_halfedges {
-                run.propagate_list(id);
-            } else {
-                // Queued once, and again whenever its distance falls or a tie comes late.
-                run.emit_pseudo_source(id - n_halfedges);
-            }
         }
-        Ok(run.finish(checked))
+        if id < n_halfedges {
+            run.propagate_list(id);
+        } else {
+            // Queued once, and again whenever its distance falls or a tie comes late.
+            run.emit_pseudo_source(id - n_halfedges);
+        }
     }
+    let (field, scratch) = run.finish(sources.to_vec());
+    work.scratch = scratch;
+    field
 }
 
 struct Run<'s, 'a> {
-    solver: &'s mut GeodesicSolver<'a>,
+    solver: &'s Core<'a>,
+    heap: &'s mut BucketQueue,
     distance: Vec<f64>,
     source: Vec<u32>,
     via: Vec<Via>,
@@ -722,7 +881,7 @@ impl Run<'_, '_> {
             Event::Vertex(v) => self.solver.mesh.n_halfedges() as u32 + v,
         };
         let prio = self.solver.prio(key);
-        self.solver.heap.push_or_decrease(id, prio);
+        self.heap.push_or_decrease(id, prio);
     }
 
     /// Lowers `v`'s distance to `d` if that is shorter (reached through `via`; `win` is
@@ -733,7 +892,7 @@ impl Run<'_, '_> {
         if d < cur && d <= self.max_distance {
             if self.solver.pseudo[i] {
                 // Keep the replaced arrival if it ties: both directions bound the shadow.
-                if cur - d <= TIE * d {
+                if cur - d <= TIE * d && self.source[i] != NONE {
                     // (Saving what was emitted keeps the replaced arrival already.)
                     if !self.save_emitted(v) && !self.continues(&self.arrival[i], win) {
                         let (via, arrival) = (self.via[i], self.arrival[i]);
@@ -758,7 +917,12 @@ impl Run<'_, '_> {
             // A later arrival within `TIE` of the recorded one (not one beyond the radius
             // limit at a vertex nothing has reached: that is no tie, and the vertex is not
             // in this run's reset list).
-            if self.solver.pseudo[i] && cur.is_finite() && d >= cur && d - cur <= TIE * cur {
+            if self.solver.pseudo[i]
+                && cur.is_finite()
+                && d >= cur
+                && d - cur <= TIE * cur
+                && self.source[i] != NONE
+            {
                 let head = self.bufs.tie_head[i];
                 let repeats = self.continues(&self.arrival[i], win)
                     || (head != NONE && self.continues(&self.bufs.ties[head as usize].1, win));
@@ -941,7 +1105,7 @@ impl Run<'_, '_> {
         let mesh = self.solver.mesh;
         match p.location(mesh) {
             Location::Vertex(v) => {
-                if self.distance[v.idx()] == 0.0 {
+                if self.source[v.idx()] != NONE && self.distance[v.idx()] == 0.0 {
                     // Another source at the same vertex came first and wins the tie.
                     return;
                 }
@@ -1420,8 +1584,15 @@ impl Run<'_, '_> {
         });
     }
 
-    fn finish(mut self, sources: Vec<SurfacePoint>) -> DistanceField {
+    /// The field of this run, and its working arrays (to be reset by the next run).
+    fn finish(mut self, sources: Vec<SurfacePoint>) -> (DistanceField, Scratch) {
         let mesh = self.solver.mesh;
+        // Vertices left at their starting bound (a split run's part): not reached.
+        for &v in &self.touched_v {
+            if self.source[v as usize] == NONE {
+                self.distance[v as usize] = f64::INFINITY;
+            }
+        }
         let n = mesh.n_vertices();
         // Few vertices reached (a radius-limited run): store them sparsely, so the field
         // costs O(k), not O(n).
@@ -1531,7 +1702,7 @@ impl Run<'_, '_> {
             stats: self.stats,
         };
         // Hand the working arrays back for the next run (they are reset there).
-        self.solver.scratch = Scratch {
+        let scratch = Scratch {
             distance: self.distance,
             source: self.source,
             via: self.via,
@@ -1546,7 +1717,7 @@ impl Run<'_, '_> {
             touched_v: self.touched_v,
             touched_h: self.touched_h,
         };
-        field
+        (field, scratch)
     }
 }
 
@@ -1759,11 +1930,16 @@ mod tests {
             })
             .collect();
         let mut solver = GeodesicSolver::new(&mesh, &geom);
-        assert!(solver.bucket > 0.0);
-        let coarse = solver.solve(&sources, &Options::default()).unwrap();
-        solver.bucket = 1e-6 * geom.mean_edge_length();
-        solver.inv_bucket = 1.0 / solver.bucket;
-        let fine = solver.solve(&sources, &Options::default()).unwrap();
+        assert!(solver.core.bucket > 0.0);
+        // One run each (no split), so that only the order differs.
+        let one = Options {
+            parts: 1,
+            ..Options::default()
+        };
+        let coarse = solver.solve(&sources, &one).unwrap();
+        solver.core.bucket = 1e-6 * geom.mean_edge_length();
+        solver.core.inv_bucket = 1.0 / solver.core.bucket;
+        let fine = solver.solve(&sources, &one).unwrap();
         assert!(fine.stats.pseudo_sources > 0, "no saddle vertex reached");
         for v in mesh.vertices() {
             let (a, b) = (coarse.distance(v), fine.distance(v));

@@ -1,0 +1,218 @@
+//! Split runs ([`Options::parts`]): the same exact distances as one run, a nearest source
+//! that is truly nearest, and results that do not depend on the number of threads.
+
+use halfedge::io::read_path;
+use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, TriangleSoup, VertexId};
+use ich::{DistanceField, GeodesicSolver, Options};
+use std::path::Path;
+
+fn fixture(name: &str) -> (Mesh, IntrinsicGeometry) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name);
+    read_path(&path).unwrap().to_mesh().unwrap()
+}
+
+/// splitmix64.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn below(&mut self, n: usize) -> usize {
+        ((self.next() * n as f64) as usize).min(n - 1)
+    }
+}
+
+/// A mix of vertex, edge and face sources, with one vertex given twice (the copies may
+/// land in different parts).
+fn mixed_sources(mesh: &Mesh, count: usize, seed: u64) -> Vec<SurfacePoint> {
+    let mut rng = Rng(seed);
+    let mut out = Vec::new();
+    while out.len() < count {
+        let f = FaceId(rng.below(mesh.n_faces()) as u32);
+        let p = match out.len() % 3 {
+            0 => SurfacePoint::at_vertex(mesh, VertexId(rng.below(mesh.n_vertices()) as u32))
+                .unwrap(),
+            1 => SurfacePoint::on_edge(f.halfedge(rng.below(3)), 0.1 + 0.8 * rng.next()),
+            _ => {
+                let (a, b) = (rng.next() * 0.5, rng.next() * 0.5);
+                SurfacePoint::new(mesh, f, [1.0 - a - b, a, b]).unwrap()
+            }
+        };
+        out.push(p);
+    }
+    out.push(out[0]);
+    out
+}
+
+fn solve(mesh: &Mesh, geom: &IntrinsicGeometry, s: &[SurfacePoint], parts: usize) -> DistanceField {
+    let options = Options {
+        parts,
+        ..Options::default()
+    };
+    GeodesicSolver::new(mesh, geom).solve(s, &options).unwrap()
+}
+
+/// Split into 2, 3 and 7 parts against one run, on a torus (saddles), a mesh with a
+/// boundary and a reflex corner, and a sphere: every distance agrees to 1e-12, and where
+/// the nearest source differs, both sources are equally near (a tie), checked by solving
+/// from each alone.
+#[test]
+fn split_runs_give_the_distances_of_one_run_and_truly_nearest_sources() {
+    for (name, count) in [
+        ("torus.obj", 60),
+        ("l_shape.obj", 25),
+        ("icosphere.obj", 40),
+    ] {
+        let (mesh, geom) = fixture(name);
+        let edge = geom.mean_edge_length();
+        let sources = mixed_sources(&mesh, count, 7);
+        let one = solve(&mesh, &geom, &sources, 1);
+        assert_eq!(
+            one.stats.windows_created,
+            solve(&mesh, &geom, &sources, 1).stats.windows_created
+        );
+        for parts in [2, 3, 7] {
+            let split = solve(&mesh, &geom, &sources, parts);
+            let mut differ = Vec::new();
+            for v in mesh.vertices() {
+                let (a, b) = (split.distance(v), one.distance(v));
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.max(edge),
+                    "{name}, {parts} parts, vertex {v}: {a} split, {b} in one run"
+                );
+                let (sa, sb) = (split.nearest_source(v), one.nearest_source(v));
+                assert!(sa.is_some(), "{name}, {parts} parts: vertex {v} unreached");
+                if sa != sb {
+                    differ.push((v, sa.unwrap(), sb.unwrap()));
+                }
+            }
+            for (v, sa, sb) in differ {
+                let da = solve(&mesh, &geom, &[sources[sa]], 1).distance(v);
+                let db = solve(&mesh, &geom, &[sources[sb]], 1).distance(v);
+                assert!(
+                    (da - db).abs() <= 1e-9 * db.max(edge),
+                    "{name}, {parts} parts, vertex {v}: source {sa} at {da}, source {sb} at {db}"
+                );
+            }
+        }
+    }
+}
+
+/// The parts run as tasks of rayon's pool; one thread or two give the same field, bit for
+/// bit, and the same counters.
+#[test]
+fn split_runs_do_not_depend_on_the_number_of_threads() {
+    let (mesh, geom) = fixture("double_torus.obj");
+    let sources = mixed_sources(&mesh, 50, 11);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| solve(&mesh, &geom, &sources, 4))
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.stats, b.stats);
+    for v in mesh.vertices() {
+        assert_eq!(
+            a.distance(v).to_bits(),
+            b.distance(v).to_bits(),
+            "vertex {v}"
+        );
+        assert_eq!(a.nearest_source(v), b.nearest_source(v), "vertex {v}");
+    }
+}
+
+/// A split run on two components, the sources all on the first: the second stays
+/// unreached (infinite, no source), and a radius limit holds in every part.
+#[test]
+fn split_runs_leave_unreached_vertices_infinite_and_keep_the_radius() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/flat_grid.obj");
+    let soup = read_path(&path).unwrap();
+    let n = soup.n_vertices() as u32;
+    let mut coords = soup.coords.clone();
+    coords.extend(
+        soup.coords
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| if i % 3 == 2 { c + 5.0 } else { c }),
+    );
+    let mut faces = soup.faces.clone();
+    faces.extend(soup.faces.iter().map(|f| f.map(|v| v + n)));
+    let two = TriangleSoup {
+        dim: 3,
+        coords,
+        faces,
+        provenance: None,
+    };
+    let (mesh, geom) = two.to_mesh().unwrap();
+    let sources: Vec<SurfacePoint> = (0..n)
+        .step_by(7)
+        .map(|v| SurfacePoint::at_vertex(&mesh, VertexId(v)).unwrap())
+        .collect();
+    assert!(sources.len() >= ich::AUTO_SPLIT_SOURCES);
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let split = solver.solve(&sources, &Options::default()).unwrap();
+    let one = solver
+        .solve(
+            &sources,
+            &Options {
+                parts: 1,
+                ..Options::default()
+            },
+        )
+        .unwrap();
+    for v in 0..2 * n {
+        let v = VertexId(v);
+        assert_eq!(split.distance(v).is_finite(), v.0 < n, "vertex {v}");
+        assert_eq!(split.nearest_source(v).is_some(), v.0 < n, "vertex {v}");
+        assert!((split.distance(v) - one.distance(v)).abs() <= 1e-12 || v.0 >= n);
+    }
+    let radius = 0.5
+        * split
+            .distances()
+            .iter()
+            .copied()
+            .filter(|d| d.is_finite())
+            .fold(0.0, f64::max);
+    let options = Options {
+        max_distance: radius,
+        parts: 3,
+        ..Options::default()
+    };
+    let limited = solver.solve(&sources, &options).unwrap();
+    for v in mesh.vertices() {
+        let (d, full) = (limited.distance(v), split.distance(v));
+        if full <= radius * (1.0 - 1e-9) {
+            assert!(
+                (d - full).abs() <= 1e-12,
+                "vertex {v}: {d} limited, {full} full"
+            );
+        } else if full > radius * (1.0 + 1e-9) {
+            assert!(d.is_infinite(), "vertex {v} beyond the radius at {d}");
+        }
+    }
+    // Far more parts than allowed: capped, same distances.
+    let many = solver
+        .solve(
+            &sources,
+            &Options {
+                parts: usize::MAX,
+                ..Options::default()
+            },
+        )
+        .unwrap();
+    assert_eq!(many.distances().len(), split.distances().len());
+    for v in mesh.vertices() {
+        assert!(
+            (many.distance(v) - one.distance(v)).abs() <= 1e-12 || v.0 >= n,
+            "vertex {v}"
+        );
+    }
+}
