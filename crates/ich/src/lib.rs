@@ -407,6 +407,8 @@ pub struct GeodesicSolver<'a> {
 struct Work {
     heap: BucketQueue,
     scratch: Scratch,
+    /// The bound pass's buckets ([`split::split_sources`]), kept for their capacity.
+    buckets: Vec<Vec<u32>>,
 }
 
 /// What every run reads of the mesh (shared by the parts of a split run).
@@ -684,7 +686,7 @@ impl<'a> GeodesicSolver<'a> {
             return Ok(field);
         }
         let (bound, groups) =
-            split::split_sources(&self.core, &mut self.work[0].heap, &checked, parts);
+            split::split_sources(&self.core, &mut self.work[0].buckets, &checked, parts);
         let core = &self.core;
         use rayon::prelude::*;
         let fields: Vec<DistanceField> = self.work[..groups.len()]

@@ -1,9 +1,8 @@
 //! Splitting a many-source run into parts: an edge-path upper bound of every vertex's
 //! distance to all sources, and groups of sources whose regions are compact.
 
-use halfedge::{HalfedgeId, Location, Mesh, SurfacePoint};
+use halfedge::{Location, Mesh, SurfacePoint};
 
-use crate::queue::BucketQueue;
 use crate::{Core, NONE};
 
 /// Relative slack added to the edge-path bound: a window's distance and the sum of edge
@@ -12,47 +11,53 @@ use crate::{Core, NONE};
 /// distance came out above its bound would be lost.
 const BOUND_SLACK: f64 = 1e-9;
 
-/// Width of the bound pass's queue buckets, in mean edge lengths: within a bucket,
-/// vertices pop in index order and are queued again when a shorter path comes later
-/// (label correcting), which gives the same bounds as exact order.
+/// Width of the bound pass's buckets, in mean edge lengths.
 const BOUND_BUCKET: f64 = 0.5;
+
+/// Buckets of the bound pass at most: farther distances share the last one (still exact:
+/// the pass corrects labels in any order; only its speed depends on the order).
+const MAX_BOUND_BUCKETS: usize = 1 << 16;
 
 /// The edge-path distance of every vertex to its nearest source (through the source's
 /// face for an edge or face point, exactly), raised by [`BOUND_SLACK`] (infinite where no
-/// source reaches), and at most `parts` groups of source indices ([`group`]). `heap` is
-/// reset first and left empty.
+/// source reaches), and at most `parts` groups of source indices ([`group`]).
+///
+/// A label-correcting pass over distance buckets (Dial's buckets, [`BOUND_BUCKET`] wide):
+/// a vertex is queued again whenever its label falls, and a bucket is walked in the order
+/// it was filled; a stale entry (its vertex since lowered into another bucket) is skipped.
+/// `buckets` is scratch kept between runs (left empty).
 pub(crate) fn split_sources(
     core: &Core<'_>,
-    heap: &mut BucketQueue,
+    buckets: &mut Vec<Vec<u32>>,
     sources: &[SurfacePoint],
     parts: usize,
 ) -> (Vec<f64>, Vec<Vec<u32>>) {
     let mesh = core.mesh;
     let n = mesh.n_vertices();
-    // Vertex ids after the half-edges', as the propagation queues them (same queue size).
-    let nh = mesh.n_halfedges() as u32;
-    heap.reset(mesh.n_halfedges() + n);
-    let mut dist = vec![f64::INFINITY; n];
-    let mut label = vec![NONE; n];
+    // Label and distance side by side: one cache line per relaxation.
+    let mut lab = vec![(f64::INFINITY, NONE); n];
     let mean = core.geometry.mean_edge_length();
     let inv = if mean > 0.0 && mean.is_finite() {
         1.0 / (BOUND_BUCKET * mean)
     } else {
         0.0
     };
-    let relax =
-        |dist: &mut [f64], label: &mut [u32], heap: &mut BucketQueue, v: u32, d: f64, k: u32| {
-            let i = v as usize;
-            if d < dist[i] || (d == dist[i] && k < label[i]) {
-                dist[i] = d;
-                label[i] = k;
-                heap.push_or_decrease(nh + v, (d * inv) as u32);
+    let bucket_of = |d: f64| ((d * inv) as usize).min(MAX_BOUND_BUCKETS - 1);
+    let relax = |lab: &mut [(f64, u32)], buckets: &mut Vec<Vec<u32>>, v: u32, d: f64, k: u32| {
+        let e = &mut lab[v as usize];
+        if d < e.0 || (d == e.0 && k < e.1) {
+            *e = (d, k);
+            let b = bucket_of(d);
+            if buckets.len() <= b {
+                buckets.resize_with(b + 1, Vec::new);
             }
-        };
+            buckets[b].push(v);
+        }
+    };
     for (k, p) in sources.iter().enumerate() {
         let k = k as u32;
         match p.location(mesh) {
-            Location::Vertex(v) => relax(&mut dist, &mut label, heap, v.0, 0.0, k),
+            Location::Vertex(v) => relax(&mut lab, buckets, v.0, 0.0, k),
             _ => {
                 // The source's corners, in the layout `seed_in_face` uses.
                 let f = p.face;
@@ -63,25 +68,37 @@ pub(crate) fn split_sources(
                 let corners = [[0.0, 0.0], [l0, 0.0], c];
                 for (v, corner) in mesh.face_vertices(f).into_iter().zip(corners) {
                     let d = (q[0] - corner[0]).hypot(q[1] - corner[1]);
-                    relax(&mut dist, &mut label, heap, v.0, d, k);
+                    relax(&mut lab, buckets, v.0, d, k);
                 }
             }
         }
     }
     let adj = core.adjacency();
-    while let Some((_, id)) = heap.pop() {
-        let v = (id - nh) as usize;
-        let (d, k) = (dist[v], label[v]);
-        let range = adj.start[v] as usize..adj.start[v + 1] as usize;
-        for (&u, &l) in adj.nbr[range.clone()].iter().zip(&adj.len[range]) {
-            relax(&mut dist, &mut label, heap, u, d + l, k);
+    let mut b = 0;
+    while b < buckets.len() {
+        let mut i = 0;
+        while i < buckets[b].len() {
+            let v = buckets[b][i] as usize;
+            i += 1;
+            let (d, k) = lab[v];
+            if bucket_of(d) != b {
+                continue;
+            }
+            let range = adj.start[v] as usize..adj.start[v + 1] as usize;
+            for (&u, &l) in adj.nbr[range.clone()].iter().zip(&adj.len[range]) {
+                relax(&mut lab, buckets, u, d + l, k);
+            }
         }
+        buckets[b].clear();
+        b += 1;
     }
     let slack = BOUND_SLACK * mean;
-    for d in dist.iter_mut() {
-        *d += BOUND_SLACK * *d + slack;
-    }
-    (dist, group(mesh, &adj.rank, sources, &label, parts))
+    let bound = lab
+        .iter()
+        .map(|&(d, _)| d + BOUND_SLACK * d + slack)
+        .collect();
+    let label: Vec<u32> = lab.iter().map(|&(_, k)| k).collect();
+    (bound, group(mesh, &adj.rank, sources, &label, parts))
 }
 
 /// Groups the sources by where they lie along `rank` (a breadth-first order of the
@@ -136,34 +153,27 @@ pub(crate) struct Adjacency {
 }
 
 impl Adjacency {
-    /// Builds it from the propagation's half-edge frames (O(n)).
+    /// Builds it from the mesh's fans (O(n)): each vertex's neighbours in fan order, the
+    /// far end of a boundary fan's last edge included.
     pub(crate) fn build(core: &Core<'_>) -> Self {
-        let n = core.mesh.n_vertices();
-        let mut start = vec![0u32; n + 1];
-        let tip = |i: usize| core.frames[HalfedgeId(i as u32).next().idx()].tail;
-        for (i, fr) in core.frames.iter().enumerate() {
-            start[fr.tail as usize + 1] += 1;
-            if fr.twin == NONE {
-                start[tip(i) as usize + 1] += 1;
+        let mesh = core.mesh;
+        let n = mesh.n_vertices();
+        let mut start = Vec::with_capacity(n + 1);
+        let mut nbr = Vec::with_capacity(mesh.n_halfedges() + n / 8);
+        let mut len = Vec::with_capacity(mesh.n_halfedges() + n / 8);
+        start.push(0u32);
+        for v in mesh.vertices() {
+            for h in mesh.outgoing(v) {
+                let e = &core.frames[h.idx()];
+                nbr.push(core.frames[h.next().idx()].tail);
+                len.push(e.len);
+                let p = &core.frames[h.prev().idx()];
+                if p.twin == NONE {
+                    nbr.push(p.tail);
+                    len.push(p.len);
+                }
             }
-        }
-        for v in 0..n {
-            start[v + 1] += start[v];
-        }
-        let m = start[n] as usize;
-        let (mut nbr, mut len) = (vec![0u32; m], vec![0.0; m]);
-        let mut fill = start.clone();
-        let mut put = |a: u32, b: u32, l: f64| {
-            let at = fill[a as usize] as usize;
-            nbr[at] = b;
-            len[at] = l;
-            fill[a as usize] += 1;
-        };
-        for (i, fr) in core.frames.iter().enumerate() {
-            put(fr.tail, tip(i), fr.len);
-            if fr.twin == NONE {
-                put(tip(i), fr.tail, fr.len);
-            }
+            start.push(nbr.len() as u32);
         }
         let mut adj = Adjacency {
             start,
