@@ -25,6 +25,10 @@ pub(crate) struct Angles {
     /// (see [`crate::Slots`]); NaN at sources and unreached vertices.
     vertex: Vec<f64>,
     slots: crate::Slots,
+    /// In a merged split field ([`Angles::merge`]): per window that starts at a
+    /// pseudo-source vertex, that vertex's departure angle in the window's own part (the
+    /// merged `vertex` holds the angle of the part that won the vertex). Empty otherwise.
+    pseudo_root: Vec<f64>,
 }
 
 /// Wraps an angle to `(−π, π]`.
@@ -141,9 +145,45 @@ impl Ctx<'_> {
 }
 
 impl Angles {
+    /// The angles of a split run's parts merged: windows renumbered part after part (each
+    /// part's windows, angles and index offset), each vertex's angle from the part that
+    /// won it (`winner`, `u8::MAX`: none).
+    pub(crate) fn merge<'p>(
+        parts: impl Iterator<Item = (&'p Angles, &'p [Window], u32)>,
+        winner: &[u8],
+    ) -> Angles {
+        let parts: Vec<_> = parts.collect();
+        let mut merged = Angles::default();
+        for &(a, windows, off) in &parts {
+            merged.rel.extend_from_slice(&a.rel);
+            merged.root.extend(
+                a.root
+                    .iter()
+                    .map(|&r| if r == NONE { NONE } else { r + off }),
+            );
+            merged.pseudo_root.extend(windows.iter().map(|w| {
+                if w.parent == NONE && w.pseudo != NONE {
+                    a.vertex_at(w.pseudo)
+                } else {
+                    f64::NAN
+                }
+            }));
+        }
+        merged.vertex = winner
+            .iter()
+            .enumerate()
+            .map(|(v, &i)| match i {
+                u8::MAX => f64::NAN,
+                i => parts[i as usize].0.vertex_at(v as u32),
+            })
+            .collect();
+        merged
+    }
+
     /// Heap bytes held.
     pub(crate) fn memory_bytes(&self) -> usize {
         self.rel.capacity() * 8
+            + self.pseudo_root.capacity() * 8
             + self.root.capacity() * 4
             + self.vertex.capacity() * 8
             + self.slots.memory_bytes()
@@ -168,6 +208,7 @@ impl Angles {
             root,
             vertex: vec![f64::NAN; n_slots],
             slots,
+            pseudo_root: Vec::new(),
         };
         // Vertices in order of distance: a vertex's angle depends only on nearer vertices.
         let mut order: Vec<u32> = reached
@@ -296,6 +337,9 @@ impl Angles {
             let inside = wrap(a).max(0.0);
             return (start + inside) * geometry.angle_scale(mesh, v);
         }
-        self.vertex_at(rw.pseudo)
+        match self.pseudo_root.get(r as usize) {
+            Some(&a) => a,
+            None => self.vertex_at(rw.pseudo),
+        }
     }
 }

@@ -32,12 +32,14 @@
 //! small.
 //!
 //! Parallelism: a run with many sources is split ([`Options::parts`]; two parts by
-//! default from [`AUTO_SPLIT_SOURCES`] sources on, when no windows are kept): the sources
+//! default from [`AUTO_SPLIT_SOURCES`] sources on): the sources
 //! are grouped into bands across the surface, each group propagates as one rayon task,
 //! every vertex starting from an edge-path upper bound of its distance to all sources (a
 //! real path length, so the filter stays exact and a group's windows stop where another
-//! group's sources are nearer), and each vertex takes the nearest answer. The result
-//! depends on the number of parts, never on the number of threads.
+//! group's sources are nearer), and each vertex takes the nearest answer. With kept
+//! windows the field holds every group's windows, so point queries, paths and the log map
+//! answer as for one run. The result depends on the number of parts, never on the number
+//! of threads.
 //!
 //! ```
 //! use halfedge::{TriangleSoup, SurfacePoint, VertexId};
@@ -153,7 +155,7 @@ pub struct Options {
     /// Into how many parts a run is split, each propagated as a task of rayon's pool
     /// (see [`GeodesicSolver::solve`]): 0 (the default) splits into [`AUTO_PARTS`] from
     /// [`AUTO_SPLIT_SOURCES`] sources on, 1 runs unsplit; at most one part per source and
-    /// [`MAX_PARTS`] in all (each part holds its own O(n) arrays). A run that keeps windows or stops at targets is never
+    /// [`MAX_PARTS`] in all (each part holds its own O(n) arrays). A run that stops at targets is never
     /// split. Exact either way; the result depends on the number of parts, never on the
     /// number of threads.
     pub parts: usize,
@@ -272,18 +274,27 @@ pub(crate) enum Via {
 
 impl DistanceField {
     /// The field of a split run: per vertex, the nearest of the parts' answers (the
-    /// lower source index on a tie), their counters summed; no windows.
+    /// lower source index on a tie), their counters summed, and, when the parts kept
+    /// windows, all their windows (renumbered: part after part) with each vertex's path
+    /// and departure angle taken from the part that won it.
     fn nearest_of(mesh: &Mesh, sources: Vec<SurfacePoint>, parts: Vec<DistanceField>) -> Self {
         let n = mesh.n_vertices();
         let mut distance = vec![f64::INFINITY; n];
         let mut source = vec![NONE; n];
+        let mut winner = vec![u8::MAX; n];
         let mut stats = Stats::default();
-        for part in &parts {
-            for (v, (d, s)) in distance.iter_mut().zip(source.iter_mut()).enumerate() {
+        for (i, part) in parts.iter().enumerate() {
+            for (v, ((d, s), w)) in distance
+                .iter_mut()
+                .zip(source.iter_mut())
+                .zip(winner.iter_mut())
+                .enumerate()
+            {
                 let (pd, ps) = (part.dist(v as u32), part.src(v as u32));
                 if ps != NONE && (pd < *d || (pd == *d && ps < *s)) {
                     *d = pd;
                     *s = ps;
+                    *w = i as u8;
                 }
             }
             let t = part.stats;
@@ -293,7 +304,8 @@ impl DistanceField {
             stats.pseudo_windows += t.pseudo_windows;
             stats.pseudo_repeats += t.pseudo_repeats;
         }
-        DistanceField {
+        let kept = !parts.is_empty() && parts.iter().all(|p| p.kept);
+        let mut field = DistanceField {
             slots: Slots::default(),
             n_vertices: n,
             distance,
@@ -306,10 +318,58 @@ impl DistanceField {
             face_start: Vec::new(),
             face_windows: Vec::new(),
             vertex_via: Vec::new(),
-            kept: false,
+            kept,
             angles: angles::Angles::default(),
             stats,
+        };
+        if !kept {
+            return field;
         }
+        // Window indices of part i start at offset[i].
+        let mut offset = Vec::with_capacity(parts.len());
+        let mut total = 0u32;
+        for p in &parts {
+            offset.push(total);
+            total += p.windows.len() as u32;
+        }
+        let shift = |i: usize, wi: u32| if wi == NONE { NONE } else { wi + offset[i] };
+        field.vertex_via = (0..n)
+            .map(|v| match winner[v] {
+                u8::MAX => Via::None,
+                i => match parts[i as usize].via_of(v as u32) {
+                    Via::Window(wi) => Via::Window(shift(i as usize, wi)),
+                    via => via,
+                },
+            })
+            .collect();
+        let nf = mesh.n_faces();
+        let mut start = Vec::with_capacity(nf + 1);
+        let mut list = Vec::new();
+        start.push(0u32);
+        for f in mesh.faces() {
+            for (i, p) in parts.iter().enumerate() {
+                list.extend(p.windows_of(f).iter().map(|&wi| shift(i, wi)));
+            }
+            start.push(list.len() as u32);
+        }
+        field.face_start = start;
+        field.face_windows = list;
+        field.angles = angles::Angles::merge(
+            parts
+                .iter()
+                .zip(&offset)
+                .map(|(p, &o)| (&p.angles, &p.windows[..], o)),
+            &winner,
+        );
+        let mut windows = Vec::with_capacity(total as usize);
+        for (i, p) in parts.into_iter().enumerate() {
+            windows.extend(p.windows.into_iter().map(|mut w| {
+                w.parent = shift(i, w.parent);
+                w
+            }));
+        }
+        field.windows = windows;
+        field
     }
 
     /// Exact geodesic distance from `v` to its nearest source; infinite if unreached.
@@ -699,7 +759,7 @@ impl<'a> GeodesicSolver<'a> {
 
     /// How many parts a run of `n_sources` sources is split into ([`Options::parts`]).
     fn parts_for(&self, n_sources: usize, options: &Options) -> usize {
-        if options.keep_windows || !options.targets.is_empty() || !options.target_faces.is_empty() {
+        if !options.targets.is_empty() || !options.target_faces.is_empty() {
             return 1;
         }
         let parts = match options.parts {

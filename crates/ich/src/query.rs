@@ -553,7 +553,7 @@ impl DistanceField {
         if !self.kept || p.face.idx() >= mesh.n_faces() {
             return None;
         }
-        let (_, source, _, how) = self.best_at(mesh, geometry, p)?;
+        let (_, mut source, _, how) = self.best_at(mesh, geometry, p)?;
         let mut points = vec![*p];
         let mut step = Some(how);
         let mut guard = self.windows.len() + 2 * mesh.n_vertices() + 8;
@@ -562,6 +562,7 @@ impl DistanceField {
             step = match s {
                 Best::Source(k) => {
                     points.push(self.sources[k as usize]);
+                    source = k as usize;
                     None
                 }
                 Best::Vertex(v) => {
@@ -573,6 +574,7 @@ impl DistanceField {
                             if self.dist(v) > 0.0 {
                                 points.push(self.sources[k as usize]);
                             }
+                            source = k as usize;
                             None
                         }
                         Via::Vertex(u) => Some(Best::Vertex(u)),
@@ -592,7 +594,14 @@ impl DistanceField {
                             let xc = w.sees(at[0], at[1].max(0.0)).unwrap_or(at[0]);
                             if at[1] == 0.0 {
                                 // The vertex is an end of the window's own interval.
-                                self.parent_step(mesh, geometry, wi, at[0], &mut points)
+                                self.parent_step(
+                                    mesh,
+                                    geometry,
+                                    wi,
+                                    at[0],
+                                    &mut points,
+                                    &mut source,
+                                )
                             } else {
                                 Some(Best::Window(wi, xc))
                             }
@@ -605,7 +614,7 @@ impl DistanceField {
                     let len = geometry.halfedge_length(mesh, h);
                     let t = (xc / len).clamp(0.0, 1.0);
                     points.push(SurfacePoint::on_edge(h, t));
-                    self.parent_step(mesh, geometry, wi, xc, &mut points)
+                    self.parent_step(mesh, geometry, wi, xc, &mut points, &mut source)
                 }
             };
         }
@@ -628,7 +637,8 @@ impl DistanceField {
     }
 
     /// From the point at `x` on window `wi`'s edge, the next step back: into the parent
-    /// window, the pseudo-source vertex, or the source.
+    /// window, the pseudo-source vertex, or the source (then pushed, and its index put in
+    /// `source`).
     fn parent_step(
         &self,
         mesh: &Mesh,
@@ -636,6 +646,7 @@ impl DistanceField {
         wi: u32,
         x: f64,
         points: &mut Vec<SurfacePoint>,
+        source: &mut usize,
     ) -> Option<Best> {
         let w = &self.windows[wi as usize];
         if w.parent == NONE {
@@ -643,6 +654,7 @@ impl DistanceField {
                 return Some(Best::Vertex(w.pseudo));
             }
             points.push(self.sources[w.source as usize]);
+            *source = w.source as usize;
             return None;
         }
         let pw = &self.windows[w.parent as usize];

@@ -216,3 +216,107 @@ fn split_runs_leave_unreached_vertices_infinite_and_keep_the_radius() {
         );
     }
 }
+
+/// A random point of a random face.
+fn point(mesh: &Mesh, rng: &mut Rng) -> SurfacePoint {
+    let f = FaceId(rng.below(mesh.n_faces()) as u32);
+    let (a, b) = (rng.next(), rng.next());
+    let (a, b) = if a + b > 1.0 {
+        (1.0 - a, 1.0 - b)
+    } else {
+        (a, b)
+    };
+    SurfacePoint::new(mesh, f, [1.0 - a - b, a, b]).unwrap()
+}
+
+/// With kept windows, a split field answers like one run at random surface points: the
+/// same distance (1e-12), a nearest source that one run's candidates put at the same
+/// distance, the same log map where the nearest source is the same, a path as long as
+/// the distance that ends at the source it names, and the same candidate distance of
+/// that source; on a torus (saddles), the L-shape (boundary, reflex corner) and a sphere.
+#[test]
+fn split_runs_with_kept_windows_answer_queries_paths_and_logs_as_one_run() {
+    for (name, count) in [
+        ("torus.obj", 60),
+        ("l_shape.obj", 25),
+        ("icosphere.obj", 40),
+    ] {
+        let (mesh, geom) = fixture(name);
+        let edge = geom.mean_edge_length();
+        let sources = mixed_sources(&mesh, count, 5);
+        let keep = |parts| Options {
+            keep_windows: true,
+            parts,
+            ..Options::default()
+        };
+        let mut solver = GeodesicSolver::new(&mesh, &geom);
+        let one = solver.solve(&sources, &keep(1)).unwrap();
+        let split = solver.solve(&sources, &keep(3)).unwrap();
+        assert!(split.has_windows());
+        let mut rng = Rng(99);
+        let (mut same, mut cands) = (0, Vec::new());
+        for _ in 0..400 {
+            let p = point(&mesh, &mut rng);
+            let (a, b) = (
+                split.query(&mesh, &geom, &p).unwrap(),
+                one.query(&mesh, &geom, &p).unwrap(),
+            );
+            let tol = 1e-12 * b.distance.max(edge);
+            assert!(
+                (a.distance - b.distance).abs() <= tol,
+                "{name} at {p:?}: {a:?} split, {b:?} one run"
+            );
+            one.candidates(&mesh, &geom, &p, &mut cands);
+            let offer = cands
+                .iter()
+                .find(|c| c.source == a.source)
+                .map(|c| c.distance);
+            assert!(
+                offer.is_some_and(|d| (d - a.distance).abs() <= 1e-9 * b.distance.max(edge)),
+                "{name} at {p:?}: split names source {}, one run offers {offer:?} for it",
+                a.source
+            );
+            if a.source == b.source {
+                same += 1;
+                let (la, lb) = (
+                    split.log(&mesh, &geom, &p).unwrap().vector(),
+                    one.log(&mesh, &geom, &p).unwrap().vector(),
+                );
+                let gap = (la[0] - lb[0]).hypot(la[1] - lb[1]);
+                assert!(
+                    gap <= 1e-9 * b.distance.max(edge),
+                    "{name} at {p:?}: log {la:?} split, {lb:?} one run"
+                );
+                let (ca, cb) = (
+                    split.log_from(&mesh, &geom, &p, a.source).unwrap().vector(),
+                    one.log_from(&mesh, &geom, &p, a.source).unwrap().vector(),
+                );
+                assert!((ca[0] - cb[0]).hypot(ca[1] - cb[1]) <= 1e-9 * b.distance.max(edge));
+            }
+            let path = split.path(&mesh, &geom, &p).unwrap();
+            assert!(
+                (path.length - a.distance).abs() <= 1e-9 * a.distance.max(edge),
+                "{name} at {p:?}: path {} long, distance {}",
+                path.length,
+                a.distance
+            );
+            let end = path.points.last().unwrap();
+            let want = &sources[path.source];
+            let at_source = match (end.as_vertex(&mesh), want.as_vertex(&mesh)) {
+                (Some(a), Some(b)) => a == b,
+                _ => {
+                    end.face == want.face
+                        && (0..3).all(|i| (end.bary[i] - want.bary[i]).abs() <= 1e-12)
+                }
+            };
+            assert!(
+                at_source,
+                "{name} at {p:?}: path ends at {end:?}, not at its source {want:?}"
+            );
+        }
+        assert!(
+            same > 300,
+            "{name}: only {same} of 400 points with the same nearest source"
+        );
+    }
+}
