@@ -1,44 +1,14 @@
 //! Exactness on analytic cases built from the committed fixtures (flat, cylinder, cone),
 //! multi-source labelling, point queries, unreachable components and solver reuse.
 
-use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, TriangleSoup, VertexId};
-use ich::{GeodesicSolver, Options};
-use std::path::Path;
+mod common;
 
-fn fixture(name: &str) -> (TriangleSoup, Mesh, IntrinsicGeometry) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name);
-    let soup = read_path(&path).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
-    (soup, mesh, geom)
-}
+use common::{Rng, fixture};
+use halfedge::{FaceId, Mesh, SurfacePoint, VertexId};
+use ich::{GeodesicSolver, Options};
 
 fn vertex(mesh: &Mesh, v: u32) -> SurfacePoint {
     SurfacePoint::at_vertex(mesh, VertexId(v)).unwrap()
-}
-
-/// splitmix64, for reproducible random points.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let f = ((self.next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
-        let (a, b) = (self.next(), self.next());
-        let (a, b) = if a + b > 1.0 {
-            (1.0 - a, 1.0 - b)
-        } else {
-            (a, b)
-        };
-        SurfacePoint::new(mesh, FaceId(f), [1.0 - a - b, a, b]).unwrap()
-    }
 }
 
 fn assert_close(what: &str, d: f64, want: f64, edge: f64, tol: f64) {
@@ -223,24 +193,7 @@ fn cone_distances_equal_the_unrolled_sector() {
 
 #[test]
 fn unreachable_component_is_infinite_with_no_source() {
-    let (soup, _, _) = fixture("flat_grid.obj");
-    let n = soup.n_vertices() as u32;
-    let mut coords = soup.coords.clone();
-    coords.extend(
-        soup.coords
-            .iter()
-            .enumerate()
-            .map(|(i, &c)| if i % 3 == 2 { c + 5.0 } else { c }),
-    );
-    let mut faces = soup.faces.clone();
-    faces.extend(soup.faces.iter().map(|f| f.map(|v| v + n)));
-    let two = TriangleSoup {
-        dim: 3,
-        coords,
-        faces,
-        provenance: None,
-    };
-    let (mesh, geom) = two.to_mesh().unwrap();
+    let (mesh, geom, n) = common::two_flat_grids();
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let field = solver
         .solve(&[vertex(&mesh, 0)], &Options::default())

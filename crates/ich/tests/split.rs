@@ -1,32 +1,19 @@
 //! Split runs ([`Options::parts`]): the same exact distances as one run, a nearest source
 //! that is truly nearest, and results that do not depend on the number of threads.
 
-use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, TriangleSoup, VertexId};
+mod common;
+
+use common::{Rng, fixture};
+use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 use ich::{DistanceField, GeodesicSolver, Options};
-use std::path::Path;
 
-fn fixture(name: &str) -> (Mesh, IntrinsicGeometry) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name);
-    read_path(&path).unwrap().to_mesh().unwrap()
-}
-
-/// splitmix64.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn below(&mut self, n: usize) -> usize {
-        ((self.next() * n as f64) as usize).min(n - 1)
-    }
-}
+/// A torus (saddles), the L-shape (boundary, reflex corner) and a sphere, with how many
+/// sources each gets.
+const MESHES: [(&str, usize); 3] = [
+    ("torus.obj", 60),
+    ("l_shape.obj", 25),
+    ("icosphere.obj", 40),
+];
 
 /// A mix of vertex, edge and face sources, with one vertex given twice (the copies may
 /// land in different parts).
@@ -64,12 +51,8 @@ fn solve(mesh: &Mesh, geom: &IntrinsicGeometry, s: &[SurfacePoint], parts: usize
 /// from each alone.
 #[test]
 fn split_runs_give_the_distances_of_one_run_and_truly_nearest_sources() {
-    for (name, count) in [
-        ("torus.obj", 60),
-        ("l_shape.obj", 25),
-        ("icosphere.obj", 40),
-    ] {
-        let (mesh, geom) = fixture(name);
+    for (name, count) in MESHES {
+        let (_, mesh, geom) = fixture(name);
         let edge = geom.mean_edge_length();
         let sources = mixed_sources(&mesh, count, 7);
         let one = solve(&mesh, &geom, &sources, 1);
@@ -108,7 +91,7 @@ fn split_runs_give_the_distances_of_one_run_and_truly_nearest_sources() {
 /// bit, and the same counters.
 #[test]
 fn split_runs_do_not_depend_on_the_number_of_threads() {
-    let (mesh, geom) = fixture("double_torus.obj");
+    let (_, mesh, geom) = fixture("double_torus.obj");
     let sources = mixed_sources(&mesh, 50, 11);
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -133,25 +116,7 @@ fn split_runs_do_not_depend_on_the_number_of_threads() {
 /// unreached (infinite, no source), and a radius limit holds in every part.
 #[test]
 fn split_runs_leave_unreached_vertices_infinite_and_keep_the_radius() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/flat_grid.obj");
-    let soup = read_path(&path).unwrap();
-    let n = soup.n_vertices() as u32;
-    let mut coords = soup.coords.clone();
-    coords.extend(
-        soup.coords
-            .iter()
-            .enumerate()
-            .map(|(i, &c)| if i % 3 == 2 { c + 5.0 } else { c }),
-    );
-    let mut faces = soup.faces.clone();
-    faces.extend(soup.faces.iter().map(|f| f.map(|v| v + n)));
-    let two = TriangleSoup {
-        dim: 3,
-        coords,
-        faces,
-        provenance: None,
-    };
-    let (mesh, geom) = two.to_mesh().unwrap();
+    let (mesh, geom, n) = common::two_flat_grids();
     let sources: Vec<SurfacePoint> = (0..n)
         .step_by(7)
         .map(|v| SurfacePoint::at_vertex(&mesh, VertexId(v)).unwrap())
@@ -217,18 +182,6 @@ fn split_runs_leave_unreached_vertices_infinite_and_keep_the_radius() {
     }
 }
 
-/// A random point of a random face.
-fn point(mesh: &Mesh, rng: &mut Rng) -> SurfacePoint {
-    let f = FaceId(rng.below(mesh.n_faces()) as u32);
-    let (a, b) = (rng.next(), rng.next());
-    let (a, b) = if a + b > 1.0 {
-        (1.0 - a, 1.0 - b)
-    } else {
-        (a, b)
-    };
-    SurfacePoint::new(mesh, f, [1.0 - a - b, a, b]).unwrap()
-}
-
 /// With kept windows, a split field answers like one run at random surface points: the
 /// same distance (1e-12), a nearest source that one run's candidates put at the same
 /// distance, the same log map where the nearest source is the same, a path as long as
@@ -236,12 +189,8 @@ fn point(mesh: &Mesh, rng: &mut Rng) -> SurfacePoint {
 /// that source; on a torus (saddles), the L-shape (boundary, reflex corner) and a sphere.
 #[test]
 fn split_runs_with_kept_windows_answer_queries_paths_and_logs_as_one_run() {
-    for (name, count) in [
-        ("torus.obj", 60),
-        ("l_shape.obj", 25),
-        ("icosphere.obj", 40),
-    ] {
-        let (mesh, geom) = fixture(name);
+    for (name, count) in MESHES {
+        let (_, mesh, geom) = fixture(name);
         let edge = geom.mean_edge_length();
         let sources = mixed_sources(&mesh, count, 5);
         let keep = |parts| Options {
@@ -256,7 +205,7 @@ fn split_runs_with_kept_windows_answer_queries_paths_and_logs_as_one_run() {
         let mut rng = Rng(99);
         let (mut same, mut cands) = (0, Vec::new());
         for _ in 0..400 {
-            let p = point(&mesh, &mut rng);
+            let p = rng.point(&mesh);
             let (a, b) = (
                 split.query(&mesh, &geom, &p).unwrap(),
                 one.query(&mesh, &geom, &p).unwrap(),
