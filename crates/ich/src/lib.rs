@@ -32,7 +32,7 @@
 //! small.
 //!
 //! Parallelism: a run with many sources is split ([`Options::parts`]; two parts by
-//! default from [`AUTO_SPLIT_SOURCES`] sources on): the sources
+//! default from [`AUTO_SPLIT_SOURCES`] sources on, without a radius limit): the sources
 //! are grouped into bands across the surface, each group propagates as one rayon task,
 //! every vertex starting from an edge-path upper bound of its distance to all sources (a
 //! real path length, so the filter stays exact and a group's windows stop where another
@@ -154,9 +154,10 @@ pub struct Options {
     pub target_faces: Vec<FaceId>,
     /// Into how many parts a run is split, each propagated as a task of rayon's pool
     /// (see [`GeodesicSolver::solve`]): 0 (the default) splits into [`AUTO_PARTS`] from
-    /// [`AUTO_SPLIT_SOURCES`] sources on, 1 runs unsplit; at most one part per source and
-    /// [`MAX_PARTS`] in all (each part holds its own O(n) arrays). A run that stops at targets is never
-    /// split. Exact either way; the result depends on the number of parts, never on the
+    /// [`AUTO_SPLIT_SOURCES`] sources on when there is no `max_distance` (a split run
+    /// costs O(n), a radius-limited one O(reached)), 1 runs unsplit; at most one part per
+    /// source and [`MAX_PARTS`] in all (each part holds its own O(n) arrays). A run that
+    /// stops at targets is never split. Exact either way; the result depends on the number of parts, never on the
     /// number of threads.
     pub parts: usize,
 }
@@ -325,7 +326,8 @@ impl DistanceField {
         if !kept {
             return field;
         }
-        // Window indices of part i start at offset[i].
+        // Window indices of part i start at offset[i] (all parts' windows together stay
+        // far below u32::MAX: 2^31 windows would take over 100 GB).
         let mut offset = Vec::with_capacity(parts.len());
         let mut total = 0u32;
         for p in &parts {
@@ -763,7 +765,10 @@ impl<'a> GeodesicSolver<'a> {
             return 1;
         }
         let parts = match options.parts {
-            0 if n_sources >= AUTO_SPLIT_SOURCES => AUTO_PARTS,
+            // A radius-limited run costs O(reached); the bound pass would make it O(n).
+            0 if n_sources >= AUTO_SPLIT_SOURCES && options.max_distance.is_infinite() => {
+                AUTO_PARTS
+            }
             0 => 1,
             p => p,
         };
