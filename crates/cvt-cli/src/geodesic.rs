@@ -37,6 +37,11 @@ pub struct GeodesicArgs {
     /// Camera and size of --preview.
     #[command(flatten)]
     pub view: crate::render::ViewArgs,
+    /// Split the run into this many parts propagated in parallel (0: automatic, two parts
+    /// from 8 sources on; 1: one run). Exact either way; the result depends on this number,
+    /// not on the number of threads.
+    #[arg(long, default_value_t = 0)]
+    pub parts: usize,
     /// Print a JSON summary (vertices, max_distance, time_s, at) on stdout.
     #[arg(long)]
     pub json: bool,
@@ -52,6 +57,12 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
     if let Some(p) = &args.preview {
         crate::render::check_png(p, "--preview")?;
     }
+    anyhow::ensure!(
+        args.parts <= ich::MAX_PARTS,
+        "--parts {}: at most {} parts",
+        args.parts,
+        ich::MAX_PARTS
+    );
     anyhow::ensure!(
         args.iso <= 1000,
         "--iso {}: at most 1000 iso-lines",
@@ -72,6 +83,7 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
     let mut solver = GeodesicSolver::new(&mesh, &geometry);
     let options = Options {
         keep_windows: !at.is_empty(),
+        parts: args.parts,
         ..Options::default()
     };
     let field = solver.solve(&sources, &options)?;

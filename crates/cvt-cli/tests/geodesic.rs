@@ -165,3 +165,50 @@ fn messy_suzanne_is_a_clear_error_and_runs_after_explicit_repair() {
     // Several components after repair: the others are unreached, not at distance 0.
     assert!(r["unreached_vertices"].as_u64().unwrap() > 0);
 }
+
+/// `--parts`: a run split into 3 parts writes the distances of one run (to 1e-12) and
+/// answers the same point query; more parts than allowed is an error naming the limit.
+#[test]
+fn geodesic_parts_split_the_run_without_changing_distances_and_reject_too_many() {
+    let dir = tempfile::tempdir().unwrap();
+    let torus = fixture("torus.obj");
+    let run = |parts: &str, out: &Path| {
+        let mut args = vec!["geodesic", torus.to_str().unwrap()];
+        let sources: Vec<String> = (0..12).map(|i| format!("v:{}", i * 37)).collect();
+        for s in &sources {
+            args.extend(["--source", s.as_str()]);
+        }
+        args.extend(["--at", "f:5:0.2,0.3,0.5", "--json", "--parts", parts]);
+        args.extend(["--out", out.to_str().unwrap()]);
+        let (code, stdout, stderr) = icvt(&args);
+        assert_eq!(code, 0, "{stderr}");
+        let r: Value = serde_json::from_str(&stdout).unwrap();
+        let text = std::fs::read_to_string(out).unwrap();
+        let d: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect();
+        (d, r["at"][0]["distance"].as_f64().unwrap())
+    };
+    let (one, at_one) = run("1", &dir.path().join("one.csv"));
+    let (split, at_split) = run("3", &dir.path().join("split.csv"));
+    assert_eq!(one.len(), split.len());
+    for (v, (a, b)) in split.iter().zip(&one).enumerate() {
+        assert!(
+            (a - b).abs() <= 1e-12 * b.max(1.0),
+            "vertex {v}: {a} split, {b} one run"
+        );
+    }
+    assert!((at_split - at_one).abs() <= 1e-12 * at_one.max(1.0));
+    let (code, _, stderr) = icvt(&[
+        "geodesic",
+        torus.to_str().unwrap(),
+        "--source",
+        "v:0",
+        "--parts",
+        "1000",
+    ]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("--parts 1000: at most 32"), "{stderr}");
+}
