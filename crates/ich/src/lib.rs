@@ -32,13 +32,14 @@
 //! small.
 //!
 //! Parallelism: a run with many sources is split ([`Options::parts`]; two parts by
-//! default from [`AUTO_SPLIT_SOURCES`] sources on, without a radius limit): the sources
+//! default from [`AUTO_SPLIT_SOURCES`] sources on, without a radius limit or kept
+//! windows): the sources
 //! are grouped into bands across the surface, each group propagates as one rayon task,
 //! every vertex starting from an edge-path upper bound of its distance to all sources (a
 //! real path length, so the filter stays exact and a group's windows stop where another
-//! group's sources are nearer), and each vertex takes the nearest answer. With kept
-//! windows the field holds every group's windows, so point queries, paths and the log map
-//! answer as for one run. The result depends on the number of parts, never on the number
+//! group's sources are nearer), and each vertex takes the nearest answer. Split with
+//! kept windows (asked for), the field holds every group's windows, so point queries,
+//! paths and the log map answer as for one run. The result depends on the number of parts, never on the number
 //! of threads.
 //!
 //! ```
@@ -155,9 +156,10 @@ pub struct Options {
     /// Into how many parts a run is split, each propagated as a task of rayon's pool
     /// (see [`GeodesicSolver::solve`]): 0 (the default) splits into [`AUTO_PARTS`] from
     /// [`AUTO_SPLIT_SOURCES`] sources on when there is no `max_distance` (a split run
-    /// costs O(n), a radius-limited one O(reached)), 1 runs unsplit; at most one part per
-    /// source and [`MAX_PARTS`] in all (each part holds its own O(n) arrays). A run that
-    /// stops at targets is never split. Exact either way; the result depends on the number of parts, never on the
+    /// costs O(n), a radius-limited one O(reached)) and no windows are kept (merging the
+    /// parts' windows copies them: about 1.65× the memory of one run), 1 runs unsplit; at
+    /// most one part per source and [`MAX_PARTS`] in all (each part holds its own O(n)
+    /// arrays). A run that stops at targets is never split. Exact either way; the result depends on the number of parts, never on the
     /// number of threads.
     pub parts: usize,
 }
@@ -765,8 +767,13 @@ impl<'a> GeodesicSolver<'a> {
             return 1;
         }
         let parts = match options.parts {
-            // A radius-limited run costs O(reached); the bound pass would make it O(n).
-            0 if n_sources >= AUTO_SPLIT_SOURCES && options.max_distance.is_infinite() => {
+            // A radius-limited run costs O(reached); the bound pass would make it O(n). Kept
+            // windows are merged by copying, which took 1.65x the memory of one run (10
+            // sources on turbineblade) for 10% of the time: asked for, not automatic.
+            0 if n_sources >= AUTO_SPLIT_SOURCES
+                && options.max_distance.is_infinite()
+                && !options.keep_windows =>
+            {
                 AUTO_PARTS
             }
             0 => 1,
