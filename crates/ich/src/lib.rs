@@ -187,7 +187,9 @@ impl Default for Options {
     }
 }
 
-/// Counters of one propagation, for benchmarks and diagnostics.
+/// Counters of one propagation, for benchmarks and diagnostics. A split run
+/// ([`Options::parts`]) sums its parts' counters: a vertex that emits as a pseudo-source
+/// in two parts counts in each.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
     /// Windows created.
