@@ -148,13 +148,9 @@ impl Angles {
     /// The angles of a split run's parts merged: windows renumbered part after part (each
     /// part's windows, angles and index offset), each vertex's angle from the part that
     /// won it (`winner`, `u8::MAX`: none).
-    pub(crate) fn merge<'p>(
-        parts: impl Iterator<Item = (&'p Angles, &'p [Window], u32)>,
-        winner: &[u8],
-    ) -> Angles {
-        let parts: Vec<_> = parts.collect();
+    pub(crate) fn merge(parts: &[(&Angles, &[Window], u32)], winner: &[u8]) -> Angles {
         let mut merged = Angles::default();
-        for &(a, windows, off) in &parts {
+        for &(a, windows, off) in parts {
             merged.rel.extend_from_slice(&a.rel);
             merged.root.extend(
                 a.root

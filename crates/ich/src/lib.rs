@@ -33,14 +33,13 @@
 //!
 //! Parallelism: a run with many sources is split ([`Options::parts`]; two parts by
 //! default from [`AUTO_SPLIT_SOURCES`] sources on, without a radius limit or kept
-//! windows): the sources
-//! are grouped into bands across the surface, each group propagates as one rayon task,
-//! every vertex starting from an edge-path upper bound of its distance to all sources (a
-//! real path length, so the filter stays exact and a group's windows stop where another
-//! group's sources are nearer), and each vertex takes the nearest answer. Split with
-//! kept windows (asked for), the field holds every group's windows, so point queries,
-//! paths and the log map answer as for one run. The result depends on the number of parts, never on the number
-//! of threads.
+//! windows): the sources are grouped into bands across the surface, each group
+//! propagates as one rayon task, every vertex starting from an edge-path upper bound of
+//! its distance to all sources (a real path length, so the filter stays exact and a
+//! group's windows stop where another group's sources are nearer), and each vertex takes
+//! the nearest answer. Split with kept windows (asked for), the field holds every group's
+//! windows, so point queries, paths and the log map answer as for one run. The result
+//! depends on the number of parts, never on the number of threads.
 //!
 //! ```
 //! use halfedge::{TriangleSoup, SurfacePoint, VertexId};
@@ -159,8 +158,8 @@ pub struct Options {
     /// costs O(n), a radius-limited one O(reached)) and no windows are kept (merging the
     /// parts' windows copies them: about 1.65× the memory of one run), 1 runs unsplit; at
     /// most one part per source and [`MAX_PARTS`] in all (each part holds its own O(n)
-    /// arrays). A run that stops at targets is never split. Exact either way; the result depends on the number of parts, never on the
-    /// number of threads.
+    /// arrays). A run that stops at targets is never split. Exact either way; the result
+    /// depends on the number of parts, never on the number of threads.
     pub parts: usize,
 }
 
@@ -360,13 +359,12 @@ impl DistanceField {
         }
         field.face_start = start;
         field.face_windows = list;
-        field.angles = angles::Angles::merge(
-            parts
-                .iter()
-                .zip(&offset)
-                .map(|(p, &o)| (&p.angles, &p.windows[..], o)),
-            &winner,
-        );
+        let angle_parts: Vec<_> = parts
+            .iter()
+            .zip(&offset)
+            .map(|(p, &o)| (&p.angles, &p.windows[..], o))
+            .collect();
+        field.angles = angles::Angles::merge(&angle_parts, &winner);
         let mut windows = Vec::with_capacity(total as usize);
         for (i, p) in parts.into_iter().enumerate() {
             windows.extend(p.windows.into_iter().map(|mut w| {
@@ -742,7 +740,7 @@ impl<'a> GeodesicSolver<'a> {
                 reason: format!("vertex {v} does not exist ({} vertices)", mesh.n_vertices()),
             });
         }
-        let parts = self.parts_for(checked.len(), options);
+        let parts = parts_for(checked.len(), options);
         if self.work.len() < parts {
             self.work.resize_with(parts, Work::default);
         }
@@ -762,30 +760,39 @@ impl<'a> GeodesicSolver<'a> {
             .collect();
         Ok(DistanceField::nearest_of(mesh, checked, fields))
     }
+}
 
-    /// How many parts a run of `n_sources` sources is split into ([`Options::parts`]).
-    fn parts_for(&self, n_sources: usize, options: &Options) -> usize {
-        if !options.targets.is_empty() || !options.target_faces.is_empty() {
-            return 1;
-        }
-        let parts = match options.parts {
-            // A radius-limited run costs O(reached); the bound pass would make it O(n). Kept
-            // windows are merged by copying, which took 1.65x the memory of one run (10
-            // sources on turbineblade) for 10% of the time: asked for, not automatic.
-            0 if n_sources >= AUTO_SPLIT_SOURCES
-                && options.max_distance.is_infinite()
-                && !options.keep_windows =>
-            {
-                AUTO_PARTS
-            }
-            0 => 1,
-            p => p,
-        };
-        parts.min(n_sources).clamp(1, MAX_PARTS)
+/// How many parts a run of `n_sources` sources is split into ([`Options::parts`]).
+fn parts_for(n_sources: usize, options: &Options) -> usize {
+    if !options.targets.is_empty() || !options.target_faces.is_empty() {
+        return 1;
     }
+    let parts = match options.parts {
+        // A radius-limited run costs O(reached); the bound pass would make it O(n). Kept
+        // windows are merged by copying, which took 1.65x the memory of one run (10
+        // sources on turbineblade) for 10% of the time: asked for, not automatic.
+        0 if n_sources >= AUTO_SPLIT_SOURCES
+            && options.max_distance.is_infinite()
+            && !options.keep_windows =>
+        {
+            AUTO_PARTS
+        }
+        0 => 1,
+        p => p,
+    };
+    parts.min(n_sources).clamp(1, MAX_PARTS)
 }
 
 impl Core<'_> {
+    /// Face `f` laid out in the frame of its half-edge 0 (its corners) and its point of
+    /// barycentric coordinates `bary` there.
+    fn face_point(&self, f: FaceId, bary: [f64; 3]) -> ([[f64; 2]; 3], [f64; 2]) {
+        let h0 = f.halfedge(0);
+        let (l0, c) = (self.len(h0), self.apex(h0));
+        let p = [bary[1] * l0 + bary[2] * c[0], bary[2] * c[1]];
+        ([[0.0, 0.0], [l0, 0.0], c], p)
+    }
+
     /// The vertex graph ([`split::Adjacency`]), built on first use.
     fn adjacency(&self) -> &split::Adjacency {
         self.adjacency.get_or_init(|| split::Adjacency::build(self))
@@ -911,6 +918,14 @@ fn run_part(
         } else {
             // Queued once, and again whenever its distance falls or a tie comes late.
             run.emit_pseudo_source(id - n_halfedges);
+        }
+    }
+    if bound.is_some() {
+        // Vertices left at their starting bound: not reached by this part.
+        for &v in &run.touched_v {
+            if run.source[v as usize] == NONE {
+                run.distance[v as usize] = f64::INFINITY;
+            }
         }
     }
     let (field, scratch) = run.finish(sources.to_vec());
@@ -1208,14 +1223,12 @@ impl Run<'_, '_> {
     /// Windows from a point of face `f` (inside it or on its boundary) onto its edges.
     fn seed_in_face(&mut self, k: u32, f: FaceId, bary: [f64; 3]) {
         let mesh = self.solver.mesh;
-        // Layout in the frame of half-edge 3f.
-        let h0 = f.halfedge(0);
-        let l0 = self.solver.len(h0);
-        let c = self.solver.apex(h0);
-        let corners = [[0.0, 0.0], [l0, 0.0], c];
-        let p = [bary[1] * l0 + bary[2] * c[0], bary[2] * c[1]];
-        for (v, corner) in mesh.face_vertices(f).into_iter().zip(corners) {
-            let d = (p[0] - corner[0]).hypot(p[1] - corner[1]);
+        let (corners, p) = self.solver.face_point(f, bary);
+        for (v, d) in mesh
+            .face_vertices(f)
+            .into_iter()
+            .zip(corner_distances(corners, p))
+        {
             self.update_vertex(v.0, d, k, Via::Source(k), &Window::EMPTY);
         }
         for i in 0..3 {
@@ -1663,12 +1676,6 @@ impl Run<'_, '_> {
     /// The field of this run, and its working arrays (to be reset by the next run).
     fn finish(mut self, sources: Vec<SurfacePoint>) -> (DistanceField, Scratch) {
         let mesh = self.solver.mesh;
-        // Vertices left at their starting bound (a split run's part): not reached.
-        for &v in &self.touched_v {
-            if self.source[v as usize] == NONE {
-                self.distance[v as usize] = f64::INFINITY;
-            }
-        }
         let n = mesh.n_vertices();
         // Few vertices reached (a radius-limited run): store them sparsely, so the field
         // costs O(k), not O(n).
@@ -1795,6 +1802,11 @@ impl Run<'_, '_> {
         };
         (field, scratch)
     }
+}
+
+/// The distances from `p` to the three `corners` (of [`Core::face_point`]).
+fn corner_distances(corners: [[f64; 2]; 3], p: [f64; 2]) -> [f64; 3] {
+    corners.map(|c| (p[0] - c[0]).hypot(p[1] - c[1]))
 }
 
 /// Every direction around a vertex, as one arc.

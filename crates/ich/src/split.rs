@@ -3,7 +3,7 @@
 
 use halfedge::{Location, Mesh, SurfacePoint};
 
-use crate::{Core, NONE};
+use crate::{Core, NONE, corner_distances};
 
 /// Relative slack added to the edge-path bound: a window's distance and the sum of edge
 /// lengths along the same straight path round differently (by ~1e-13 relative, and up to
@@ -59,15 +59,10 @@ pub(crate) fn split_sources(
         match p.location(mesh) {
             Location::Vertex(v) => relax(&mut lab, buckets, v.0, 0.0, k),
             _ => {
-                // The source's corners, in the layout `seed_in_face` uses.
-                let f = p.face;
-                let fr = &core.frames[f.halfedge(0).idx()];
-                let (l0, c) = (fr.len, fr.c);
-                let b = p.bary;
-                let q = [b[1] * l0 + b[2] * c[0], b[2] * c[1]];
-                let corners = [[0.0, 0.0], [l0, 0.0], c];
-                for (v, corner) in mesh.face_vertices(f).into_iter().zip(corners) {
-                    let d = (q[0] - corner[0]).hypot(q[1] - corner[1]);
+                // The source's corners, computed as `seed_in_face` computes them.
+                let (corners, q) = core.face_point(p.face, p.bary);
+                let d = corner_distances(corners, q);
+                for (v, d) in mesh.face_vertices(p.face).into_iter().zip(d) {
                     relax(&mut lab, buckets, v.0, d, k);
                 }
             }
@@ -189,46 +184,40 @@ impl Adjacency {
         &self.nbr[self.start[v] as usize..self.start[v + 1] as usize]
     }
 
-    /// Breadth-first ranks from a far vertex of each component.
+    /// Appends to `order` the vertices reached from `from` breadth first, marking them in
+    /// `seen` (`from` must be unmarked).
+    fn sweep(&self, from: u32, seen: &mut [bool], order: &mut Vec<u32>) {
+        let mut i = order.len();
+        seen[from as usize] = true;
+        order.push(from);
+        while i < order.len() {
+            for &u in self.neighbours(order[i] as usize) {
+                if !seen[u as usize] {
+                    seen[u as usize] = true;
+                    order.push(u);
+                }
+            }
+            i += 1;
+        }
+    }
+
+    /// Breadth-first ranks from a far vertex of each component: a first sweep from the
+    /// component's least vertex finds the vertex it reaches last, the second starts there.
     fn bfs_rank(&self) -> Vec<u32> {
         let n = self.start.len() - 1;
-        let mut rank = vec![NONE; n];
-        let mut probe = vec![false; n];
-        let mut queue = Vec::with_capacity(n);
-        let mut order = Vec::new();
+        // Components are disjoint: one marker array serves every probe.
+        let (mut probed, mut ranked) = (vec![false; n], vec![false; n]);
+        let (mut probe, mut order) = (Vec::new(), Vec::with_capacity(n));
         for v0 in 0..n {
-            if rank[v0] != NONE {
+            if ranked[v0] {
                 continue;
             }
-            // Components are disjoint: one marker array serves every probe.
-            queue.clear();
-            queue.push(v0 as u32);
-            probe[v0] = true;
-            let mut i = 0;
-            while i < queue.len() {
-                for &u in self.neighbours(queue[i] as usize) {
-                    if !probe[u as usize] {
-                        probe[u as usize] = true;
-                        queue.push(u);
-                    }
-                }
-                i += 1;
-            }
-            let far = queue[queue.len() - 1];
-            let first = order.len();
-            order.push(far);
-            rank[far as usize] = 0;
-            let mut i = first;
-            while i < order.len() {
-                for &u in self.neighbours(order[i] as usize) {
-                    if rank[u as usize] == NONE {
-                        rank[u as usize] = 0;
-                        order.push(u);
-                    }
-                }
-                i += 1;
-            }
+            probe.clear();
+            self.sweep(v0 as u32, &mut probed, &mut probe);
+            let far = probe[probe.len() - 1];
+            self.sweep(far, &mut ranked, &mut order);
         }
+        let mut rank = vec![NONE; n];
         for (r, &v) in order.iter().enumerate() {
             rank[v as usize] = r as u32;
         }

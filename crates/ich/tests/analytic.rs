@@ -3,13 +3,9 @@
 
 mod common;
 
-use common::{Rng, fixture};
-use halfedge::{FaceId, Mesh, SurfacePoint, VertexId};
+use common::{Rng, fixture, vertex};
+use halfedge::{FaceId, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
-
-fn vertex(mesh: &Mesh, v: u32) -> SurfacePoint {
-    SurfacePoint::at_vertex(mesh, VertexId(v)).unwrap()
-}
 
 fn assert_close(what: &str, d: f64, want: f64, edge: f64, tol: f64) {
     let scale = want.max(edge);

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{Rng, fixture};
+use common::{Rng, fixture, vertex};
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 use ich::{DistanceField, GeodesicSolver, Options};
 
@@ -23,8 +23,7 @@ fn mixed_sources(mesh: &Mesh, count: usize, seed: u64) -> Vec<SurfacePoint> {
     while out.len() < count {
         let f = FaceId(rng.below(mesh.n_faces()) as u32);
         let p = match out.len() % 3 {
-            0 => SurfacePoint::at_vertex(mesh, VertexId(rng.below(mesh.n_vertices()) as u32))
-                .unwrap(),
+            0 => vertex(mesh, rng.below(mesh.n_vertices()) as u32),
             1 => SurfacePoint::on_edge(f.halfedge(rng.below(3)), 0.1 + 0.8 * rng.next()),
             _ => {
                 let (a, b) = (rng.next() * 0.5, rng.next() * 0.5);
@@ -117,10 +116,7 @@ fn split_runs_do_not_depend_on_the_number_of_threads() {
 #[test]
 fn split_runs_leave_unreached_vertices_infinite_and_keep_the_radius() {
     let (mesh, geom, n) = common::two_flat_grids();
-    let sources: Vec<SurfacePoint> = (0..n)
-        .step_by(7)
-        .map(|v| SurfacePoint::at_vertex(&mesh, VertexId(v)).unwrap())
-        .collect();
+    let sources: Vec<SurfacePoint> = (0..n).step_by(7).map(|v| vertex(&mesh, v)).collect();
     assert!(sources.len() >= ich::AUTO_SPLIT_SOURCES);
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let split = solver.solve(&sources, &Options::default()).unwrap();

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, TriangleSoup};
+use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, TriangleSoup, VertexId};
 use std::path::Path;
 
 /// A committed fixture (`fixtures/NAME`), as read and as a mesh.
@@ -14,6 +14,11 @@ pub fn fixture(name: &str) -> (TriangleSoup, Mesh, IntrinsicGeometry) {
     let soup = read_path(&path).unwrap();
     let (mesh, geom) = soup.to_mesh().unwrap();
     (soup, mesh, geom)
+}
+
+/// Vertex `v` as a source point.
+pub fn vertex(mesh: &Mesh, v: u32) -> SurfacePoint {
+    SurfacePoint::at_vertex(mesh, VertexId(v)).unwrap()
 }
 
 /// The flat grid and a copy of it 5 units above: two components; the copy's vertices
