@@ -1,0 +1,50 @@
+//! Lloyd iteration: every site moves to its cell's centre of mass (paper Algorithm 1).
+
+use super::{Center, Context, Iteration, State, polygon};
+use crate::Error;
+use crate::energy::Evaluation;
+use expmap::exp_map;
+use halfedge::SurfacePoint;
+use rayon::prelude::*;
+
+/// Runs Lloyd's iteration from `state` until the mean displacement falls below the
+/// tolerance (returns `true`) or the iteration cap is reached (`false`).
+pub(super) fn run<'a>(
+    ctx: &Context<'a>,
+    state: &mut State<'a>,
+    progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
+) -> Result<bool, Error> {
+    let (mesh, geometry) = (ctx.mesh, ctx.geometry);
+    let tol = ctx.options.tolerance.unwrap_or(1e-4);
+    for _ in 0..ctx.options.max_iterations {
+        let ev = &state.ev;
+        let centers: Vec<[f64; 2]> = ev.cells.iter().map(|c| c.center()).collect();
+        let mean = centers.iter().map(|c| c[0].hypot(c[1])).sum::<f64>()
+            / state.sites.len() as f64
+            / ctx.cell_size;
+        if mean < tol {
+            return Ok(true);
+        }
+        let sites = &state.sites;
+        state.sites = match ctx.options.center {
+            Center::Area => sites
+                .iter()
+                .zip(&centers)
+                .map(|(s, c)| exp_map(mesh, geometry, s, *c).end)
+                .collect(),
+            Center::Polygon => (0..sites.len())
+                .into_par_iter()
+                .map(|i| {
+                    polygon::center(mesh, geometry, ev, &sites[i], i)
+                        .unwrap_or_else(|| exp_map(mesh, geometry, &sites[i], centers[i]).end)
+                })
+                .collect(),
+        };
+        state.ev = ctx.evaluate(&mut state.solver, &state.sites)?;
+        state.evaluations += 1;
+        let it = ctx.record(&state.ev, mean, state.evaluations, state.ev.time);
+        progress(&it, &state.sites, &state.ev);
+        state.iterations.push(it);
+    }
+    Ok(false)
+}

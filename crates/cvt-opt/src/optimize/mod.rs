@@ -1,0 +1,269 @@
+//! The optimiser's settings and results, the checks on them, and the run state every
+//! method shares; the methods live in `lloyd`, `lbfgs` and `lbfgsb`.
+
+mod lbfgs;
+#[cfg(feature = "lbfgsb")]
+mod lbfgsb;
+mod lloyd;
+mod polygon;
+
+use crate::Error;
+use crate::energy::{Evaluation, evaluate};
+use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
+use ich::GeodesicSolver;
+
+/// The optimisation method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Lloyd iteration: every site moves to its cell's centre of mass.
+    #[default]
+    Lloyd,
+    /// Riemannian L-BFGS on the CVT energy.
+    Lbfgs,
+    /// The paper's route through L-BFGS-B (the `lbfgsb` crate, feature `lbfgsb`): base
+    /// points fixed, tangent offsets optimised, sites = exp(offsets) inside each evaluation,
+    /// gradients carried back to the base by parallel transport, and a restart from the
+    /// current sites whenever an offset grows past half a cell.
+    LbfgsB,
+}
+
+/// The centre Lloyd moves each site to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Center {
+    /// The cell's tangent-plane centre of mass at its site, integrated over the exact
+    /// pieces (degree-2 rule on the log map of the multi-source field): the exact Lloyd
+    /// step of the energy, and no extra propagation. Default.
+    #[default]
+    Area,
+    /// The paper's Section 3.4: the Riemannian centre (Karcher mean) of the cell's corners,
+    /// then the centre of mass of the corner polygon in that tangent plane. Costs a few
+    /// local propagations per cell; cells with fewer than three corners or touching the
+    /// mesh boundary use [`Center::Area`].
+    Polygon,
+}
+
+/// Settings of [`optimize`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Lloyd or L-BFGS.
+    pub method: Method,
+    /// Lloyd's centre.
+    pub center: Center,
+    /// Iteration cap (accepted steps; L-BFGS line-search trials do not count).
+    pub max_iterations: usize,
+    /// Stopping tolerance; `None` for the method's default: Lloyd stops when the mean site
+    /// displacement is below `1e-4` of the mean cell size `sqrt(area / sites)`, L-BFGS when
+    /// the gradient norm is below `1e-4` of its first value.
+    pub tolerance: Option<f64>,
+    /// Per-vertex density (linear on faces); `None` for uniform.
+    pub density: Option<Vec<f64>>,
+    /// L-BFGS memory (stored pairs).
+    pub memory: usize,
+    /// Diagram extraction settings.
+    pub diagram: gvd::Options,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            method: Method::Lloyd,
+            center: Center::Area,
+            max_iterations: 100,
+            tolerance: None,
+            density: None,
+            memory: 7,
+            diagram: gvd::Options::default(),
+        }
+    }
+}
+
+/// One accepted iteration (iteration 0 is the start).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Iteration {
+    /// CVT energy divided by the mesh area squared.
+    pub energy: f64,
+    /// Norm of the stacked tangent gradients, divided by area^1.5 (scale-free).
+    pub grad_norm: f64,
+    /// Mean site displacement of the step that led here, relative to the mean cell size.
+    pub displacement: f64,
+    /// Diagram evaluations so far (line-search trials included).
+    pub evaluations: usize,
+    /// Seconds of propagation, diagram and integrals spent in this iteration.
+    pub time_s: [f64; 3],
+}
+
+/// Result of [`optimize`].
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Final sites.
+    pub sites: Vec<SurfacePoint>,
+    /// Per iteration, starting with the initial sites.
+    pub iterations: Vec<Iteration>,
+    /// Whether the stopping test was met before the cap.
+    pub converged: bool,
+    /// Total energy evaluations (each one a propagation and a diagram).
+    pub diagram_evaluations: usize,
+    /// The evaluation at the final sites (field, diagram, cell integrals).
+    pub last: Evaluation,
+}
+
+/// Optimises the sites; `progress` is called after every accepted iteration.
+///
+/// # Errors
+/// [`Error::NoSites`], [`Error::Density`] for a density of the wrong length or with
+/// negative or non-finite values, [`Error::InvalidOption`], and propagation or diagram
+/// failures.
+pub fn optimize(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    start: &[SurfacePoint],
+    options: &Options,
+    mut progress: impl FnMut(&Iteration),
+) -> Result<Outcome, Error> {
+    optimize_observed(mesh, geometry, start, options, |it, _, _| progress(it))
+}
+
+/// [`optimize`] with an observer that also sees, at every accepted iteration, the sites
+/// and their evaluation (field, diagram, cell integrals) — for example to measure the dual
+/// triangulation's quality per iteration (the paper's Fig. 10).
+///
+/// # Errors
+/// As [`optimize`].
+pub fn optimize_observed(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    start: &[SurfacePoint],
+    options: &Options,
+    mut progress: impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
+) -> Result<Outcome, Error> {
+    check(mesh, start, options)?;
+    let area = geometry.total_area();
+    let ctx = Context {
+        mesh,
+        geometry,
+        options,
+        area,
+        cell_size: (area / start.len() as f64).sqrt(),
+    };
+    let mut solver = GeodesicSolver::new(mesh, geometry);
+    let sites = start.to_vec();
+    let ev = ctx.evaluate(&mut solver, &sites)?;
+    let evaluations = 1;
+    let iterations = vec![ctx.record(&ev, 0.0, evaluations, ev.time)];
+    progress(&iterations[0], &sites, &ev);
+    let mut state = State {
+        solver,
+        sites,
+        ev,
+        evaluations,
+        iterations,
+    };
+    let converged = match options.method {
+        Method::Lloyd => lloyd::run(&ctx, &mut state, &mut progress)?,
+        Method::Lbfgs => lbfgs::run(&ctx, &mut state, &mut progress)?,
+        Method::LbfgsB => {
+            #[cfg(not(feature = "lbfgsb"))]
+            {
+                return Err(Error::InvalidOption(
+                    "Method::LbfgsB needs cvt-opt built with the `lbfgsb` feature".into(),
+                ));
+            }
+            #[cfg(feature = "lbfgsb")]
+            lbfgsb::run(&ctx, &mut state, &mut progress)?
+        }
+    };
+    Ok(Outcome {
+        sites: state.sites,
+        iterations: state.iterations,
+        converged,
+        diagram_evaluations: state.evaluations,
+        last: state.ev,
+    })
+}
+
+/// Rejects an empty start, a bad density and a bad tolerance.
+fn check(mesh: &Mesh, start: &[SurfacePoint], options: &Options) -> Result<(), Error> {
+    if start.is_empty() {
+        return Err(Error::NoSites);
+    }
+    if let Some(d) = &options.density {
+        if d.len() != mesh.n_vertices() {
+            return Err(Error::Density(format!(
+                "{} values for {} vertices",
+                d.len(),
+                mesh.n_vertices()
+            )));
+        }
+        if let Some(i) = d.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(Error::Density(format!(
+                "value {} at vertex {i} (must be finite and >= 0)",
+                d[i]
+            )));
+        }
+        if !d.iter().any(|&x| x > 0.0) {
+            return Err(Error::Density("every value is 0".into()));
+        }
+    }
+    if let Some(t) = options.tolerance
+        && !(t >= 0.0 && t.is_finite())
+    {
+        return Err(Error::InvalidOption(format!("tolerance {t}")));
+    }
+    Ok(())
+}
+
+/// What every method reads: the mesh, the settings and the run's scales.
+struct Context<'a> {
+    mesh: &'a Mesh,
+    geometry: &'a IntrinsicGeometry,
+    options: &'a Options,
+    /// The mesh area.
+    area: f64,
+    /// The mean cell size `sqrt(area / sites)`.
+    cell_size: f64,
+}
+
+impl<'a> Context<'a> {
+    /// One evaluation (propagation, diagram, integrals) at `sites`.
+    fn evaluate(
+        &self,
+        solver: &mut GeodesicSolver<'a>,
+        sites: &[SurfacePoint],
+    ) -> Result<Evaluation, Error> {
+        evaluate(
+            self.mesh,
+            self.geometry,
+            solver,
+            sites,
+            self.options.density.as_deref(),
+            &self.options.diagram,
+        )
+    }
+
+    /// The scale-free record of an accepted iteration.
+    fn record(
+        &self,
+        ev: &Evaluation,
+        displacement: f64,
+        evaluations: usize,
+        time: [f64; 3],
+    ) -> Iteration {
+        Iteration {
+            energy: ev.energy / (self.area * self.area),
+            grad_norm: ev.gradient_norm() / self.area.powf(1.5),
+            displacement,
+            evaluations,
+            time_s: time,
+        }
+    }
+}
+
+/// What a method changes as it runs: the solver, the current sites and their evaluation,
+/// the evaluation count and the accepted iterations.
+struct State<'a> {
+    solver: GeodesicSolver<'a>,
+    sites: Vec<SurfacePoint>,
+    ev: Evaluation,
+    evaluations: usize,
+    iterations: Vec<Iteration>,
+}
