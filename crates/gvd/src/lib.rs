@@ -60,6 +60,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod assemble;
 mod dual;
 mod eval;
 mod face;
@@ -458,68 +459,16 @@ pub fn compute(
         })
         .collect();
 
-    // Assemble: intern points in face order (deterministic).
-    let mut ids: HashMap<Key, u32> = HashMap::default();
-    let mut points: Vec<SurfacePoint> = Vec::new();
-    let mut intern = |f: FaceId, p: &Pt| -> u32 {
-        *ids.entry(p.key).or_insert_with(|| {
-            points.push(SurfacePoint {
-                face: f,
-                bary: p.bary,
-            });
-            (points.len() - 1) as u32
-        })
-    };
-    let mut pieces = Vec::new();
-    let mut branch_points = Vec::new();
-    let mut bisectors = Vec::new();
-    let mut stats = Stats::default();
-    let mut face_cell = vec![UNREACHED; mesh.n_faces()];
-    for (fi, out) in outs.iter().enumerate() {
-        let f = FaceId(fi as u32);
-        stats.mixed_faces += usize::from(mixed[fi]);
-        stats.splits += out.splits;
-        stats.approximate_triangles += out.approximate;
-        let c = geometry.face_layout(mesh, f);
-        let at = |b: [f64; 3]| {
-            [
-                b[0] * c[0][0] + b[1] * c[1][0] + b[2] * c[2][0],
-                b[0] * c[0][1] + b[1] * c[1][1] + b[2] * c[2][1],
-            ]
-        };
-        let mut best = (-1.0, UNREACHED);
-        for p in &out.pieces {
-            let pts = p.corners.map(|q| intern(f, &q));
-            let [a, b, cc] = p.corners.map(|q| at(q.bary));
-            let area =
-                0.5 * ((b[0] - a[0]) * (cc[1] - a[1]) - (b[1] - a[1]) * (cc[0] - a[0])).abs();
-            if area > best.0 {
-                best = (area, p.cell);
-            }
-            pieces.push(Piece {
-                face: f,
-                bary: p.corners.map(|q| q.bary),
-                points: pts,
-                cell: p.cell,
-                area,
-            });
-        }
-        face_cell[fi] = best.1;
-        for b in &out.branches {
-            branch_points.push(BranchPoint {
-                point: intern(f, &b.pt),
-                sites: b.sites.clone(),
-                exact: b.exact,
-            });
-        }
-        for cv in &out.curves {
-            bisectors.push(Bisector {
-                left: cv.left,
-                right: cv.right,
-                points: cv.pts.iter().map(|q| intern(f, q)).collect(),
-            });
-        }
-    }
+    let switch_counts: Vec<usize> = edge_switches.iter().map(Vec::len).collect();
+    let assemble::Assembled {
+        points,
+        pieces,
+        branch_points,
+        bisectors,
+        face_cell,
+        mut stats,
+    } = assemble::assemble(mesh, geometry, &outs, &switch_counts);
+    stats.mixed_faces = mixed.iter().filter(|&&m| m).count();
 
     let mut cells = vec![Cell::default(); n_sites];
     for (i, p) in pieces.iter().enumerate() {
@@ -575,7 +524,8 @@ fn topology(cell: &mut Cell, pieces: &[Piece], point_branch: &HashMap<u32, u32>)
     if cell.pieces.is_empty() {
         return;
     }
-    let mut directed: Vec<(u32, u32)> = Vec::with_capacity(3 * cell.pieces.len());
+    // Directed piece edges as `a << 32 | b`, so that their order is that of the pairs.
+    let mut directed: Vec<u64> = Vec::with_capacity(3 * cell.pieces.len());
     let mut faces = 0i64;
     for &pi in &cell.pieces {
         let p = &pieces[pi as usize].points;
@@ -584,28 +534,29 @@ fn topology(cell: &mut Cell, pieces: &[Piece], point_branch: &HashMap<u32, u32>)
         }
         faces += 1;
         for k in 0..3 {
-            directed.push((p[k], p[(k + 1) % 3]));
+            directed.push(u64::from(p[k]) << 32 | u64::from(p[(k + 1) % 3]));
         }
     }
     directed.sort_unstable();
     directed.dedup();
-    let has = |e: (u32, u32)| directed.binary_search(&e).is_ok();
-    let mut verts: Vec<u32> = directed.iter().flat_map(|&(a, b)| [a, b]).collect();
-    verts.sort_unstable();
-    verts.dedup();
-    let mut undirected: Vec<(u32, u32)> = directed
+    let has = |e: u64| directed.binary_search(&e).is_ok();
+    let reverse = |e: u64| e.rotate_right(32);
+    // Every corner of a piece starts one of its edges, so the distinct starts of the
+    // sorted edges are the cell's points.
+    let n_verts = directed
         .iter()
-        .map(|&(a, b)| (a.min(b), a.max(b)))
-        .collect();
-    undirected.sort_unstable();
-    undirected.dedup();
-    // Boundary edges (no reverse), grouped by their start.
-    let mut boundary: Vec<(u32, u32)> = directed
+        .enumerate()
+        .filter(|&(i, &e)| i == 0 || directed[i - 1] >> 32 != e >> 32)
+        .count();
+    // Boundary edges (no reverse), in order, so grouped by their start.
+    let boundary: Vec<(u32, u32)> = directed
         .iter()
         .copied()
-        .filter(|&(a, b)| !has((b, a)))
+        .filter(|&e| !has(reverse(e)))
+        .map(|e| ((e >> 32) as u32, e as u32))
         .collect();
-    boundary.sort_unstable();
+    // An edge with its reverse counts twice among the directed ones, a boundary edge once.
+    let n_undirected = (directed.len() + boundary.len()) / 2;
     let mut used = vec![false; boundary.len()];
     let mut loops = Vec::new();
     for first in 0..boundary.len() {
@@ -632,7 +583,7 @@ fn topology(cell: &mut Cell, pieces: &[Piece], point_branch: &HashMap<u32, u32>)
         }
         loops.push(lp);
     }
-    cell.euler_characteristic = verts.len() as i64 - undirected.len() as i64 + faces;
+    cell.euler_characteristic = n_verts as i64 - n_undirected as i64 + faces;
     cell.is_disk = loops.len() == 1 && cell.euler_characteristic == 1;
     let mut corners: Vec<u32> = loops
         .iter()
