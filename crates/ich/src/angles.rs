@@ -8,8 +8,10 @@
 //! edge in the parent's face). Windows that descend from a pseudo-source vertex `v` carry
 //! geodesics through `v`: their departure angle is `v`'s own.
 
+use crate::NONE;
+use crate::field::{Slots, Via};
+use crate::solver::Frame;
 use crate::window::Window;
-use crate::{Frame, NONE, Via};
 use halfedge::{HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
 use std::f64::consts::PI;
 
@@ -22,9 +24,9 @@ pub(crate) struct Angles {
     /// Root window (the first window of the chain).
     root: Vec<u32>,
     /// Departure angle (tangent frame of the source) of every reached vertex, by slot
-    /// (see [`crate::Slots`]); NaN at sources and unreached vertices.
+    /// (see [`Slots`]); NaN at sources and unreached vertices.
     vertex: Vec<f64>,
-    slots: crate::Slots,
+    slots: Slots,
     /// In a merged split field ([`Angles::merge`]): per window that starts at a
     /// pseudo-source vertex, that vertex's departure angle in the window's own part (the
     /// merged `vertex` holds the angle of the part that won the vertex). Empty otherwise.
@@ -192,12 +194,7 @@ impl Angles {
 
     /// Builds the rotation data and the departure angles of the `reached` vertices
     /// (`ctx.distance` finite), stored by `slots` (`n_slots` of them).
-    pub(crate) fn build(
-        ctx: &Ctx<'_>,
-        reached: &[u32],
-        slots: crate::Slots,
-        n_slots: usize,
-    ) -> Angles {
+    pub(crate) fn build(ctx: &Ctx<'_>, reached: &[u32], slots: Slots, n_slots: usize) -> Angles {
         let (rel, root) = ctx.windows();
         let mut angles = Angles {
             rel,

@@ -1,7 +1,8 @@
 //! Exact point queries and geodesic paths from the kept windows.
 
+use crate::NONE;
+use crate::field::{DistanceField, Via};
 use crate::window::{Window, to_frame};
-use crate::{DistanceField, NONE, Via};
 use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
 use std::collections::BTreeMap;
 
@@ -82,10 +83,14 @@ impl FaceCandidates {
             }
         };
         for &(k, s) in &self.sources {
-            offer(crate::len2(x[0] - s[0], x[1] - s[1]), k, s);
+            offer(crate::window::norm2d(x[0] - s[0], x[1] - s[1]), k, s);
         }
         for (i, &(dv, k)) in self.corners.iter().enumerate() {
-            offer(dv + crate::len2(x[0] - c[i][0], x[1] - c[i][1]), k, c[i]);
+            offer(
+                dv + crate::window::norm2d(x[0] - c[i][0], x[1] - c[i][1]),
+                k,
+                c[i],
+            );
         }
         if !self.windows.is_empty() {
             // The point in each edge's frame.
@@ -228,12 +233,17 @@ impl DistanceField {
             for &k in ks {
                 if let Some(b) = bary_in_face(mesh, &self.sources[k as usize], f) {
                     let s = point_in_layout(&c, b);
-                    offer(crate::len2(x[0] - s[0], x[1] - s[1]), k, s, Best::Source(k));
+                    offer(
+                        crate::window::norm2d(x[0] - s[0], x[1] - s[1]),
+                        k,
+                        s,
+                        Best::Source(k),
+                    );
                 }
             }
         }
         for (i, v) in mesh.face_vertices(f).into_iter().enumerate() {
-            let d = self.dist(v.0) + crate::len2(x[0] - c[i][0], x[1] - c[i][1]);
+            let d = self.dist(v.0) + crate::window::norm2d(x[0] - c[i][0], x[1] - c[i][1]);
             offer(d, self.src(v.0), c[i], Best::Vertex(v.0));
         }
         if self.kept {
@@ -242,7 +252,7 @@ impl DistanceField {
             let frames: [([f64; 2], [f64; 2], [f64; 2]); 3] = std::array::from_fn(|i| {
                 let (a, b) = (c[i], c[(i + 1) % 3]);
                 let d = [b[0] - a[0], b[1] - a[1]];
-                let len = crate::len2(d[0], d[1]);
+                let len = crate::window::norm2d(d[0], d[1]);
                 let u = [d[0] / len, d[1] / len];
                 let r = [x[0] - a[0], x[1] - a[1]];
                 (
@@ -369,7 +379,7 @@ impl DistanceField {
             fc.frames = std::array::from_fn(|i| {
                 let (a, b) = (c[i], c[(i + 1) % 3]);
                 let d = [b[0] - a[0], b[1] - a[1]];
-                let len = crate::len2(d[0], d[1]);
+                let len = crate::window::norm2d(d[0], d[1]);
                 (a, [d[0] / len, d[1] / len])
             });
             for &wi in self.windows_of(f) {

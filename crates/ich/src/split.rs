@@ -3,7 +3,8 @@
 
 use halfedge::{Location, Mesh, SurfacePoint};
 
-use crate::{Core, NONE, corner_distances};
+use crate::NONE;
+use crate::solver::{MeshTables, corner_distances};
 
 /// Relative slack added to the edge-path bound: a window's distance and the sum of edge
 /// lengths along the same straight path round differently (by ~1e-13 relative, and up to
@@ -27,16 +28,16 @@ const MAX_BOUND_BUCKETS: usize = 1 << 16;
 /// it was filled; a stale entry (its vertex since lowered into another bucket) is skipped.
 /// `buckets` is scratch kept between runs (left empty).
 pub(crate) fn split_sources(
-    core: &Core<'_>,
+    tables: &MeshTables<'_>,
     buckets: &mut Vec<Vec<u32>>,
     sources: &[SurfacePoint],
     parts: usize,
 ) -> (Vec<f64>, Vec<Vec<u32>>) {
-    let mesh = core.mesh;
+    let mesh = tables.mesh;
     let n = mesh.n_vertices();
     // Label and distance side by side: one cache line per relaxation.
     let mut lab = vec![(f64::INFINITY, NONE); n];
-    let mean = core.geometry.mean_edge_length();
+    let mean = tables.geometry.mean_edge_length();
     let inv = if mean > 0.0 && mean.is_finite() {
         1.0 / (BOUND_BUCKET * mean)
     } else {
@@ -60,7 +61,7 @@ pub(crate) fn split_sources(
             Location::Vertex(v) => relax(&mut lab, buckets, v.0, 0.0, k),
             _ => {
                 // The source's corners, computed as `seed_in_face` computes them.
-                let (corners, q) = core.face_point(p.face, p.bary);
+                let (corners, q) = tables.face_point(p.face, p.bary);
                 let d = corner_distances(corners, q);
                 for (v, d) in mesh.face_vertices(p.face).into_iter().zip(d) {
                     relax(&mut lab, buckets, v.0, d, k);
@@ -68,7 +69,7 @@ pub(crate) fn split_sources(
             }
         }
     }
-    let adj = core.adjacency();
+    let adj = tables.adjacency();
     let mut b = 0;
     while b < buckets.len() {
         let mut i = 0;
@@ -150,8 +151,8 @@ pub(crate) struct Adjacency {
 impl Adjacency {
     /// Builds it from the mesh's fans (O(n)): each vertex's neighbours in fan order, the
     /// far end of a boundary fan's last edge included.
-    pub(crate) fn build(core: &Core<'_>) -> Self {
-        let mesh = core.mesh;
+    pub(crate) fn build(tables: &MeshTables<'_>) -> Self {
+        let mesh = tables.mesh;
         let n = mesh.n_vertices();
         let mut start = Vec::with_capacity(n + 1);
         let mut nbr = Vec::with_capacity(mesh.n_halfedges() + n / 8);
@@ -159,10 +160,10 @@ impl Adjacency {
         start.push(0u32);
         for v in mesh.vertices() {
             for h in mesh.outgoing(v) {
-                let e = &core.frames[h.idx()];
-                nbr.push(core.frames[h.next().idx()].tail);
+                let e = &tables.frames[h.idx()];
+                nbr.push(tables.frames[h.next().idx()].tail);
                 len.push(e.len);
-                let p = &core.frames[h.prev().idx()];
+                let p = &tables.frames[h.prev().idx()];
                 if p.twin == NONE {
                     nbr.push(p.tail);
                     len.push(p.len);

@@ -118,3 +118,10 @@ pub(crate) fn to_frame_len(pt: [f64; 2], p: [f64; 2], q: [f64; 2], len: f64) -> 
     let r = sub(pt, p);
     [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]]
 }
+
+/// Length of a 2D vector. Mesh coordinates are far from overflow, so plain `sqrt` serves
+/// (libm's `hypot` was a tenth of the run time).
+#[inline]
+pub(crate) fn norm2d(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}

@@ -1,0 +1,107 @@
+//! The public types of a run: what can go wrong, its options, its counters, and the
+//! constants that decide how a run is split into parts.
+
+use halfedge::{FaceId, VertexId};
+
+/// What can go wrong when solving.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A source is not a valid point of the mesh.
+    #[error("source {index}: {reason}")]
+    InvalidSource {
+        /// Position of the source in the list.
+        index: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// No sources were given.
+    #[error("no sources given")]
+    NoSources,
+    /// An option is out of range (e.g. a negative or NaN maximum distance).
+    #[error("invalid option: {reason}")]
+    InvalidOption {
+        /// What is wrong.
+        reason: String,
+    },
+    /// A target vertex or face does not exist.
+    #[error("invalid target: {reason}")]
+    InvalidTarget {
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// Options of one propagation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Keep the windows of every face so that [`DistanceField::query`] and
+    /// [`DistanceField::path`] can answer at any surface point. Off: vertex distances only,
+    /// less memory.
+    ///
+    /// [`DistanceField::query`]: crate::DistanceField::query
+    /// [`DistanceField::path`]: crate::DistanceField::path
+    pub keep_windows: bool,
+    /// Stop propagating beyond this distance; vertices farther away stay unreached
+    /// (infinite).
+    pub max_distance: f64,
+    /// Stop as soon as all these vertices have their final distance (empty: run to the
+    /// end). Other vertices may then hold upper bounds only.
+    pub targets: Vec<VertexId>,
+    /// Stop as soon as the distance at every point of these faces is final (with
+    /// `keep_windows`, point queries on them are then exact). Combined with `targets`:
+    /// both must be met.
+    pub target_faces: Vec<FaceId>,
+    /// Into how many parts a run is split, each propagated as a task of rayon's pool
+    /// (see [`GeodesicSolver::solve`]): 0 (the default) splits into [`AUTO_PARTS`] from
+    /// [`AUTO_SPLIT_SOURCES`] sources on when there is no `max_distance` (a split run
+    /// costs O(n), a radius-limited one O(reached)) and no windows are kept (merging the
+    /// parts' windows copies them: about 1.65× the memory of one run), 1 runs unsplit; at
+    /// most one part per source and [`MAX_PARTS`] in all (each part holds its own O(n)
+    /// arrays). A run that stops at targets is never split. Exact either way; the result
+    /// depends on the number of parts, never on the number of threads.
+    ///
+    /// [`GeodesicSolver::solve`]: crate::GeodesicSolver::solve
+    pub parts: usize,
+}
+
+/// Parts that [`Options::parts`] = 0 splits a run into: measured best on two cores
+/// (docs/BENCHMARKS.md); more parts on more cores are for the caller to ask.
+pub const AUTO_PARTS: usize = 2;
+
+/// Most parts a run is split into, whatever [`Options::parts`] asks.
+pub const MAX_PARTS: usize = 32;
+
+/// Sources from which [`Options::parts`] = 0 splits a run: with fewer, parts rarely get
+/// regions of equal size, and the bound pass is paid for little.
+pub const AUTO_SPLIT_SOURCES: usize = 8;
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            keep_windows: false,
+            max_distance: f64::INFINITY,
+            targets: Vec::new(),
+            target_faces: Vec::new(),
+            parts: 0,
+        }
+    }
+}
+
+/// Counters of one propagation, for benchmarks and diagnostics. A split run
+/// ([`Options::parts`]) sums its parts' counters: a vertex that emits as a pseudo-source
+/// in two parts counts in each.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Windows created.
+    pub windows_created: usize,
+    /// Windows that passed the filter and were propagated.
+    pub windows_propagated: usize,
+    /// Pseudo-source vertices that emitted windows.
+    pub pseudo_sources: usize,
+    /// Windows emitted by pseudo-source vertices.
+    pub pseudo_windows: usize,
+    /// Pseudo-sources that emitted again over new directions: a tied arrival reached
+    /// them after they emitted.
+    pub pseudo_repeats: usize,
+}
