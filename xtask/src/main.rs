@@ -8,6 +8,7 @@ use anyhow::{Result, bail};
 mod bench;
 mod fixtures;
 mod gallery;
+mod meshes;
 
 const HELP: &str = "\
 cargo xtask <command> [options]
@@ -29,6 +30,14 @@ Commands:
       turbineblade, and `icvt remesh` (N iterations, default 35) on the vorpalite table's
       meshes and site counts; prints the Markdown tables of docs/BENCHMARKS.md. --quick: two
       small remesh cases only.
+  meshes [--shared DIR] [--out DIR] [--only NAME...]
+      Write large benchmark meshes derived from the shared meshes (DIR given by --shared,
+      default <workspace>/../shared/meshes) by Loop subdivision into the --out DIR (default
+      <workspace>/target/bench-meshes; never committed): NAME_l1.obj and NAME_l2.obj after
+      one and two rounds. Default: bunny, kitten, fertility, horse and turbineblade at level
+      1, fertility and horse at level 2. --only NAME_lN... writes just those (any shared
+      mesh, any level >= 1); a bare NAME means its default levels, or level 1. Files newer
+      than their input are skipped (delete one to rebuild it).
   help, --help, -h
       Print this text.
 ";
@@ -53,6 +62,7 @@ fn run(args: &[String]) -> Result<()> {
         Some("fixtures") => fixtures_cmd(&args[1..]),
         Some("gallery") => gallery_cmd(&args[1..]),
         Some("bench") => bench_cmd(&args[1..]),
+        Some("meshes") => meshes_cmd(&args[1..]),
         Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
     }
 }
@@ -83,6 +93,42 @@ fn bench_cmd(args: &[String]) -> Result<()> {
         }
     }
     bench::run(&options)
+}
+
+fn meshes_cmd(args: &[String]) -> Result<()> {
+    let mut options = meshes::MeshesOptions {
+        shared: None,
+        out: None,
+        only: Vec::new(),
+    };
+    let mut it = args.iter().peekable();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--shared" => match it.next() {
+                Some(dir) => options.shared = Some(PathBuf::from(dir)),
+                None => bail!("--shared needs a directory"),
+            },
+            "--out" => match it.next() {
+                Some(dir) => options.out = Some(PathBuf::from(dir)),
+                None => bail!("--out needs a directory"),
+            },
+            "--only" => {
+                let before = options.only.len();
+                while let Some(name) = it.next_if(|n| !n.starts_with('-')) {
+                    options.only.push(name.clone());
+                }
+                if options.only.len() == before {
+                    bail!("--only needs at least one mesh name, e.g. horse_l2");
+                }
+            }
+            "--help" | "-h" => {
+                print!("{HELP}");
+                return Ok(());
+            }
+            other => bail!("unknown option `{other}` for `meshes`\n\n{HELP}"),
+        }
+    }
+    meshes::run(&options)
 }
 
 fn gallery_cmd(args: &[String]) -> Result<()> {
