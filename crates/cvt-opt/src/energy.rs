@@ -132,19 +132,24 @@ fn moments(
     density: Option<&[f64]>,
 ) -> CellMoments {
     let mut m = CellMoments::default();
+    // The cell's pieces come face by face: one face's view of the site's paths serves
+    // every piece in it.
+    let mut view: Option<ich::FaceLog<'_>> = None;
     for &pi in &diagram.cells[i].pieces {
         let piece = &diagram.pieces[pi as usize];
         let w = piece.area / 3.0;
         if !(w > 0.0) {
             continue;
         }
+        if view.as_ref().is_none_or(|v| v.face() != piece.face) {
+            view = field.face_log(mesh, geometry, piece.face, i);
+        }
+        let Some(view) = view.as_ref() else {
+            continue;
+        };
         for r in RULE {
             let bary: [f64; 3] =
                 std::array::from_fn(|j| (0..3).map(|k| r[k] * piece.bary[k][j]).sum());
-            let y = SurfacePoint {
-                face: piece.face,
-                bary,
-            };
             let rho = match density {
                 Some(d) => {
                     let [a, b, c] = mesh.face_vertices(piece.face);
@@ -152,7 +157,7 @@ fn moments(
                 }
                 None => 1.0,
             };
-            let Some(l) = field.log_from(mesh, geometry, &y, i) else {
+            let Some(l) = view.log(mesh, geometry, bary) else {
                 continue;
             };
             let u = l.vector();

@@ -1592,29 +1592,47 @@ fn valid_triangulation(tris: &[usize], xy: &[[f64; 2]]) -> bool {
     if tris.len() != 3 * (n - 2) {
         return false;
     }
-    let mut edges: Vec<(usize, usize)> = Vec::with_capacity(tris.len());
     for t in tris.chunks_exact(3) {
         let (a, b, c) = (xy[t[0]], xy[t[1]], xy[t[2]]);
         if cross2([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]) < 0.0 {
             return false;
         }
-        for k in 0..3 {
-            edges.push((t[k], t[(k + 1) % 3]));
+    }
+    let edges = tris
+        .chunks_exact(3)
+        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])));
+    if n <= SMALL_POLYGON {
+        // The directed edges as bits of an n × n matrix.
+        let mut bits = [0u64; SMALL_POLYGON * SMALL_POLYGON / 64];
+        let bit = |a: usize, b: usize| (a * n + b) / 64;
+        let mask = |a: usize, b: usize| 1u64 << ((a * n + b) % 64);
+        for (a, b) in edges.clone() {
+            if bits[bit(a, b)] & mask(a, b) != 0 {
+                return false;
+            }
+            bits[bit(a, b)] |= mask(a, b);
         }
-    }
-    edges.sort_unstable();
-    if edges.windows(2).any(|w| w[0] == w[1]) {
-        return false;
-    }
-    let has = |e: (usize, usize)| edges.binary_search(&e).is_ok();
-    for &(a, b) in &edges {
-        let boundary = b == (a + 1) % n;
-        if boundary == has((b, a)) {
+        let has = |a: usize, b: usize| bits[bit(a, b)] & mask(a, b) != 0;
+        edges
+            .into_iter()
+            .all(|(a, b)| (b == (a + 1) % n) != has(b, a))
+            && (0..n).all(|i| has(i, (i + 1) % n))
+    } else {
+        let mut keys: Vec<u64> = edges.map(|(a, b)| (a as u64) << 32 | b as u64).collect();
+        keys.sort_unstable();
+        if keys.windows(2).any(|w| w[0] == w[1]) {
             return false;
         }
+        let has = |a: usize, b: usize| keys.binary_search(&((a as u64) << 32 | b as u64)).is_ok();
+        keys.iter().all(|&e| {
+            let (a, b) = ((e >> 32) as usize, (e & 0xffff_ffff) as usize);
+            (b == (a + 1) % n) != has(b, a)
+        }) && (0..n).all(|i| has(i, (i + 1) % n))
     }
-    (0..n).all(|i| has((i, (i + 1) % n)))
 }
+
+/// Largest polygon whose triangulation [`valid_triangulation`] checks in a bit matrix.
+const SMALL_POLYGON: usize = 64;
 
 /// Ear clipping of a simple counter-clockwise polygon, keeping every vertex: repeatedly
 /// cut a convex corner whose triangle holds no other remaining vertex (collinear corners
@@ -1666,6 +1684,48 @@ fn ear_clip(xy: &[[f64; 2]]) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A regular `n`-gon, counter-clockwise, and its fan triangulation from corner 0.
+    fn ngon_fan(n: usize) -> (Vec<[f64; 2]>, Vec<usize>) {
+        let xy = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        let tris = (1..n - 1).flat_map(|i| [0, i, i + 1]).collect();
+        (xy, tris)
+    }
+
+    #[test]
+    fn valid_triangulation_accepts_fans_and_rejects_broken_ones_small_and_large() {
+        // 10 corners use the bit matrix, 100 the sorted keys.
+        for n in [10, 100] {
+            let (xy, tris) = ngon_fan(n);
+            assert!(valid_triangulation(&tris, &xy), "fan of {n}");
+            // A triangle repeated in place of another: an edge twice, one missing.
+            let mut twice = tris.clone();
+            twice[3..6].copy_from_slice(&tris[0..3]);
+            assert!(!valid_triangulation(&twice, &xy), "repeated triangle, {n}");
+            // A clockwise triangle.
+            let mut flipped = tris.clone();
+            flipped.swap(1, 2);
+            assert!(
+                !valid_triangulation(&flipped, &xy),
+                "clockwise triangle, {n}"
+            );
+            // Too few triangles.
+            assert!(
+                !valid_triangulation(&tris[3..], &xy),
+                "missing triangle, {n}"
+            );
+            // The right count but a diagonal fan from two corners that overlap: the
+            // triangles (0, 1, 2) and (0, 1, 3) share the boundary edge 0 -> 1.
+            let mut overlap = tris.clone();
+            overlap[3..6].copy_from_slice(&[0, 1, 3]);
+            assert!(!valid_triangulation(&overlap, &xy), "overlap, {n}");
+        }
+    }
 
     #[test]
     fn the_same_two_cells_crossing_twice_pair_up_both_ways() {

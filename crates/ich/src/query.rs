@@ -204,6 +204,52 @@ fn normalized(d: [f64; 2]) -> [f64; 2] {
 /// that layout.
 type BestAt = (f64, usize, [f64; 2], Best, [f64; 2], [[f64; 2]; 3]);
 
+/// What the point queries read of one face for any of its points; see
+/// [`DistanceField::face_view`].
+#[derive(Clone, Debug)]
+struct FaceView {
+    face: FaceId,
+    /// The face's layout (corners in the plane).
+    layout: [[f64; 2]; 3],
+    /// Sources lying in the face: index and position in the layout.
+    sources: Vec<(u32, [f64; 2])>,
+    /// Per corner: its distance, nearest source and vertex.
+    corners: [(f64, u32, u32); 3],
+    /// Per edge of the face: origin and unit x axis of its half-edge frame.
+    frames: [([f64; 2], [f64; 2]); 3],
+    /// Kept windows lighting the face: index, the corner of the edge they enter through,
+    /// and their unfolded source in the layout.
+    windows: Vec<(u32, u8, [f64; 2])>,
+}
+
+/// One source's log map at many points of one face, with what every query reads of the
+/// face computed once; see [`DistanceField::face_log`].
+#[derive(Clone, Debug)]
+pub struct FaceLog<'a> {
+    field: &'a DistanceField,
+    view: FaceView,
+    source: u32,
+}
+
+impl FaceLog<'_> {
+    /// The face.
+    pub fn face(&self) -> FaceId {
+        self.view.face
+    }
+
+    /// [`DistanceField::log_from`] of this source at the point of barycentric coordinates
+    /// `bary` of the face: the same answer, bit for bit.
+    pub fn log(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        bary: [f64; 3],
+    ) -> Option<LogQuery> {
+        self.field
+            .log_in_view(mesh, geometry, &self.view, bary, Some(self.source))
+    }
+}
+
 /// The winning candidate at a point.
 #[derive(Clone, Copy, Debug)]
 enum Best {
@@ -213,53 +259,40 @@ enum Best {
 }
 
 impl DistanceField {
-    /// Calls `offer(distance, source, from, how)` for every candidate path to `p`: sources
-    /// in its face, the face's corners, and the kept windows lighting the face. `from` is
-    /// where the last straight piece starts, in the face's layout; returns `p` there and
-    /// the layout. With `only`, windows of other sources are skipped (the caller still
-    /// filters the sources and corners).
-    fn for_each_candidate(
+    /// What the point queries read of face `f` for any point of it: its layout, the
+    /// sources lying in it, its corners, its edges' frames and the kept windows lighting
+    /// it (only those of source `only`, with `only`), in the order in which they are
+    /// offered ([`DistanceField::for_each_in_view`]).
+    fn face_view(
         &self,
         mesh: &Mesh,
         geometry: &IntrinsicGeometry,
-        p: &SurfacePoint,
+        f: FaceId,
         only: Option<u32>,
-        mut offer: impl FnMut(f64, u32, [f64; 2], Best),
-    ) -> ([f64; 2], [[f64; 2]; 3]) {
-        let f = p.face;
+    ) -> FaceView {
         let c = geometry.face_layout(mesh, f);
-        let x = point_in_layout(&c, p.bary);
+        let mut sources = Vec::new();
         if let Some(ks) = self.face_sources.get(&f.0) {
             for &k in ks {
                 if let Some(b) = bary_in_face(mesh, &self.sources[k as usize], f) {
-                    let s = point_in_layout(&c, b);
-                    offer(
-                        crate::window::norm2d(x[0] - s[0], x[1] - s[1]),
-                        k,
-                        s,
-                        Best::Source(k),
-                    );
+                    sources.push((k, point_in_layout(&c, b)));
                 }
             }
         }
-        for (i, v) in mesh.face_vertices(f).into_iter().enumerate() {
-            let d = self.dist(v.0) + crate::window::norm2d(x[0] - c[i][0], x[1] - c[i][1]);
-            offer(d, self.src(v.0), c[i], Best::Vertex(v.0));
-        }
+        let vertices = mesh.face_vertices(f);
+        let corners = std::array::from_fn(|i| {
+            let v = vertices[i].0;
+            (self.dist(v), self.src(v), v)
+        });
+        let mut frames = [([0.0; 2], [0.0; 2]); 3];
+        let mut windows = Vec::new();
         if self.kept {
-            // The frame of each of the face's three edges, once: origin, unit x axis, and
-            // the point in it.
-            let frames: [([f64; 2], [f64; 2], [f64; 2]); 3] = std::array::from_fn(|i| {
+            // The frame of each of the face's three edges: origin and unit x axis.
+            frames = std::array::from_fn(|i| {
                 let (a, b) = (c[i], c[(i + 1) % 3]);
                 let d = [b[0] - a[0], b[1] - a[1]];
                 let len = crate::window::norm2d(d[0], d[1]);
-                let u = [d[0] / len, d[1] / len];
-                let r = [x[0] - a[0], x[1] - a[1]];
-                (
-                    a,
-                    u,
-                    [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]],
-                )
+                (a, [d[0] / len, d[1] / len])
             });
             for &wi in self.windows_of(f) {
                 let w: &Window = &self.windows[wi as usize];
@@ -267,18 +300,66 @@ impl DistanceField {
                     // Another source's window: not even its light cone is needed.
                     continue;
                 }
-                let (a, u, xl) = frames[HalfedgeId(w.he).corner()];
+                let corner = HalfedgeId(w.he).corner();
+                let (a, u) = frames[corner];
+                let s = [
+                    a[0] + w.sx * u[0] - w.sy * u[1],
+                    a[1] + w.sx * u[1] + w.sy * u[0],
+                ];
+                windows.push((wi, corner as u8, s));
+            }
+        }
+        FaceView {
+            face: f,
+            layout: c,
+            sources,
+            corners,
+            frames,
+            windows,
+        }
+    }
+
+    /// Calls `offer(distance, source, from, how)` for every candidate path to the point of
+    /// barycentric coordinates `bary` of the view's face: sources in the face, its corners,
+    /// and the view's kept windows lighting it. `from` is where the last straight piece
+    /// starts, in the face's layout; returns the point there.
+    fn for_each_in_view(
+        &self,
+        view: &FaceView,
+        bary: [f64; 3],
+        mut offer: impl FnMut(f64, u32, [f64; 2], Best),
+    ) -> [f64; 2] {
+        let c = &view.layout;
+        let x = point_in_layout(c, bary);
+        for &(k, s) in &view.sources {
+            offer(
+                crate::window::norm2d(x[0] - s[0], x[1] - s[1]),
+                k,
+                s,
+                Best::Source(k),
+            );
+        }
+        for (i, &(dv, k, v)) in view.corners.iter().enumerate() {
+            let d = dv + crate::window::norm2d(x[0] - c[i][0], x[1] - c[i][1]);
+            offer(d, k, c[i], Best::Vertex(v));
+        }
+        if !view.windows.is_empty() {
+            // The point in each edge's frame, once.
+            let xl: [[f64; 2]; 3] = std::array::from_fn(|i| {
+                let (a, u) = view.frames[i];
+                let r = [x[0] - a[0], x[1] - a[1]];
+                [r[0] * u[0] + r[1] * u[1], -r[0] * u[1] + r[1] * u[0]]
+            });
+            for &(wi, corner, s) in &view.windows {
+                let w: &Window = &self.windows[wi as usize];
+                let xl = xl[corner as usize];
                 if let Some(xc) = w.sees(xl[0], xl[1].max(0.0)) {
                     let d = w.distance_at(xl[0], xl[1].max(0.0));
-                    let s = [
-                        a[0] + w.sx * u[0] - w.sy * u[1],
-                        a[1] + w.sx * u[1] + w.sy * u[0],
-                    ];
                     offer(d, w.source, s, Best::Window(wi, xc));
                 }
             }
         }
-        (x, c)
+        x
     }
 
     /// The best candidate at `p`, over all sources or only source `only`. Ties go to the
@@ -290,8 +371,14 @@ impl DistanceField {
         p: &SurfacePoint,
         only: Option<u32>,
     ) -> Option<BestAt> {
+        let view = self.face_view(mesh, geometry, p.face, only);
+        self.best_in_view(&view, p.bary, only)
+    }
+
+    /// [`DistanceField::best_at_filtered`] at a point of the view's face.
+    fn best_in_view(&self, view: &FaceView, bary: [f64; 3], only: Option<u32>) -> Option<BestAt> {
         let mut best: Option<(f64, usize, [f64; 2], Best)> = None;
-        let (x, c) = self.for_each_candidate(mesh, geometry, p, only, |d, k, from, how| {
+        let x = self.for_each_in_view(view, bary, |d, k, from, how| {
             if k == NONE || !d.is_finite() || only.is_some_and(|o| o != k) {
                 return;
             }
@@ -303,6 +390,7 @@ impl DistanceField {
                 best = Some((d, k as usize, from, how));
             }
         });
+        let c = view.layout;
         best.map(|(d, k, from, how)| {
             let dir = normalized([x[0] - from[0], x[1] - from[1]]);
             (d, k, dir, how, x, c)
@@ -464,6 +552,26 @@ impl DistanceField {
         Some(self.angles.vertex_at(v.0)).filter(|a| a.is_finite())
     }
 
+    /// One source's paths (with `only`) into face `f`, for [`FaceLog::log`]; `None` without
+    /// kept windows, for a face or source out of range.
+    pub fn face_log(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        f: FaceId,
+        source: usize,
+    ) -> Option<FaceLog<'_>> {
+        if !self.kept || f.idx() >= mesh.n_faces() || source >= self.sources.len() {
+            return None;
+        }
+        let source = source as u32;
+        Some(FaceLog {
+            field: self,
+            view: self.face_view(mesh, geometry, f, Some(source)),
+            source,
+        })
+    }
+
     fn log_filtered(
         &self,
         mesh: &Mesh,
@@ -474,8 +582,21 @@ impl DistanceField {
         if !self.kept || p.face.idx() >= mesh.n_faces() {
             return None;
         }
-        let (distance, source, _, how, x, c) = self.best_at_filtered(mesh, geometry, p, only)?;
-        let f = p.face;
+        let view = self.face_view(mesh, geometry, p.face, only);
+        self.log_in_view(mesh, geometry, &view, p.bary, only)
+    }
+
+    /// [`DistanceField::log_filtered`] at a point of the view's face.
+    fn log_in_view(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        view: &FaceView,
+        bary: [f64; 3],
+        only: Option<u32>,
+    ) -> Option<LogQuery> {
+        let (distance, source, _, how, x, c) = self.best_in_view(view, bary, only)?;
+        let f = view.face;
         let angle = match how {
             Best::Source(k) => {
                 let s = &self.sources[k as usize];
