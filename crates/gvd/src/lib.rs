@@ -328,9 +328,17 @@ pub fn compute(
     }
 
     // Bisector points on every edge next to a mixed face, along its canonical half-edge.
+    // Evaluators live per worker across items: their cached face candidates (a function
+    // of the face alone) serve the next edge or face of the same face.
+    let evaluators = || {
+        (
+            Eval::new(mesh, geometry, field),
+            Eval::new(mesh, geometry, field),
+        )
+    };
     let edge_switches: Vec<Vec<(f64, u32, u32)>> = (0..mesh.n_edges())
         .into_par_iter()
-        .map(|e| {
+        .map_init(evaluators, |(ev, ev2), e| {
             let e = EdgeId(e as u32);
             let h = mesh.edge_halfedge(e);
             let twin = mesh.twin(h);
@@ -338,8 +346,6 @@ pub fn compute(
             if !any_mixed {
                 return Vec::new();
             }
-            let mut ev = Eval::new(mesh, geometry, field);
-            let mut ev2 = Eval::new(mesh, geometry, field);
             let mut label = |t: f64| -> u32 { ev.label_edge(h, twin, t) };
             let la = vertex_cell[mesh.tail(h).idx()];
             let lb = vertex_cell[mesh.tip(h).idx()];
@@ -366,11 +372,11 @@ pub fn compute(
                     // labels; bisection on the label when a third cell lies between.
                     let mut found = None;
                     let g = |ev: &mut Eval<'_>, t: f64| ev.difference_edge(h, twin, t, l0, l1);
-                    let (glo, ghi) = (g(&mut ev2, lo), g(&mut ev2, hi));
+                    let (glo, ghi) = (g(ev2, lo), g(ev2, hi));
                     if glo <= 0.0 && ghi >= 0.0 {
-                        let (l, hh) = face::root(|t| g(&mut ev2, t), lo, hi, glo, ghi, 1e-16, ftol);
+                        let (l, hh) = face::root(|t| g(ev2, t), lo, hi, glo, ghi, 1e-16, ftol);
                         // A true bisector point: both sites tie there as the nearest.
-                        g(&mut ev2, 0.5 * (l + hh));
+                        g(ev2, 0.5 * (l + hh));
                         if ev2.last_is_tie(tie_tol) {
                             found = Some((l, hh, l1));
                         }
@@ -391,9 +397,8 @@ pub fn compute(
     // Every face, in order.
     let outs: Vec<FaceOut> = (0..mesh.n_faces())
         .into_par_iter()
-        .map(|fi| {
+        .map_init(evaluators, |(ev, _), fi| {
             let f = FaceId(fi as u32);
-            let mut ev = Eval::new(mesh, geometry, field);
             let corners_v = mesh.face_vertices(f);
             let mut corners = [Pt {
                 bary: [0.0; 3],
@@ -444,7 +449,7 @@ pub fn compute(
                 v
             });
             let mut ctx = FaceCtx {
-                ev: &mut ev,
+                ev,
                 f,
                 layout: geometry.face_layout(mesh, f),
                 chord_tol,
