@@ -56,7 +56,7 @@ type End = ([f64; 2], Option<[f64; 2]>);
 type Residual = ([f64; 2], [[f64; 2]; 2]);
 
 /// A sample of a segment: parameter, nearest site, every site's candidate distance.
-type Sample = (f64, u32, Vec<(u32, f64)>);
+type Sample = (f64, u32, u32, u32);
 
 /// Labels along a segment of length `length` for finding its label changes: the ends
 /// (labels `la`, `lb`), the parameters `ts` (sorted, inside), and more where a cell could
@@ -82,28 +82,36 @@ pub(crate) fn samples(
     mut eval: impl FnMut(f64, &mut Vec<(u32, f64)>) -> u32,
 ) -> Vec<(f64, u32)> {
     use std::cmp::Reverse;
+    // Each sample's by-site list is a range of one buffer.
     let mut pts: Vec<Sample> = Vec::with_capacity(ts.len() + 8);
+    let mut lists: Vec<(u32, f64)> = Vec::new();
     let mut buf = Vec::new();
+    let keep = |pts: &mut Vec<Sample>, lists: &mut Vec<(u32, f64)>, buf: &[(u32, f64)], t, l| {
+        let start = lists.len() as u32;
+        lists.extend_from_slice(buf);
+        pts.push((t, l, start, lists.len() as u32));
+    };
     eval(0.0, &mut buf);
-    pts.push((0.0, la, std::mem::take(&mut buf)));
+    keep(&mut pts, &mut lists, &buf, 0.0, la);
     for &t in ts {
         let l = eval(t, &mut buf);
-        pts.push((t, l, std::mem::take(&mut buf)));
+        keep(&mut pts, &mut lists, &buf, t, l);
     }
     eval(1.0, &mut buf);
-    pts.push((1.0, lb, std::mem::take(&mut buf)));
+    keep(&mut pts, &mut lists, &buf, 1.0, lb);
     // Suspect intervals by score (gaps over bound, in [0, 1]: its bits order as the
     // value), then by their ends' indices into `pts`.
     let mut heap = std::collections::BinaryHeap::new();
-    let suspect = |pts: &[Sample], i: usize, j: usize| {
+    let suspect = |pts: &[Sample], lists: &[(u32, f64)], i: usize, j: usize| {
         let dt = (pts[j].0 - pts[i].0).abs();
+        let list = |k: usize| &lists[pts[k].2 as usize..pts[k].3 as usize];
         (dt > 1.0 / 4096.0)
-            .then(|| hidden_cell(&pts[i], &pts[j], 2.0 * length * dt))
+            .then(|| hidden_cell((pts[i].1, list(i)), (pts[j].1, list(j)), 2.0 * length * dt))
             .flatten()
             .map(|score| Reverse((score.to_bits(), i, j)))
     };
     for i in 0..pts.len() - 1 {
-        heap.extend(suspect(&pts, i, i + 1));
+        heap.extend(suspect(&pts, &lists, i, i + 1));
     }
     let mut extra = 0;
     while extra < MAX_EXTRA_SAMPLES
@@ -111,13 +119,13 @@ pub(crate) fn samples(
     {
         let t = 0.5 * (pts[i].0 + pts[j].0);
         let l = eval(t, &mut buf);
-        pts.push((t, l, std::mem::take(&mut buf)));
+        keep(&mut pts, &mut lists, &buf, t, l);
         extra += 1;
         let k = pts.len() - 1;
-        heap.extend(suspect(&pts, i, k));
-        heap.extend(suspect(&pts, k, j));
+        heap.extend(suspect(&pts, &lists, i, k));
+        heap.extend(suspect(&pts, &lists, k, j));
     }
-    let mut out: Vec<(f64, u32)> = pts.into_iter().map(|(t, l, _)| (t, l)).collect();
+    let mut out: Vec<(f64, u32)> = pts.into_iter().map(|(t, l, _, _)| (t, l)).collect();
     out.sort_by(|x, y| x.0.total_cmp(&y.0));
     out
 }
@@ -125,15 +133,15 @@ pub(crate) fn samples(
 /// How likely a site nearest at neither sample is to be nearest between them: the
 /// smallest ratio of its gaps to the nearest distance at the two samples (0 where it has
 /// no candidate) to `bound`, if at most 1.
-fn hidden_cell(a: &Sample, b: &Sample, bound: f64) -> Option<f64> {
+fn hidden_cell(a: (u32, &[(u32, f64)]), b: (u32, &[(u32, f64)]), bound: f64) -> Option<f64> {
     let low = |s: &[(u32, f64)]| s.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
-    let (da, db) = (low(&a.2), low(&b.2));
+    let (da, db) = (low(&a.1), low(&b.1));
     if !(da.is_finite() && db.is_finite() && bound > 0.0) {
         return None;
     }
     let mut best: Option<f64> = None;
     let mut consider = |k: u32, ga: f64, gb: f64| {
-        if k != a.1 && k != b.1 {
+        if k != a.0 && k != b.0 {
             let score = ((ga + gb) / bound).max(0.0);
             if score <= 1.0 && best.is_none_or(|s| score < s) {
                 best = Some(score);
@@ -141,17 +149,17 @@ fn hidden_cell(a: &Sample, b: &Sample, bound: f64) -> Option<f64> {
         }
     };
     let (mut i, mut j) = (0, 0);
-    while i < a.2.len() || j < b.2.len() {
-        let ka = a.2.get(i).map_or(u32::MAX, |e| e.0);
-        let kb = b.2.get(j).map_or(u32::MAX, |e| e.0);
+    while i < a.1.len() || j < b.1.len() {
+        let ka = a.1.get(i).map_or(u32::MAX, |e| e.0);
+        let kb = b.1.get(j).map_or(u32::MAX, |e| e.0);
         if ka < kb {
-            consider(ka, a.2[i].1 - da, 0.0);
+            consider(ka, a.1[i].1 - da, 0.0);
             i += 1;
         } else if kb < ka {
-            consider(kb, 0.0, b.2[j].1 - db);
+            consider(kb, 0.0, b.1[j].1 - db);
             j += 1;
         } else {
-            consider(ka, a.2[i].1 - da, b.2[j].1 - db);
+            consider(ka, a.1[i].1 - da, b.1[j].1 - db);
             i += 1;
             j += 1;
         }
