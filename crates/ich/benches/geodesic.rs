@@ -8,39 +8,25 @@
 //!   split; 1000 sources also in one run).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use halfedge::io::read_path;
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
 use std::hint::black_box;
-use std::path::Path;
+use test_support::{distinct_vertices, shared_path, try_load};
 
 fn load(name: &str) -> Option<(Mesh, IntrinsicGeometry)> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/meshes")
-        .join(format!("{name}.obj"));
-    let Ok(soup) = read_path(&path) else {
-        eprintln!("SKIPPED: {} not found", path.display());
-        return None;
-    };
-    soup.to_mesh().ok()
+    let path = shared_path(format!("meshes/{name}.obj"));
+    let loaded = try_load(&path);
+    if loaded.is_none() {
+        eprintln!(
+            "SKIPPED: {} not found (or not a valid mesh)",
+            path.display()
+        );
+    }
+    loaded
 }
 
-/// `count` distinct vertices drawn with splitmix64 (seed fixed).
-fn random_vertices(mesh: &Mesh, count: usize) -> Vec<SurfacePoint> {
-    let mut state = 0x5eed_u64;
-    let mut chosen = std::collections::BTreeSet::new();
-    while chosen.len() < count.min(mesh.n_vertices()) {
-        state = state.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        chosen.insert(((z ^ (z >> 31)) % mesh.n_vertices() as u64) as u32);
-    }
-    chosen
-        .into_iter()
-        .filter_map(|v| SurfacePoint::at_vertex(mesh, VertexId(v)))
-        .collect()
-}
+/// The seed of the random vertex sources (`test_support::distinct_vertices`).
+const SEED: u64 = 0x5eed;
 
 fn single_source(c: &mut Criterion) {
     let mut g = c.benchmark_group("single_source_vertex0");
@@ -73,7 +59,7 @@ fn multi_source(c: &mut Criterion) {
     let mut g = c.benchmark_group("multi_source");
     g.sample_size(10);
     if let Some((mesh, geom)) = load("horse") {
-        let sources = random_vertices(&mesh, 1000);
+        let sources = distinct_vertices(&mesh, 1000, SEED);
         let mut solver = GeodesicSolver::new(&mesh, &geom);
         g.bench_function("horse_1000", |b| {
             b.iter(|| black_box(solver.solve(&sources, &Options::default()).expect("solves")))
@@ -89,12 +75,12 @@ fn multi_source(c: &mut Criterion) {
     if let Some((mesh, geom)) = load("turbineblade") {
         let mut solver = GeodesicSolver::new(&mesh, &geom);
         for count in [10, 100, 1000, 10000] {
-            let sources = random_vertices(&mesh, count);
+            let sources = distinct_vertices(&mesh, count, SEED);
             g.bench_with_input(BenchmarkId::new("turbineblade", count), &sources, |b, s| {
                 b.iter(|| black_box(solver.solve(s, &Options::default()).expect("solves")))
             });
         }
-        let sources = random_vertices(&mesh, 1000);
+        let sources = distinct_vertices(&mesh, 1000, SEED);
         let one = Options {
             parts: 1,
             ..Options::default()

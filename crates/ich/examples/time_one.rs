@@ -1,31 +1,16 @@
 //! Times one propagation: `time_one MESH VERTEX` (single source) or
 //! `time_one MESH rN` (N random vertex sources, the bench's generator), optionally `keep`
 //! (keep windows) and `pN` (split into N parts), and prints the window counters.
-use halfedge::{Mesh, SurfacePoint, VertexId};
+use halfedge::{SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
-
-fn random_vertices(mesh: &Mesh, count: usize) -> Vec<SurfacePoint> {
-    let mut state = 0x5eed_u64;
-    let mut chosen = std::collections::BTreeSet::new();
-    while chosen.len() < count.min(mesh.n_vertices()) {
-        state = state.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        chosen.insert(((z ^ (z >> 31)) % mesh.n_vertices() as u64) as u32);
-    }
-    chosen
-        .into_iter()
-        .filter_map(|v| SurfacePoint::at_vertex(mesh, VertexId(v)))
-        .collect()
-}
+use test_support::distinct_vertices;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let soup = halfedge::io::read_path(&args[1]).unwrap();
     let (mesh, geom) = soup.to_mesh().unwrap();
     let sources = match args[2].strip_prefix('r') {
-        Some(n) => random_vertices(&mesh, n.parse().unwrap()),
+        Some(n) => distinct_vertices(&mesh, n.parse().unwrap(), 0x5eed),
         None => vec![SurfacePoint::at_vertex(&mesh, VertexId(args[2].parse().unwrap())).unwrap()],
     };
     let keep = args[3..].iter().any(|a| a == "keep");

@@ -3,9 +3,10 @@
 
 mod common;
 
-use common::{Rng, fixture, vertex};
+use common::vertex;
 use halfedge::{FaceId, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
+use test_support::{SplitMix64, fixture, fixture_soup};
 
 fn assert_close(what: &str, d: f64, want: f64, edge: f64, tol: f64) {
     let scale = want.max(edge);
@@ -19,17 +20,17 @@ fn assert_close(what: &str, d: f64, want: f64, edge: f64, tol: f64) {
 #[test]
 fn flat_grids_give_euclidean_distances_from_vertex_edge_and_face_sources() {
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
         let edge = geom.mean_edge_length();
         let mut solver = GeodesicSolver::new(&mesh, &geom);
-        let mut rng = Rng(7);
+        let mut rng = SplitMix64::new(7);
         let sources = [
             vertex(&mesh, 0),
             vertex(&mesh, 144),
             vertex(&mesh, 8), // on the boundary
             SurfacePoint::on_edge(halfedge::HalfedgeId(301), 0.37),
-            rng.point(&mesh),
+            rng.face_point(&mesh),
         ];
         let keep = Options {
             keep_windows: true,
@@ -49,7 +50,7 @@ fn flat_grids_give_euclidean_distances_from_vertex_edge_and_face_sources() {
                 );
             }
             for _ in 0..200 {
-                let p = rng.point(&mesh);
+                let p = rng.face_point(&mesh);
                 let q = field.query(&mesh, &geom, &p).unwrap();
                 let pp = p.position(&mesh, &pos);
                 assert_close(
@@ -78,11 +79,11 @@ fn flat_grids_give_euclidean_distances_from_vertex_edge_and_face_sources() {
 
 #[test]
 fn multi_source_labels_each_vertex_with_its_nearest_source() {
-    let (soup, mesh, geom) = fixture("flat_grid_jittered.obj");
+    let (soup, mesh, geom) = fixture_soup("flat_grid_jittered.obj");
     let pos = soup.positions();
     let edge = geom.mean_edge_length();
-    let mut rng = Rng(11);
-    let sources: Vec<SurfacePoint> = (0..12).map(|_| rng.point(&mesh)).collect();
+    let mut rng = SplitMix64::new(11);
+    let sources: Vec<SurfacePoint> = (0..12).map(|_| rng.face_point(&mesh)).collect();
     let sp: Vec<glam::DVec3> = sources.iter().map(|s| s.position(&mesh, &pos)).collect();
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let field = solver.solve(&sources, &Options::default()).unwrap();
@@ -105,7 +106,7 @@ fn multi_source_labels_each_vertex_with_its_nearest_source() {
 
 #[test]
 fn cylinder_distances_equal_the_unrolled_strip() {
-    let (soup, mesh, geom) = fixture("cylinder.obj");
+    let (soup, mesh, geom) = fixture_soup("cylinder.obj");
     let pos = soup.positions();
     let edge = geom.mean_edge_length();
     // Vertex j*32+k is at angle 2πk/32, height 2j/16; the 32-gon unrolls to a strip.
@@ -135,7 +136,7 @@ fn cylinder_distances_equal_the_unrolled_strip() {
 
 #[test]
 fn cone_distances_equal_the_unrolled_sector() {
-    let (soup, mesh, geom) = fixture("cone.obj");
+    let (soup, mesh, geom) = fixture_soup("cone.obj");
     let pos = soup.positions();
     let edge = geom.mean_edge_length();
     let apex = VertexId(mesh.n_vertices() as u32 - 1);
@@ -201,7 +202,7 @@ fn unreachable_component_is_infinite_with_no_source() {
 
 #[test]
 fn reused_solver_gives_the_same_field_as_a_fresh_one() {
-    let (_, mesh, geom) = fixture("torus.obj");
+    let (mesh, geom) = fixture("torus.obj");
     let mut reused = GeodesicSolver::new(&mesh, &geom);
     let _ = reused
         .solve(
@@ -222,7 +223,7 @@ fn reused_solver_gives_the_same_field_as_a_fresh_one() {
 fn face_candidates_agree_with_point_queries_at_every_point_of_the_face() {
     // The per-face evaluator (laid out once) must give, at each point, the nearest
     // source's exact distance as its smallest candidate, one entry per source in order.
-    let (_, mesh, geom) = fixture("torus.obj");
+    let (mesh, geom) = fixture("torus.obj");
     let sources: Vec<SurfacePoint> = [3, 150, 420, 777]
         .iter()
         .map(|&v| vertex(&mesh, v % mesh.n_vertices() as u32))
@@ -271,7 +272,7 @@ fn a_radius_limited_run_agrees_with_a_full_one_inside_the_radius() {
     // A run that reaches few vertices stores them sparsely and resets only what it
     // touched; it must answer exactly like a full run inside its radius, before and after
     // other runs on the same solver.
-    let (_, mesh, geom) = fixture("icosphere.obj");
+    let (mesh, geom) = fixture("icosphere.obj");
     let edge = geom.mean_edge_length();
     let keep = Options {
         keep_windows: true,
@@ -341,7 +342,7 @@ fn radius_limited_runs_on_a_mesh_with_saddles_leave_the_solver_clean() {
     // Arrivals beyond the radius at saddle vertices (pseudo-sources) once left tie records
     // at vertices the run never reached, so the next run read them (a panic, or a wrong
     // shadow). The torus's inner ring is all saddles.
-    let (_, mesh, geom) = fixture("torus.obj");
+    let (mesh, geom) = fixture("torus.obj");
     let edge = geom.mean_edge_length();
     let solver_pseudo = GeodesicSolver::new(&mesh, &geom);
     assert!(
@@ -391,7 +392,7 @@ fn reusing_window_slots_gives_the_same_distances_as_keeping_every_window() {
     // recycled slot. Sources on saddles and near-flat vertices of a curved mesh exercise
     // both.
     for name in ["torus.obj", "genus3.obj", "icosphere.obj"] {
-        let (_, mesh, geom) = fixture(name);
+        let (mesh, geom) = fixture(name);
         let sources: Vec<SurfacePoint> = [0, 17, 123]
             .iter()
             .map(|&v| vertex(&mesh, v % mesh.n_vertices() as u32))
@@ -415,7 +416,7 @@ fn reusing_window_slots_gives_the_same_distances_as_keeping_every_window() {
 #[test]
 fn equidistant_vertices_and_adjacent_sources_are_all_reached() {
     // The icosphere is full of exact ties; a queue ordered by distance alone drops them.
-    let (_, mesh, geom) = fixture("icosphere.obj");
+    let (mesh, geom) = fixture("icosphere.obj");
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let field = solver
         .solve(&[vertex(&mesh, 0)], &Options::default())
@@ -439,7 +440,7 @@ fn equidistant_vertices_and_adjacent_sources_are_all_reached() {
 
 #[test]
 fn invalid_sources_are_errors_not_panics() {
-    let (_, mesh, geom) = fixture("flat_grid.obj");
+    let (mesh, geom) = fixture("flat_grid.obj");
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     assert!(solver.solve(&[], &Options::default()).is_err());
     let bad = SurfacePoint {
@@ -467,15 +468,15 @@ fn fields_and_solvers_are_send_and_sync_and_parallel_queries_match_sequential_on
     assert_send_sync::<ich::DistanceField>();
     assert_send_sync::<GeodesicSolver<'static>>();
     use rayon::prelude::*;
-    let (_, mesh, geom) = fixture("torus.obj");
+    let (mesh, geom) = fixture("torus.obj");
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let keep = Options {
         keep_windows: true,
         ..Options::default()
     };
     let field = solver.solve(&[vertex(&mesh, 17)], &keep).unwrap();
-    let mut rng = Rng(3);
-    let points: Vec<SurfacePoint> = (0..500).map(|_| rng.point(&mesh)).collect();
+    let mut rng = SplitMix64::new(3);
+    let points: Vec<SurfacePoint> = (0..500).map(|_| rng.face_point(&mesh)).collect();
     let seq: Vec<f64> = points
         .iter()
         .map(|p| field.query(&mesh, &geom, p).unwrap().distance)
@@ -504,14 +505,14 @@ fn fields_and_solvers_are_send_and_sync_and_parallel_queries_match_sequential_on
 
 #[test]
 fn point_queries_at_vertices_equal_vertex_distances_and_paths_have_the_queried_length() {
-    let (_, mesh, geom) = fixture("double_torus.obj");
+    let (mesh, geom) = fixture("double_torus.obj");
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let keep = Options {
         keep_windows: true,
         ..Options::default()
     };
-    let mut rng = Rng(5);
-    let src = rng.point(&mesh);
+    let mut rng = SplitMix64::new(5);
+    let src = rng.face_point(&mesh);
     let field = solver.solve(&[src], &keep).unwrap();
     let edge = geom.mean_edge_length();
     for v in (0..mesh.n_vertices() as u32).step_by(37) {
@@ -526,7 +527,7 @@ fn point_queries_at_vertices_equal_vertex_distances_and_paths_have_the_queried_l
         );
     }
     for _ in 0..50 {
-        let p = rng.point(&mesh);
+        let p = rng.face_point(&mesh);
         let q = field.query(&mesh, &geom, &p).unwrap();
         let path = field.path(&mesh, &geom, &p).unwrap();
         assert_eq!(path.points.first(), Some(&p));
@@ -537,17 +538,17 @@ fn point_queries_at_vertices_equal_vertex_distances_and_paths_have_the_queried_l
 
 #[test]
 fn stopping_at_target_faces_and_vertices_keeps_their_answers_exact() {
-    let (_, mesh, geom) = fixture("genus3.obj");
+    let (mesh, geom) = fixture("genus3.obj");
     let mut solver = GeodesicSolver::new(&mesh, &geom);
-    let mut rng = Rng(21);
-    let src = rng.point(&mesh);
+    let mut rng = SplitMix64::new(21);
+    let src = rng.face_point(&mesh);
     let keep = Options {
         keep_windows: true,
         ..Options::default()
     };
     let full = solver.solve(&[src], &keep).unwrap();
     for _ in 0..20 {
-        let p = rng.point(&mesh);
+        let p = rng.face_point(&mesh);
         let early = solver
             .solve(
                 &[src],

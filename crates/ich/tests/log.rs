@@ -2,11 +2,9 @@
 //! equals Euclidean coordinates in the source's tangent frame; on the cone it equals the
 //! unrolled polar angle rescaled by 2π / angle sum.
 
-mod common;
-
-use common::{Rng, fixture};
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
+use test_support::{SplitMix64, fixture_soup};
 
 fn xy(p: glam::DVec3) -> [f64; 2] {
     [p.x, p.y]
@@ -39,11 +37,11 @@ fn flat_expected(
 #[test]
 fn flat_grid_log_map_is_euclidean_in_the_source_tangent_frame_for_face_edge_and_vertex_sources() {
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
         let edge = geom.mean_edge_length();
         let mut solver = GeodesicSolver::new(&mesh, &geom);
-        let mut rng = Rng(11);
+        let mut rng = SplitMix64::new(11);
         let options = Options {
             keep_windows: true,
             ..Options::default()
@@ -64,12 +62,12 @@ fn flat_grid_log_map_is_euclidean_in_the_source_tangent_frame_for_face_edge_and_
         let esrc = SurfacePoint::on_edge(h, 0.37);
         let mut sources = vec![vsrc, esrc];
         for _ in 0..3 {
-            sources.push(rng.point(&mesh));
+            sources.push(rng.face_point(&mesh));
         }
         for s in &sources {
             let field = solver.solve(&[*s], &options).unwrap();
             for _ in 0..300 {
-                let q = rng.point(&mesh);
+                let q = rng.face_point(&mesh);
                 let got = field.log(&mesh, &geom, &q).unwrap();
                 let v = got.vector();
                 let want = flat_expected(&mesh, &geom, &pos, s, &q);
@@ -104,7 +102,7 @@ fn flat_grid_log_map_is_euclidean_in_the_source_tangent_frame_for_face_edge_and_
 
 #[test]
 fn cone_apex_log_map_rescales_the_unrolled_angle_to_a_full_circle() {
-    let (soup, mesh, geom) = fixture("cone.obj");
+    let (soup, mesh, geom) = fixture_soup("cone.obj");
     let pos = soup.positions();
     let apex = VertexId(mesh.n_vertices() as u32 - 1);
     let total = geom.angle_sum(apex);
@@ -131,10 +129,10 @@ fn cone_apex_log_map_rescales_the_unrolled_angle_to_a_full_circle() {
         let a = 2.0 * std::f64::consts::PI * k as f64 / 32.0;
         glam::DVec3::new(a.cos(), a.sin(), 0.0) - apex_p
     };
-    let mut rng = Rng(5);
+    let mut rng = SplitMix64::new(5);
     let mut worst: f64 = 0.0;
     for _ in 0..500 {
-        let q = rng.point(&mesh);
+        let q = rng.face_point(&mesh);
         let got = field.log(&mesh, &geom, &q).unwrap();
         let ks: Vec<i64> = mesh
             .face_vertices(q.face)

@@ -1,27 +1,10 @@
 //! Cross-checks against `../shared/reference/geodesic`: exact distances from independent
 //! exact codes (MMP, VTP, Xin's ICH) and analytic flat cases.
 
-use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
+use halfedge::{FaceId, Mesh, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-
-fn shared_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if dir.join("reference/geodesic").is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("../shared is missing at {} and CI=true", dir.display());
-    }
-    eprintln!("SKIPPED: ../shared not found at {}", dir.display());
-    None
-}
-
-fn load(path: &Path) -> (Mesh, IntrinsicGeometry) {
-    read_path(path).unwrap().to_mesh().unwrap()
-}
+use test_support::{load, require_shared};
 
 fn agreeing(v: &Value) -> usize {
     match v {
@@ -37,7 +20,9 @@ fn vertex_source(mesh: &Mesh, v: u64) -> SurfacePoint {
 
 #[test]
 fn distances_match_independent_exact_codes_on_every_shared_mesh() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = require_shared("reference/geodesic") else {
+        return;
+    };
     let mut worst_report = Vec::new();
     let mut failures = Vec::new();
     let mut entries = 0;
@@ -60,7 +45,7 @@ fn distances_match_independent_exact_codes_on_every_shared_mesh() {
             continue; // suzanne_messy: no exact reference exists.
         }
         let started = std::time::Instant::now();
-        let (mesh, geom) = load(&shared.join("meshes").join(r["file"].as_str().unwrap()));
+        let (mesh, geom) = load(shared.join("meshes").join(r["file"].as_str().unwrap()));
         let edge = geom.mean_edge_length();
         let targets: Vec<usize> = r["targets"]
             .as_array()
@@ -179,14 +164,16 @@ fn distances_match_independent_exact_codes_on_every_shared_mesh() {
 
 #[test]
 fn flat_analytic_cases_are_euclidean_or_around_the_reflex_corner() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = require_shared("reference/geodesic") else {
+        return;
+    };
     for name in ["flat_square_jittered", "l_shape"] {
         let dir = shared.join("reference/geodesic/analytic");
         let r: Value = serde_json::from_str(
             &std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap(),
         )
         .unwrap();
-        let (mesh, geom) = load(&dir.join(format!("{name}.obj")));
+        let (mesh, geom) = load(dir.join(format!("{name}.obj")));
         let edge = geom.mean_edge_length();
         let mut solver = GeodesicSolver::new(&mesh, &geom);
         let mut worst = 0.0f64;

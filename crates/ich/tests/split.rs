@@ -3,9 +3,10 @@
 
 mod common;
 
-use common::{Rng, fixture, vertex};
+use common::vertex;
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 use ich::{DistanceField, GeodesicSolver, Options};
+use test_support::{SplitMix64, fixture};
 
 /// A torus (saddles), the L-shape (boundary, reflex corner) and a sphere, with how many
 /// sources each gets.
@@ -18,15 +19,15 @@ const MESHES: [(&str, usize); 3] = [
 /// A mix of vertex, edge and face sources, with one vertex given twice (the copies may
 /// land in different parts).
 fn mixed_sources(mesh: &Mesh, count: usize, seed: u64) -> Vec<SurfacePoint> {
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut out = Vec::new();
     while out.len() < count {
-        let f = FaceId(rng.below(mesh.n_faces()) as u32);
+        let f = FaceId(rng.index(mesh.n_faces()) as u32);
         let p = match out.len() % 3 {
-            0 => vertex(mesh, rng.below(mesh.n_vertices()) as u32),
-            1 => SurfacePoint::on_edge(f.halfedge(rng.below(3)), 0.1 + 0.8 * rng.next()),
+            0 => vertex(mesh, rng.index(mesh.n_vertices()) as u32),
+            1 => SurfacePoint::on_edge(f.halfedge(rng.index(3)), 0.1 + 0.8 * rng.next_f64()),
             _ => {
-                let (a, b) = (rng.next() * 0.5, rng.next() * 0.5);
+                let (a, b) = (rng.next_f64() * 0.5, rng.next_f64() * 0.5);
                 SurfacePoint::new(mesh, f, [1.0 - a - b, a, b]).unwrap()
             }
         };
@@ -51,7 +52,7 @@ fn solve(mesh: &Mesh, geom: &IntrinsicGeometry, s: &[SurfacePoint], parts: usize
 #[test]
 fn split_runs_give_the_distances_of_one_run_and_truly_nearest_sources() {
     for (name, count) in MESHES {
-        let (_, mesh, geom) = fixture(name);
+        let (mesh, geom) = fixture(name);
         let edge = geom.mean_edge_length();
         let sources = mixed_sources(&mesh, count, 7);
         let one = solve(&mesh, &geom, &sources, 1);
@@ -90,7 +91,7 @@ fn split_runs_give_the_distances_of_one_run_and_truly_nearest_sources() {
 /// bit, and the same counters.
 #[test]
 fn split_runs_do_not_depend_on_the_number_of_threads() {
-    let (_, mesh, geom) = fixture("double_torus.obj");
+    let (mesh, geom) = fixture("double_torus.obj");
     let sources = mixed_sources(&mesh, 50, 11);
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -186,7 +187,7 @@ fn split_runs_leave_unreached_vertices_infinite_and_keep_the_radius() {
 #[test]
 fn split_runs_with_kept_windows_answer_queries_paths_and_logs_as_one_run() {
     for (name, count) in MESHES {
-        let (_, mesh, geom) = fixture(name);
+        let (mesh, geom) = fixture(name);
         let edge = geom.mean_edge_length();
         let sources = mixed_sources(&mesh, count, 5);
         let keep = |parts| Options {
@@ -198,10 +199,10 @@ fn split_runs_with_kept_windows_answer_queries_paths_and_logs_as_one_run() {
         let one = solver.solve(&sources, &keep(1)).unwrap();
         let split = solver.solve(&sources, &keep(3)).unwrap();
         assert!(split.has_windows());
-        let mut rng = Rng(99);
+        let mut rng = SplitMix64::new(99);
         let (mut same, mut cands) = (0, Vec::new());
         for _ in 0..400 {
-            let p = rng.point(&mesh);
+            let p = rng.face_point(&mesh);
             let (a, b) = (
                 split.query(&mesh, &geom, &p).unwrap(),
                 one.query(&mesh, &geom, &p).unwrap(),
