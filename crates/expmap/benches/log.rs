@@ -4,22 +4,16 @@
 //!   about 50 vertices (radius set from the distances), with a fresh solver and with a
 //!   reused one; and the Karcher mean of 6 points about 3 mean edges around a centre.
 //! - Scaling: the same ~50-vertex disk (and a ~800-vertex one) on icospheres of 10k, 41k
-//!   and 164k vertices built here, and on /work/shared/meshes/turbineblade.obj (99.5k
+//!   and 164k vertices built here, and on ../shared/meshes/turbineblade.obj (99.5k
 //!   vertices) when present: the radius-limited propagation should not grow with the mesh.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use expmap::{KarcherOptions, LogMap, exp_map, karcher_mean};
-use halfedge::io::read_path;
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::GeodesicSolver;
 use std::hint::black_box;
-use std::path::Path;
 use std::time::Duration;
-
-fn load(path: &Path) -> (Mesh, IntrinsicGeometry) {
-    let soup = read_path(path).expect("mesh loads");
-    soup.to_mesh().expect("valid mesh")
-}
+use test_support::{fixture, load, shared_path};
 
 /// The test helpers (icospheres built the fixture's way, among others).
 #[path = "../tests/common/mod.rs"]
@@ -35,8 +29,7 @@ fn radius_for(mesh: &Mesh, geom: &IntrinsicGeometry, x: &SurfacePoint, k: usize)
 }
 
 fn icosphere_fixture(c: &mut Criterion) {
-    let (mesh, geom) =
-        load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/icosphere.obj"));
+    let (mesh, geom) = fixture("icosphere.obj");
     let edge = geom.mean_edge_length();
     let x = SurfacePoint::new(&mesh, FaceId(17), [0.2, 0.3, 0.5]).unwrap();
     let radius = radius_for(&mesh, &geom, &x, 50);
@@ -88,8 +81,7 @@ fn scaling(c: &mut Criterion) {
             (format!("icosphere{}", m.n_vertices()), m, g)
         })
         .collect();
-    let blade =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes/turbineblade.obj");
+    let blade = shared_path("meshes/turbineblade.obj");
     if blade.exists() {
         let (m, g) = load(&blade);
         meshes.push(("turbineblade99519".into(), m, g));

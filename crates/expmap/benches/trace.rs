@@ -4,28 +4,12 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use expmap::exp_map;
-use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
+use halfedge::{FaceId, SurfacePoint};
 use std::hint::black_box;
-use std::path::Path;
-
-fn load() -> (Mesh, IntrinsicGeometry) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/icosphere.obj");
-    let soup = read_path(&path).expect("fixtures/icosphere.obj loads");
-    soup.to_mesh().expect("icosphere is a valid mesh")
-}
-
-/// splitmix64 in [0, 1).
-fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
+use test_support::{SplitMix64, fixture};
 
 fn traces(c: &mut Criterion) {
-    let (mesh, geom) = load();
+    let (mesh, geom) = fixture("icosphere.obj");
     let edge = geom.mean_edge_length();
     let start = SurfacePoint::new(&mesh, FaceId(17), [0.2, 0.3, 0.5]).unwrap();
     let v = [5.0 * edge * 0.8, 5.0 * edge * 0.6];
@@ -40,18 +24,11 @@ fn traces(c: &mut Criterion) {
         b.iter(|| exp_map(&mesh, &geom, black_box(&start), black_box(v)))
     });
 
-    let mut state = 0x5eed_u64;
+    let mut rng = SplitMix64::new(0x5eed);
     let batch: Vec<(SurfacePoint, [f64; 2])> = (0..1000)
         .map(|_| {
-            let f = (uniform(&mut state) * mesh.n_faces() as f64) as u32;
-            let (a, b) = (uniform(&mut state), uniform(&mut state));
-            let (a, b) = if a + b > 1.0 {
-                (1.0 - a, 1.0 - b)
-            } else {
-                (a, b)
-            };
-            let p = SurfacePoint::new(&mesh, FaceId(f), [1.0 - a - b, a, b]).unwrap();
-            let phi = std::f64::consts::TAU * uniform(&mut state);
+            let p = rng.face_point(&mesh);
+            let phi = std::f64::consts::TAU * rng.next_f64();
             (p, [5.0 * edge * phi.cos(), 5.0 * edge * phi.sin()])
         })
         .collect();

@@ -17,6 +17,7 @@ use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::GeodesicSolver;
 use std::f64::consts::TAU;
 use std::time::Instant;
+use test_support::{SplitMix64, fixture, fixture_soup};
 
 /// Histogram of iteration counts as "n×count" pairs.
 fn histogram(counts: &[usize]) -> String {
@@ -37,10 +38,10 @@ fn histogram(counts: &[usize]) -> String {
 #[test]
 fn flat_grid_karcher_mean_of_points_symmetric_about_c_is_c_from_a_start_at_one_of_the_points() {
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
         let edge = geom.mean_edge_length();
-        let mut rng = Rng(3);
+        let mut rng = SplitMix64::new(3);
         let (mut worst, mut moves) = (0.0f64, Vec::new());
         for _ in 0..100 {
             let c = DVec3::new(rng.range(0.25, 0.75), rng.range(0.25, 0.75), 0.0);
@@ -104,11 +105,11 @@ fn clear_of_the_cut_locus(log: &LogMap<'_>, p: &SurfacePoint, v: [f64; 2], edge:
 
 #[test]
 fn icosphere_karcher_mean_of_points_on_a_small_circle_is_its_centre_from_a_start_on_the_circle() {
-    let (soup, mesh, geom) = fixture("icosphere.obj");
+    let (soup, mesh, geom) = fixture_soup("icosphere.obj");
     let pos = soup.positions();
     let edge = geom.mean_edge_length();
     let mut solver = GeodesicSolver::new(&mesh, &geom);
-    let mut rng = Rng(17);
+    let mut rng = SplitMix64::new(17);
     let (mut worst, mut moves, mut skipped) = (0.0f64, Vec::new(), 0);
     while moves.len() < 300 {
         // Six points at distance r around c, at equal angles: exp_c of v_i with Σ v_i = 0.
@@ -170,13 +171,13 @@ fn icosphere_karcher_mean_of_points_on_a_small_circle_is_its_centre_from_a_start
 
 #[test]
 fn cell_sized_point_sets_converge_in_few_karcher_moves_at_most_five_on_a_convex_mesh() {
-    let mut meshes = curved_meshes("cell-sized Karcher means");
-    let (s, m, g) = fixture("torus.obj");
+    let mut meshes = curved_meshes();
+    let (s, m, g) = fixture_soup("torus.obj");
     meshes.push(("torus.obj".into(), s, m, g));
     let mut failures = Vec::new();
     for (name, _, mesh, geom) in meshes {
         let edge = geom.mean_edge_length();
-        let mut rng = Rng(41);
+        let mut rng = SplitMix64::new(41);
         // (start at the centre, start at a point) × (tolerance 1e-10, 1e-6 edge).
         let mut moves: [[Vec<usize>; 2]; 2] = Default::default();
         let mut propagations = [0usize; 2];
@@ -245,7 +246,7 @@ fn cell_sized_point_sets_converge_in_few_karcher_moves_at_most_five_on_a_convex_
 
 #[test]
 fn karcher_mean_rejects_bad_input_and_reports_non_convergence() {
-    let (_, mesh, geom) = fixture("icosphere.obj");
+    let (mesh, geom) = fixture("icosphere.obj");
     let p = SurfacePoint::face_centroid(FaceId(3));
     let q = SurfacePoint::face_centroid(FaceId(40));
     let o = KarcherOptions::default();
@@ -309,7 +310,7 @@ fn fan_centroid(corners: &[DVec2]) -> DVec2 {
 /// A random convex polygon (points of an ellipse) or star-shaped, generally non-convex
 /// polygon (random radii), counter-clockwise around `centre`, which it contains: 4 to 12
 /// corners at stratified random angles (gaps below π).
-fn random_polygon(rng: &mut Rng, centre: DVec2, size: f64, convex: bool) -> Vec<DVec2> {
+fn random_polygon(rng: &mut SplitMix64, centre: DVec2, size: f64, convex: bool) -> Vec<DVec2> {
     let n = 4 + rng.index(9);
     let (ax, ay, rot) = (
         rng.range(0.5, 1.0),
@@ -338,7 +339,7 @@ fn diameter(corners: &[DVec2]) -> f64 {
 
 #[test]
 fn polygon_centroid_equals_an_independent_fan_centroid_for_convex_and_non_convex_polygons() {
-    let mut rng = Rng(23);
+    let mut rng = SplitMix64::new(23);
     let mut worst: f64 = 0.0;
     let mut non_convex = 0;
     // Plain tangent-plane polygons, near and far from the origin, either orientation.
@@ -367,7 +368,7 @@ fn polygon_centroid_equals_an_independent_fan_centroid_for_convex_and_non_convex
     // Euclidean centroid, expressed in the centre's tangent frame.
     let mut worst_grid: f64 = 0.0;
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
         let mut solver = GeodesicSolver::new(&mesh, &geom);
         for i in 0..100 {
@@ -519,9 +520,9 @@ fn flat_pieces(mesh: &Mesh, pos: &[DVec3], tris: &[[DVec2; 3]]) -> Vec<Piece> {
 fn flat_grid_area_weighted_center_is_the_euclidean_centroid_of_a_triangulated_polygon() {
     let mut worst: f64 = 0.0;
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
-        let mut rng = Rng(31);
+        let mut rng = SplitMix64::new(31);
         let mut solver = GeodesicSolver::new(&mesh, &geom);
         for i in 0..6 {
             // A convex or star-shaped region, triangulated by a fan from its centre.
@@ -727,7 +728,7 @@ fn icosphere_cell(
     mesh: &Mesh,
     geom: &IntrinsicGeometry,
     log: &LogMap<'_>,
-    rng: &mut Rng,
+    rng: &mut SplitMix64,
 ) -> Vec<Piece> {
     let edge = geom.mean_edge_length();
     let mut pieces: Vec<Piece> = Vec::new();
@@ -780,10 +781,10 @@ fn icosphere_area_weighted_center_agrees_with_brute_force_integration_on_refined
     // the adaptive rule too: no split, 6 calls per piece), the cell total against that
     // bound, and reports the totals. (Convergence to 1e-6 of the cell diameter: the test
     // icosphere_adaptive_area_weighted_center_agrees_with_a_converged_brute_force.)
-    let (_, mesh, geom) = fixture("icosphere.obj");
+    let (mesh, geom) = fixture("icosphere.obj");
     let edge = geom.mean_edge_length();
     let mut solver = GeodesicSolver::new(&mesh, &geom);
-    let mut rng = Rng(53);
+    let mut rng = SplitMix64::new(53);
     let diam = 7.0 * edge;
     let (mut worst_affine, mut worst4, mut worst6, mut worst46) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut worst_adaptive_affine = 0.0f64;
@@ -863,10 +864,10 @@ fn icosphere_adaptive_area_weighted_center_agrees_with_a_converged_brute_force()
     // more than 1e-6 from the reference somewhere (otherwise the test shows nothing).
     // About 17 s on 2 cores (the test profile is optimised), mostly the 8-level brute force
     // and the reference.
-    let (_, mesh, geom) = fixture("icosphere.obj");
+    let (mesh, geom) = fixture("icosphere.obj");
     let edge = geom.mean_edge_length();
     let mut solver = GeodesicSolver::new(&mesh, &geom);
-    let mut rng = Rng(53);
+    let mut rng = SplitMix64::new(53);
     let diam = 7.0 * edge;
     let cells = 6;
     let (mut worst_rule, mut worst4, mut worst8, mut worst_ad8, mut worst_ad) =

@@ -9,72 +9,14 @@
 //! (unrounded) on the fixtures' own connectivity; separate tests run the rounded files with
 //! a tolerance that accounts for the rounding.
 
+mod common;
+
+use common::{flat_frame_from_3d, flat_frame_to_3d, len};
 use expmap::{Trace, exp_map};
 use glam::{DVec2, DVec3};
-use halfedge::io::read_path;
-use halfedge::{
-    FaceId, HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, TangentFrame,
-    TriangleSoup, VertexId,
-};
+use halfedge::{FaceId, IntrinsicGeometry, Location, Mesh, SurfacePoint, TangentFrame, VertexId};
 use std::f64::consts::{PI, TAU};
-use std::path::Path;
-
-fn fixture(name: &str) -> (TriangleSoup, Mesh, IntrinsicGeometry) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name);
-    let soup = read_path(&path).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
-    (soup, mesh, geom)
-}
-
-/// splitmix64, for reproducible random cases.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-    fn index(&mut self, n: usize) -> usize {
-        ((self.next() * n as f64) as usize).min(n - 1)
-    }
-    fn face_point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let f = self.index(mesh.n_faces()) as u32;
-        let (a, b) = (self.next(), self.next());
-        let (a, b) = if a + b > 1.0 {
-            (1.0 - a, 1.0 - b)
-        } else {
-            (a, b)
-        };
-        SurfacePoint::new(mesh, FaceId(f), [1.0 - a - b, a, b]).unwrap()
-    }
-    fn edge_point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let h = HalfedgeId(self.index(mesh.n_halfedges()) as u32);
-        SurfacePoint::on_edge(h, self.range(0.05, 0.95))
-    }
-    fn vertex_point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let v = VertexId(self.index(mesh.n_vertices()) as u32);
-        SurfacePoint::at_vertex(mesh, v).unwrap()
-    }
-    /// A face, edge or vertex point, in turn.
-    fn any_point(&mut self, mesh: &Mesh, i: usize) -> SurfacePoint {
-        match i % 3 {
-            0 => self.face_point(mesh),
-            1 => self.edge_point(mesh),
-            _ => self.vertex_point(mesh),
-        }
-    }
-}
-
-fn len(v: [f64; 2]) -> f64 {
-    v[0].hypot(v[1])
-}
+use test_support::{SplitMix64, fixture, fixture_soup};
 
 fn assert_valid_point(mesh: &Mesh, p: &SurfacePoint, what: &str) {
     assert!(p.face.idx() < mesh.n_faces(), "{what}: face {}", p.face);
@@ -90,60 +32,6 @@ fn assert_valid_point(mesh: &Mesh, p: &SurfacePoint, what: &str) {
 // ---------------------------------------------------------------------------------------
 // Flat meshes: tangent frames as 3D vectors in the z = 0 plane.
 // ---------------------------------------------------------------------------------------
-
-/// The 3D vector a tangent vector `v` of `p`'s frame stands for, on a mesh in the z = 0
-/// plane oriented counter-clockwise seen from +z.
-fn flat_frame_to_3d(
-    mesh: &Mesh,
-    geom: &IntrinsicGeometry,
-    pos: &[DVec3],
-    p: &SurfacePoint,
-    v: [f64; 2],
-) -> DVec3 {
-    match p.tangent_frame(mesh, geom) {
-        TangentFrame::Face(f) => {
-            let [a, b, _] = mesh.face_vertices(f);
-            let x = (pos[b.idx()] - pos[a.idx()]).normalize();
-            let y = DVec3::Z.cross(x);
-            v[0] * x + v[1] * y
-        }
-        TangentFrame::Vertex { vertex, scale } => {
-            let h = mesh.vertex_halfedge(vertex).unwrap();
-            let e = (pos[mesh.tip(h).idx()] - pos[vertex.idx()]).normalize();
-            let a = v[1].atan2(v[0]) / scale;
-            let (s, c) = a.sin_cos();
-            len(v) * DVec3::new(c * e.x - s * e.y, s * e.x + c * e.y, 0.0)
-        }
-    }
-}
-
-/// The inverse of [`flat_frame_to_3d`]: the frame vector of 3D vector `d` (z = 0) at `p`.
-fn flat_frame_from_3d(
-    mesh: &Mesh,
-    geom: &IntrinsicGeometry,
-    pos: &[DVec3],
-    p: &SurfacePoint,
-    d: DVec3,
-) -> [f64; 2] {
-    match p.tangent_frame(mesh, geom) {
-        TangentFrame::Face(f) => {
-            let [a, b, _] = mesh.face_vertices(f);
-            let x = (pos[b.idx()] - pos[a.idx()]).normalize();
-            let y = DVec3::Z.cross(x);
-            [d.dot(x), d.dot(y)]
-        }
-        TangentFrame::Vertex { vertex, scale } => {
-            let h = mesh.vertex_halfedge(vertex).unwrap();
-            let e = (pos[mesh.tip(h).idx()] - pos[vertex.idx()]).normalize();
-            let mut a = (e.x * d.y - e.y * d.x).atan2(e.dot(d));
-            if a < 0.0 {
-                a += TAU;
-            }
-            let a = a * scale;
-            [d.length() * a.cos(), d.length() * a.sin()]
-        }
-    }
-}
 
 /// Distance from `s` along the unit vector `d` to the boundary of the unit square.
 fn distance_to_square_boundary(s: DVec3, d: DVec3) -> f64 {
@@ -178,10 +66,10 @@ impl Worst {
 fn flat_grids_map_face_edge_and_vertex_starts_along_straight_lines_with_exact_length_and_transport()
 {
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
         let edge = geom.mean_edge_length();
-        let mut rng = Rng(11);
+        let mut rng = SplitMix64::new(11);
         let mut worst = Worst::default();
         let mut through = 0;
         let mut cases = 0;
@@ -238,7 +126,7 @@ fn flat_grids_map_face_edge_and_vertex_starts_along_straight_lines_with_exact_le
 
 #[test]
 fn flat_grid_ray_exactly_through_grid_vertices_continues_straight() {
-    let (soup, mesh, geom) = fixture("flat_grid.obj");
+    let (soup, mesh, geom) = fixture_soup("flat_grid.obj");
     let pos = soup.positions();
     let n = 16.0;
     let vertex = |i: u32, j: u32| SurfacePoint::at_vertex(&mesh, VertexId(j * 17 + i)).unwrap();
@@ -319,9 +207,9 @@ fn locate_flat(mesh: &Mesh, pos: &[DVec3], p: DVec3) -> SurfacePoint {
 #[test]
 fn flat_grid_vectors_leaving_the_square_stop_on_the_boundary_with_hit_boundary() {
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
-        let mut rng = Rng(5);
+        let mut rng = SplitMix64::new(5);
         let mut worst: f64 = 0.0;
         for i in 0..1000 {
             let start = rng.any_point(&mesh, i);
@@ -359,7 +247,7 @@ fn flat_grid_vectors_leaving_the_square_stop_on_the_boundary_with_hit_boundary()
         eprintln!("{name}: worst boundary stop error {worst:.2e}");
     }
 
-    let (soup, mesh, geom) = fixture("flat_grid.obj");
+    let (soup, mesh, geom) = fixture_soup("flat_grid.obj");
     let pos = soup.positions();
     // Aimed exactly at the corner (1, 1): stops at the vertex, with the vertex frame.
     let start = locate_flat(&mesh, &pos, DVec3::new(0.61, 0.52, 0.0));
@@ -426,7 +314,7 @@ fn flat_grid_vectors_leaving_the_square_stop_on_the_boundary_with_hit_boundary()
 
 #[test]
 fn degenerate_inputs_return_the_start_without_panicking() {
-    let (_, mesh, geom) = fixture("icosphere.obj");
+    let (mesh, geom) = fixture("icosphere.obj");
     let p = SurfacePoint::new(&mesh, FaceId(3), [0.2, 0.3, 0.5]).unwrap();
     for v in [
         [0.0, 0.0],
@@ -654,7 +542,7 @@ fn check_cylinder_helices(pos: &[DVec3], mesh: &Mesh, geom: &IntrinsicGeometry, 
         chord: 2.0 * (PI / AROUND as f64).sin(),
     };
     let edge = geom.mean_edge_length();
-    let mut rng = Rng(23);
+    let mut rng = SplitMix64::new(23);
     let mut worst: f64 = 0.0;
     let mut cases = 0;
     while cases < 500 {
@@ -701,7 +589,7 @@ fn check_cylinder_helices(pos: &[DVec3], mesh: &Mesh, geom: &IntrinsicGeometry, 
 
 #[test]
 fn cylinder_helices_match_the_unrolled_cylinder_to_1e12_edge() {
-    let (soup, mesh, _) = fixture("cylinder.obj");
+    let (soup, mesh, _) = fixture_soup("cylinder.obj");
     let pos = cylinder_exact(mesh.n_vertices());
     for (a, b) in pos.iter().zip(soup.positions()) {
         assert!(
@@ -720,7 +608,7 @@ fn cylinder_fixture_as_stored_matches_the_unrolled_cylinder_to_its_rounding() {
     // (relative ~1e-11) and vertices carry angle defects of that order, which a long helix
     // integrates into end errors of order 1e-11 edge (measured: about 1.1e-11). The bound
     // below is the rounding's, not the tracer's, precision.
-    let (soup, mesh, geom) = fixture("cylinder.obj");
+    let (soup, mesh, geom) = fixture_soup("cylinder.obj");
     let worst = check_cylinder_helices(&soup.positions(), &mesh, &geom, 1e-9);
     eprintln!("cylinder (stored, rounded positions): worst end error {worst:.2e} edge");
 }
@@ -736,7 +624,7 @@ fn check_cone(
     let apex = VertexId(plane.apex as u32);
     let edge = geom.mean_edge_length();
     assert!((geom.angle_sum(apex) - plane.total()).abs() < 1e3 * tol);
-    let mut rng = Rng(31);
+    let mut rng = SplitMix64::new(31);
     let mut worst = [0.0f64; 3];
 
     // 1. From the apex, in its rescaled polar frame: frame angle phi is the actual angle
@@ -793,7 +681,8 @@ fn check_cone(
             continue;
         }
         cases += 1;
-        let miss = rng.range(0.02, 0.2).min(0.9 * r0) * if rng.next() < 0.5 { 1.0 } else { -1.0 };
+        let miss =
+            rng.range(0.02, 0.2).min(0.9 * r0) * if rng.next_f64() < 0.5 { 1.0 } else { -1.0 };
         // Direction: toward the point at distance |miss| from the apex beside it.
         let towards = -q0 / r0;
         let ang = (miss / r0).asin();
@@ -835,7 +724,7 @@ fn check_cone(
                 .outgoing(apex)
                 .nth(rng.index(mesh.valence(apex)))
                 .unwrap();
-            let (a, b) = (rng.range(0.05, 0.9), rng.next());
+            let (a, b) = (rng.range(0.05, 0.9), rng.next_f64());
             let mut bary = [0.0; 3];
             bary[h.corner()] = 1.0 - a;
             bary[(h.corner() + 1) % 3] = a * b;
@@ -867,7 +756,7 @@ fn check_cone(
 #[test]
 fn cone_apex_starts_with_rescaled_angles_and_lines_around_and_through_the_apex_match_the_unrolled_cone()
  {
-    let (soup, mesh, _) = fixture("cone.obj");
+    let (soup, mesh, _) = fixture_soup("cone.obj");
     let pos = cone_exact(mesh.n_vertices());
     for (a, b) in pos.iter().zip(soup.positions()) {
         assert!(
@@ -887,7 +776,7 @@ fn cone_fixture_as_stored_matches_the_unrolled_cone_to_its_rounding() {
     // As for the cylinder: the rounded coordinates bound the agreement (measured: about
     // 7e-11 edge for lines around the apex), and rays are aimed at the apex only from
     // inside its faces.
-    let (soup, mesh, geom) = fixture("cone.obj");
+    let (soup, mesh, geom) = fixture_soup("cone.obj");
     let [apex, around, through] = check_cone(&soup.positions(), &mesh, &geom, 1e-9, false);
     eprintln!(
         "cone (stored, rounded positions): worst end error / edge: from the apex {apex:.2e}, around it {around:.2e}, through it {through:.2e}"
@@ -900,10 +789,10 @@ fn cone_fixture_as_stored_matches_the_unrolled_cone_to_its_rounding() {
 
 #[test]
 fn icosphere_random_traces_have_exact_length_valid_ends_unit_directions_and_retrace_back() {
-    let (soup, mesh, geom) = fixture("icosphere.obj");
+    let (soup, mesh, geom) = fixture_soup("icosphere.obj");
     let pos = soup.positions();
     let edge = geom.mean_edge_length();
-    let mut rng = Rng(3);
+    let mut rng = SplitMix64::new(3);
     let (mut worst_len, mut worst_unit, mut worst_back) = (0.0f64, 0.0f64, 0.0f64);
     let mut crossings = 0;
     let mut through = 0;
@@ -996,12 +885,12 @@ fn saddle_vertex_of_seven_equilateral_triangles_turns_rays_by_half_its_angle_sum
         let d = a.rem_euclid(total);
         d.min(total - d)
     };
-    let mut rng = Rng(41);
+    let mut rng = SplitMix64::new(41);
     let mut worst: f64 = 0.0;
     // From a face point straight at the centre and on: leaves at back-direction + Θ/2.
     for i in 0..200 {
         let f = FaceId(rng.index(7) as u32);
-        let (a, b) = (rng.range(0.1, 0.6), rng.next());
+        let (a, b) = (rng.range(0.1, 0.6), rng.next_f64());
         let start = SurfacePoint::new(&mesh, f, [1.0 - a, a * b, a * (1.0 - b)]).unwrap();
         let (beta, r0) = polar_around(&mesh, &geom, center, &start);
         let layout = geom.face_layout(&mesh, f).map(DVec2::from);
@@ -1050,9 +939,9 @@ fn random_traces_on_every_fixture_keep_their_invariants() {
         "genus3.obj",
         "spring.obj",
     ] {
-        let (_, mesh, geom) = fixture(name);
+        let (mesh, geom) = fixture(name);
         let edge = geom.mean_edge_length();
-        let mut rng = Rng(97);
+        let mut rng = SplitMix64::new(97);
         let (mut traces, mut through, mut boundary) = (0, 0, 0);
         for i in 0..1500 {
             let start = rng.any_point(&mesh, i);
@@ -1102,7 +991,7 @@ fn random_traces_on_every_fixture_keep_their_invariants() {
 
 #[test]
 fn transport_back_inverts_transport_on_icosphere_traces() {
-    let (_, mesh, geom) = fixture("icosphere.obj");
+    let (mesh, geom) = fixture("icosphere.obj");
     let edge = geom.mean_edge_length();
     let mut k = 0u32;
     for f in (0..mesh.n_faces() as u32).step_by(37) {

@@ -11,6 +11,7 @@ use glam::{DVec2, DVec3};
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
 use std::f64::consts::{PI, TAU};
+use test_support::{SplitMix64, fixture_soup};
 
 // ---------------------------------------------------------------------------------------
 // Flat grids.
@@ -18,7 +19,7 @@ use std::f64::consts::{PI, TAU};
 
 /// Centres of every kind on a flat grid: an interior vertex, a boundary (side) vertex, a
 /// point on an interior edge, a point on a boundary edge, and face points.
-fn flat_centres(mesh: &Mesh, pos: &[DVec3], rng: &mut Rng) -> Vec<SurfacePoint> {
+fn flat_centres(mesh: &Mesh, pos: &[DVec3], rng: &mut SplitMix64) -> Vec<SurfacePoint> {
     let near = |x: f64, y: f64, interior: bool| {
         mesh.vertices()
             .filter(|&v| mesh.is_boundary_vertex(v) != interior)
@@ -48,10 +49,10 @@ fn flat_centres(mesh: &Mesh, pos: &[DVec3], rng: &mut Rng) -> Vec<SurfacePoint> 
 #[test]
 fn flat_grids_log_map_is_euclidean_in_the_tangent_frame_of_face_edge_and_vertex_centres() {
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
         let edge = geom.mean_edge_length();
-        let mut rng = Rng(11);
+        let mut rng = SplitMix64::new(11);
         let mut solver = GeodesicSolver::new(&mesh, &geom);
         let mut worst: f64 = 0.0;
         for x in flat_centres(&mesh, &pos, &mut rng) {
@@ -86,9 +87,9 @@ fn flat_grids_log_map_is_euclidean_in_the_tangent_frame_of_face_edge_and_vertex_
 
 #[test]
 fn flat_grid_log_map_stops_at_its_radius() {
-    let (soup, mesh, geom) = fixture("flat_grid.obj");
+    let (soup, mesh, geom) = fixture_soup("flat_grid.obj");
     let pos = soup.positions();
-    let mut rng = Rng(2);
+    let mut rng = SplitMix64::new(2);
     for (i, x) in flat_centres(&mesh, &pos, &mut rng).into_iter().enumerate() {
         let radius = 0.1 + 0.05 * i as f64;
         let log = LogMap::new(&mesh, &geom, &x, radius).unwrap();
@@ -133,10 +134,10 @@ fn flat_grid_log_map_stops_at_its_radius() {
 #[test]
 fn flat_grids_exp_of_log_and_log_of_exp_are_identities() {
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (soup, mesh, geom) = fixture(name);
+        let (soup, mesh, geom) = fixture_soup(name);
         let pos = soup.positions();
         let edge = geom.mean_edge_length();
-        let mut rng = Rng(7);
+        let mut rng = SplitMix64::new(7);
         let mut solver = GeodesicSolver::new(&mesh, &geom);
         let (mut worst_el, mut worst_le, mut cases, mut along_boundary) = (0.0f64, 0.0f64, 0, 0);
         for x in flat_centres(&mesh, &pos, &mut rng) {
@@ -194,10 +195,10 @@ fn flat_grids_exp_of_log_and_log_of_exp_are_identities() {
 
 #[test]
 fn log_from_field_reads_one_source_of_a_multi_source_field_inside_its_cell() {
-    let (soup, mesh, geom) = fixture("flat_grid_jittered.obj");
+    let (soup, mesh, geom) = fixture_soup("flat_grid_jittered.obj");
     let pos = soup.positions();
     let edge = geom.mean_edge_length();
-    let mut rng = Rng(19);
+    let mut rng = SplitMix64::new(19);
     let sources: Vec<SurfacePoint> = (0..6).map(|i| rng.any_point(&mesh, i)).collect();
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let options = Options {
@@ -292,7 +293,7 @@ fn frame_axis(
 
 #[test]
 fn cylinder_log_map_equals_unrolled_coordinates() {
-    let (soup, mesh, _) = fixture("cylinder.obj");
+    let (soup, mesh, _) = fixture_soup("cylinder.obj");
     let pos: Vec<DVec3> = (0..mesh.n_vertices())
         .map(|v| {
             let (j, k) = (v / AROUND, v % AROUND);
@@ -315,7 +316,7 @@ fn cylinder_log_map_equals_unrolled_coordinates() {
             DVec2::new(k as f64 * chord, 2.0 * j as f64 / 16.0)
         })
     };
-    let mut rng = Rng(13);
+    let mut rng = SplitMix64::new(13);
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let (mut worst, mut cases) = (0.0f64, 0);
     for i in 0..9 {
@@ -351,7 +352,7 @@ fn cylinder_log_map_equals_unrolled_coordinates() {
 
 #[test]
 fn cone_apex_log_map_equals_unrolled_polar_coordinates_with_rescaled_angles() {
-    let (soup, mesh, _) = fixture("cone.obj");
+    let (soup, mesh, _) = fixture_soup("cone.obj");
     let n = mesh.n_vertices();
     let pos: Vec<DVec3> = (0..n)
         .map(|v| {
@@ -387,7 +388,7 @@ fn cone_apex_log_map_equals_unrolled_polar_coordinates_with_rescaled_angles() {
     let (axis, scale) = frame_axis(&mesh, &geom, &x, corners);
     assert!((scale - TAU / total).abs() < 1e-14 && scale > 1.2);
     let log = LogMap::new(&mesh, &geom, &x, f64::INFINITY).unwrap();
-    let mut rng = Rng(5);
+    let mut rng = SplitMix64::new(5);
     let mut worst: f64 = 0.0;
     let mut check = |q: &SurfacePoint, got: [f64; 2]| {
         let u = in_plane(corners(q.face), q);
@@ -433,12 +434,12 @@ fn path_through_vertex(
 
 #[test]
 fn curved_meshes_exp_inverts_log_and_traces_are_never_longer_than_shortest_paths() {
-    for (name, soup, mesh, geom) in curved_meshes("curved log/exp") {
+    for (name, soup, mesh, geom) in curved_meshes() {
         let pos = soup.positions();
         let edge = geom.mean_edge_length();
         let radius = 5.0 * edge;
         let mut solver = GeodesicSolver::new(&mesh, &geom);
-        let mut rng = Rng(29);
+        let mut rng = SplitMix64::new(29);
         let (mut worst_el, mut worst_len, mut worst_le) = (0.0f64, 0.0f64, 0.0f64);
         let (mut checked, mut skipped) = (0, 0);
         let (mut shortest, mut beyond_cut, mut via_vertex) = (0, 0, 0);

@@ -1,99 +1,35 @@
-//! Helpers shared by the log-map and centre-of-mass tests: fixtures, shared meshes,
-//! reproducible randomness, icospheres built in the test, flat-frame conversions.
+//! Helpers shared by the exponential-map, log-map and centre-of-mass tests (fixtures,
+//! shared meshes and the random number generator come from `test-support`): the curved
+//! meshes, random tangent vectors, icospheres built in the test, flat-frame conversions.
 
 #![allow(dead_code)]
 
 use glam::DVec3;
-use halfedge::io::read_path;
-use halfedge::{
-    FaceId, HalfedgeId, IntrinsicGeometry, Mesh, SurfacePoint, TangentFrame, TriangleSoup, VertexId,
-};
+use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, TangentFrame, TriangleSoup};
 use std::f64::consts::TAU;
-use std::path::Path;
-
-pub fn fixture(name: &str) -> (TriangleSoup, Mesh, IntrinsicGeometry) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name);
-    let soup = read_path(&path).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
-    (soup, mesh, geom)
-}
-
-/// A mesh of /work/shared/meshes, or `None` (after printing "SKIPPED ...") when absent.
-/// Absent under `CI=true` is a failure.
-pub fn shared(name: &str, test: &str) -> Option<(TriangleSoup, Mesh, IntrinsicGeometry)> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/meshes")
-        .join(name);
-    if !path.exists() {
-        if std::env::var("CI").as_deref() == Ok("true") {
-            panic!("{test}: shared mesh {} is missing under CI", path.display());
-        }
-        eprintln!("SKIPPED {test} on {name}: {} not found", path.display());
-        return None;
-    }
-    let soup = read_path(&path).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
-    Some((soup, mesh, geom))
-}
+use test_support::{SplitMix64, fixture_soup, shared_mesh_soup};
 
 /// The icosphere fixture and the shared bunny and kitten (when present), with names.
-pub fn curved_meshes(test: &str) -> Vec<(String, TriangleSoup, Mesh, IntrinsicGeometry)> {
-    let (s, m, g) = fixture("icosphere.obj");
+/// A shared mesh that is absent is skipped with a SKIPPED line (a failure under `CI=true`).
+pub fn curved_meshes() -> Vec<(String, TriangleSoup, Mesh, IntrinsicGeometry)> {
+    let (s, m, g) = fixture_soup("icosphere.obj");
     let mut out = vec![("icosphere.obj".to_string(), s, m, g)];
     for name in ["bunny.obj", "kitten.obj"] {
-        if let Some((s, m, g)) = shared(name, test) {
+        if let Some((s, m, g)) = shared_mesh_soup(name) {
             out.push((name.to_string(), s, m, g));
         }
     }
     out
 }
 
-/// splitmix64, for reproducible random cases.
-pub struct Rng(pub u64);
-impl Rng {
-    pub fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-    pub fn index(&mut self, n: usize) -> usize {
-        ((self.next() * n as f64) as usize).min(n - 1)
-    }
-    pub fn face_point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let f = self.index(mesh.n_faces()) as u32;
-        let (a, b) = (self.next(), self.next());
-        let (a, b) = if a + b > 1.0 {
-            (1.0 - a, 1.0 - b)
-        } else {
-            (a, b)
-        };
-        SurfacePoint::new(mesh, FaceId(f), [1.0 - a - b, a, b]).unwrap()
-    }
-    pub fn edge_point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let h = HalfedgeId(self.index(mesh.n_halfedges()) as u32);
-        SurfacePoint::on_edge(h, self.range(0.05, 0.95))
-    }
-    pub fn vertex_point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let v = VertexId(self.index(mesh.n_vertices()) as u32);
-        SurfacePoint::at_vertex(mesh, v).unwrap()
-    }
-    /// A face, edge or vertex point, in turn.
-    pub fn any_point(&mut self, mesh: &Mesh, i: usize) -> SurfacePoint {
-        match i % 3 {
-            0 => self.face_point(mesh),
-            1 => self.edge_point(mesh),
-            _ => self.vertex_point(mesh),
-        }
-    }
+/// Random tangent vectors, for the tests' [`SplitMix64`].
+pub trait RandomVector {
     /// A vector of length in `[lo, hi]` in a uniformly random direction.
-    pub fn vector(&mut self, lo: f64, hi: f64) -> [f64; 2] {
+    fn vector(&mut self, lo: f64, hi: f64) -> [f64; 2];
+}
+
+impl RandomVector for SplitMix64 {
+    fn vector(&mut self, lo: f64, hi: f64) -> [f64; 2] {
         let phi = self.range(0.0, TAU);
         let r = self.range(lo, hi);
         [r * phi.cos(), r * phi.sin()]
