@@ -11,17 +11,16 @@
 
 mod common;
 
-use common::{kept_field, probe_pieces, shared_dir, uniform_sites};
-use halfedge::io::read_path;
+use common::{kept_field, probe_pieces};
+use test_support::{load, shared_dir, uniform_by_area};
 
 /// The diagram of `n` sites uniform by area on the shared mesh `name`, checked: no
 /// triangle labelled by centroid, every branch point exact, no misplaced piece.
 fn dense_sites_are_solved_exactly(name: &str, n: usize) {
     let Some(shared) = shared_dir() else { return };
-    let soup = read_path(shared.join("meshes").join(format!("{name}.obj"))).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
+    let (mesh, geom) = load(shared.join("meshes").join(format!("{name}.obj")));
     // Sites uniform by area from the seed the diagnostic uses (tests/diagnose.rs).
-    let sites = uniform_sites(&mesh, &geom, n, 0x5eed);
+    let sites = uniform_by_area(&mesh, &geom, n, 0x5eed);
     let field = kept_field(&mesh, &geom, &sites);
     let d = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
     assert_eq!(

@@ -22,11 +22,10 @@
 
 mod common;
 
-use common::{kept_field, probe_pieces, random_face_sites, uniform_sites};
-use halfedge::io::read_path;
+use common::{kept_field, probe_pieces};
 use halfedge::{FaceId, SurfacePoint};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
-use std::path::Path;
+use test_support::{face_points_as_drawn, shared_path, try_load, uniform_by_area};
 
 #[test]
 #[ignore = "diagnostic: prints the misplaced pieces of one shared mesh"]
@@ -36,14 +35,14 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
         .ok()
         .and_then(|x| x.parse().ok())
         .unwrap_or(1e-5);
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/meshes")
-        .join(format!("{name}.obj"));
-    let Ok(soup) = read_path(&path) else {
-        eprintln!("SKIPPED: {} not found", path.display());
+    let path = shared_path(format!("meshes/{name}.obj"));
+    let Some((mesh, geom)) = try_load(&path) else {
+        eprintln!(
+            "SKIPPED: {} not found (or not a valid mesh)",
+            path.display()
+        );
         return;
     };
-    let (mesh, geom) = soup.to_mesh().unwrap();
     // The sites of tests/shared.rs, or GVD_DIAG_SITES sites uniform by area from seed
     // GVD_DIAG_SEED (as the benchmark draws them).
     let uniform: Option<(usize, u64)> = std::env::var("GVD_DIAG_SITES")
@@ -57,8 +56,8 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
             (n, seed)
         });
     let sites = match uniform {
-        None => random_face_sites(&mesh, 500, 99),
-        Some((n, seed)) => uniform_sites(&mesh, &geom, n, seed),
+        None => face_points_as_drawn(&mesh, 500, 99),
+        Some((n, seed)) => uniform_by_area(&mesh, &geom, n, seed),
     };
     let field = kept_field(&mesh, &geom, &sites);
     let d = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();

@@ -3,41 +3,9 @@
 //! vertices as sites, closed surfaces of genus 1 and 2, and area and labelling checks.
 
 use glam::DVec3;
-use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
+use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
-use std::path::Path;
-
-fn fixture(name: &str) -> (Vec<DVec3>, Mesh, IntrinsicGeometry) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name);
-    let soup = read_path(&path).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
-    (soup.positions(), mesh, geom)
-}
-
-/// splitmix64, for reproducible random points.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let f = ((self.next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
-        let (a, b) = (self.next(), self.next());
-        let (a, b) = if a + b > 1.0 {
-            (1.0 - a, 1.0 - b)
-        } else {
-            (a, b)
-        };
-        SurfacePoint::new(mesh, FaceId(f), [1.0 - a - b, a, b]).unwrap()
-    }
-}
+use test_support::{SplitMix64, fixture, fixture_positions};
 
 fn diagram(
     mesh: &Mesh,
@@ -58,9 +26,9 @@ fn diagram(
 #[test]
 fn flat_grid_bisectors_branch_points_and_dual_match_the_euclidean_voronoi_diagram() {
     for name in ["flat_grid.obj", "flat_grid_jittered.obj"] {
-        let (pos, mesh, geom) = fixture(name);
-        let mut rng = Rng(3);
-        let sites: Vec<SurfacePoint> = (0..12).map(|_| rng.point(&mesh)).collect();
+        let (pos, mesh, geom) = fixture_positions(name);
+        let mut rng = SplitMix64::new(3);
+        let sites: Vec<SurfacePoint> = (0..12).map(|_| rng.face_point(&mesh)).collect();
         let sp: Vec<DVec3> = sites.iter().map(|s| s.position(&mesh, &pos)).collect();
         let (_, d) = diagram(&mesh, &geom, &sites);
         let nearest = |x: DVec3| -> f64 {
@@ -165,7 +133,7 @@ fn flat_grid_bisectors_branch_points_and_dual_match_the_euclidean_voronoi_diagra
 
 #[test]
 fn icosphere_with_icosahedron_vertex_sites_has_twelve_equal_pentagons_and_an_icosahedron_dual() {
-    let (_, mesh, geom) = fixture("icosphere.obj");
+    let (mesh, geom) = fixture("icosphere.obj");
     let sites: Vec<SurfacePoint> = (0..12)
         .map(|v| SurfacePoint::at_vertex(&mesh, VertexId(v)).unwrap())
         .collect();
@@ -190,9 +158,9 @@ fn icosphere_with_icosahedron_vertex_sites_has_twelve_equal_pentagons_and_an_ico
 #[test]
 fn torus_and_double_torus_duals_are_closed_manifolds_of_genus_one_and_two() {
     for (name, genus, n) in [("torus.obj", 1, 60), ("double_torus.obj", 2, 120)] {
-        let (_, mesh, geom) = fixture(name);
-        let mut rng = Rng(17);
-        let sites: Vec<SurfacePoint> = (0..n).map(|_| rng.point(&mesh)).collect();
+        let (mesh, geom) = fixture(name);
+        let mut rng = SplitMix64::new(17);
+        let sites: Vec<SurfacePoint> = (0..n).map(|_| rng.face_point(&mesh)).collect();
         let (field, d) = diagram(&mesh, &geom, &sites);
         let dual = d.dual();
         assert!(dual.is_valid(), "{name}: {:?}", dual.problems);
@@ -232,9 +200,9 @@ fn torus_and_double_torus_duals_are_closed_manifolds_of_genus_one_and_two() {
 
 #[test]
 fn too_few_sites_on_genus_three_name_the_non_disk_cells() {
-    let (_, mesh, geom) = fixture("genus3.obj");
-    let mut rng = Rng(5);
-    let sites: Vec<SurfacePoint> = (0..4).map(|_| rng.point(&mesh)).collect();
+    let (mesh, geom) = fixture("genus3.obj");
+    let mut rng = SplitMix64::new(5);
+    let sites: Vec<SurfacePoint> = (0..4).map(|_| rng.face_point(&mesh)).collect();
     let (_, d) = diagram(&mesh, &geom, &sites);
     let bad = d.non_disk_cells();
     assert!(

@@ -5,9 +5,9 @@
 
 mod common;
 
-use common::{kept_field, probe_pieces, random_face_sites, shared_dir, splitmix};
+use common::{kept_field, probe_pieces};
 use halfedge::SurfacePoint;
-use halfedge::io::read_path;
+use test_support::{Cumulative, SplitMix64, face_points_as_drawn, load, shared_dir};
 
 #[test]
 fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_mesh() {
@@ -27,10 +27,9 @@ fn cell_areas_sum_to_the_mesh_area_and_cells_are_right_on_every_shared_closed_me
         "turbineblade",
     ];
     for name in names {
-        let soup = read_path(shared.join("meshes").join(format!("{name}.obj"))).unwrap();
-        let (mesh, geom) = soup.to_mesh().unwrap();
-        // 500 sites at deterministic pseudo-random face points.
-        let sites = random_face_sites(&mesh, 500, 99);
+        let (mesh, geom) = load(shared.join("meshes").join(format!("{name}.obj")));
+        // 500 sites at deterministic pseudo-random face points (uniform by face).
+        let sites = face_points_as_drawn(&mesh, 500, 99);
         let field = kept_field(&mesh, &geom, &sites);
         // GVD_CHORD_TOL overrides the chord tolerance (for measuring its cost).
         let gopt = gvd::Options {
@@ -100,27 +99,17 @@ fn random_point_check(
     options: &gvd::Options,
 ) -> (usize, f64, usize) {
     let edge = geom.mean_edge_length();
-    let mut next = splitmix(0x1234_5678);
+    let mut rng = SplitMix64::new(0x1234_5678);
     let (mut slivers, mut sliver_worst, mut points) = (0usize, 0.0f64, 0usize);
     let mut cands = Vec::new();
     for (ci, cell) in d.cells.iter().enumerate() {
         if cell.pieces.is_empty() || !(cell.area > 0.0) {
             continue;
         }
-        let mut cumulative = Vec::with_capacity(cell.pieces.len());
-        let mut total = 0.0;
-        for &pi in &cell.pieces {
-            total += d.pieces[pi as usize].area;
-            cumulative.push(total);
-        }
+        let areas = Cumulative::new(cell.pieces.iter().map(|&pi| d.pieces[pi as usize].area));
         for _ in 0..100 {
-            let t = next() * total;
-            let k = cumulative
-                .partition_point(|&c| c <= t)
-                .min(cell.pieces.len() - 1);
-            let p = &d.pieces[cell.pieces[k] as usize];
-            let (r, v) = (next().sqrt(), next());
-            let w = [1.0 - r, r * (1.0 - v), r * v];
+            let p = &d.pieces[cell.pieces[areas.pick(&mut rng)] as usize];
+            let w = rng.sqrt_trick_bary();
             let bary: [f64; 3] = std::array::from_fn(|j| (0..3).map(|c| w[c] * p.bary[c][j]).sum());
             let q = SurfacePoint { face: p.face, bary };
             let best = field.query(mesh, geom, &q).unwrap().distance;
