@@ -8,12 +8,11 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use halfedge::io::{Format, read_bytes, read_path};
 use halfedge::{IntrinsicGeometry, Mesh, inspect};
 use std::hint::black_box;
-use std::path::Path;
+use test_support::shared_path;
 
 fn load(c: &mut Criterion) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes");
     for name in ["turbineblade", "horse"] {
-        let path = dir.join(format!("{name}.obj"));
+        let path = shared_path(format!("meshes/{name}.obj"));
         let Ok(bytes) = std::fs::read(&path) else {
             eprintln!("SKIPPED: {} not found", path.display());
             return;
