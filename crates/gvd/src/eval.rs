@@ -17,6 +17,8 @@ pub(crate) struct Eval<'a> {
     last_pair: (f64, f64),
     /// The smallest distance of any site at the last evaluated point.
     last_min: f64,
+    /// Scratch for [`Eval::edge_in_one_cell`].
+    bounds: Vec<(usize, f64)>,
 }
 
 /// Site distances and gradients at a point (for the branch point solve).
@@ -36,10 +38,13 @@ impl<'a> Eval<'a> {
             cache: [None, None],
             last_pair: (f64::NAN, f64::NAN),
             last_min: f64::NAN,
+            bounds: Vec::new(),
         }
     }
 
-    fn fill(&mut self, face: FaceId, bary: [f64; 3]) {
+    /// Brings face `face`'s candidates to the front of the cache; `false` for a face out
+    /// of range.
+    fn cache_face(&mut self, face: FaceId) -> bool {
         let cached = |c: &Option<FaceCandidates>| c.as_ref().is_some_and(|c| c.face() == face);
         if !cached(&self.cache[0]) {
             if cached(&self.cache[1]) {
@@ -48,10 +53,17 @@ impl<'a> Eval<'a> {
                 self.cache[1] = Some(self.field.face_candidates(self.mesh, self.geometry, face));
                 self.cache.swap(0, 1);
             } else {
-                self.buf.clear();
-                self.last_min = f64::INFINITY;
-                return;
+                return false;
             }
+        }
+        true
+    }
+
+    fn fill(&mut self, face: FaceId, bary: [f64; 3]) {
+        if !self.cache_face(face) {
+            self.buf.clear();
+            self.last_min = f64::INFINITY;
+            return;
         }
         if let Some(c) = &self.cache[0] {
             c.candidates(bary, &mut self.buf);
@@ -254,6 +266,52 @@ impl Eval<'_> {
             (false, false) => f64::NAN,
         }
     }
+
+    /// Whether site `l`, nearest at both ends of half-edge `h`'s edge, is provably the
+    /// strictly nearest by the candidates all along it ([`Eval::label_edge`] is `l`
+    /// everywhere): the candidate distance of `l` is at most `(d_tail + d_tip + length) / 2`
+    /// there (its paths through the two ends), and every other site's lower bound on the
+    /// edge in both faces ([`FaceCandidates::side_lower_bounds`]) exceeds that by more than
+    /// `margin`.
+    pub fn edge_in_one_cell(
+        &mut self,
+        h: halfedge::HalfedgeId,
+        twin: Option<halfedge::HalfedgeId>,
+        l: u32,
+        margin: f64,
+    ) -> bool {
+        let (u, v) = (self.mesh.tail(h), self.mesh.tip(h));
+        if self.field.nearest_source(u) != Some(l as usize)
+            || self.field.nearest_source(v) != Some(l as usize)
+        {
+            return false;
+        }
+        let length = self.geometry.halfedge_length(self.mesh, h);
+        let upper = 0.5 * (self.field.distance(u) + self.field.distance(v) + length);
+        if !upper.is_finite() {
+            return false;
+        }
+        let mut bounds = std::mem::take(&mut self.bounds);
+        let mut clear = true;
+        for g in std::iter::once(h).chain(twin) {
+            if !self.cache_face(g.face()) {
+                clear = false;
+                break;
+            }
+            if let Some(c) = &self.cache[0] {
+                c.side_lower_bounds(g.corner(), &mut bounds);
+            }
+            if bounds
+                .iter()
+                .any(|&(k, b)| k != l as usize && !(b > upper + margin))
+            {
+                clear = false;
+                break;
+            }
+        }
+        self.bounds = bounds;
+        clear
+    }
 }
 
 /// The nearest site of a by-site distance list in site order (ties to the smaller index).
@@ -265,4 +323,54 @@ fn nearest(sites: impl IntoIterator<Item = (u32, f64)>) -> u32 {
         }
     }
     best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use halfedge::{EdgeId, FaceId};
+
+    /// Every edge that `edge_in_one_cell` claims carries the label asked at 400 points
+    /// along it, and the claim is made for some of the edges whose ends share a label but
+    /// not all (on the torus fixture with
+    /// sites inside every 11th face; every edge is asked with its tail's label).
+    #[test]
+    fn edges_claimed_inside_one_cell_have_one_label_all_along() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/torus.obj");
+        let (mesh, geometry) = halfedge::io::read_path(path).unwrap().to_mesh().unwrap();
+        let sites: Vec<SurfacePoint> = (0..mesh.n_faces())
+            .step_by(11)
+            .map(|f| SurfacePoint::new(&mesh, FaceId(f as u32), [0.2, 0.3, 0.5]).unwrap())
+            .collect();
+        let options = ich::Options {
+            keep_windows: true,
+            ..ich::Options::default()
+        };
+        let field = ich::GeodesicSolver::new(&mesh, &geometry)
+            .solve(&sites, &options)
+            .unwrap();
+        let mut ev = Eval::new(&mesh, &geometry, &field);
+        let margin = 1e-9 * geometry.mean_edge_length();
+        let (mut claimed, mut same_label) = (0, 0);
+        for e in 0..mesh.n_edges() {
+            let h = mesh.edge_halfedge(EdgeId(e as u32));
+            let twin = mesh.twin(h);
+            let Some(l) = field.nearest_source(mesh.tail(h)) else {
+                continue;
+            };
+            same_label += usize::from(field.nearest_source(mesh.tip(h)) == Some(l));
+            if !ev.edge_in_one_cell(h, twin, l as u32, margin) {
+                continue;
+            }
+            claimed += 1;
+            for i in 0..=400 {
+                let t = i as f64 / 400.0;
+                assert_eq!(ev.label_edge(h, twin, t), l as u32, "edge {e} at {t}");
+            }
+        }
+        assert!(
+            claimed > 0 && claimed < same_label,
+            "{claimed} of {same_label}"
+        );
+    }
 }

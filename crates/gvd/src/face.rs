@@ -135,7 +135,7 @@ pub(crate) fn samples(
 /// no candidate) to `bound`, if at most 1.
 fn hidden_cell(a: (u32, &[(u32, f64)]), b: (u32, &[(u32, f64)]), bound: f64) -> Option<f64> {
     let low = |s: &[(u32, f64)]| s.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
-    let (da, db) = (low(&a.1), low(&b.1));
+    let (da, db) = (low(a.1), low(b.1));
     if !(da.is_finite() && db.is_finite() && bound > 0.0) {
         return None;
     }

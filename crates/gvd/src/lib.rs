@@ -297,6 +297,8 @@ pub fn compute(
     let tie_tol = 1e-10 * edge_len;
     let ftol = 1e-15 * edge_len;
     let samples = options.edge_samples + 1;
+    // Rounding between a candidate's evaluation and its bound on an edge is far below this.
+    let bound_margin = 1e-9 * edge_len;
 
     let vertex_cell: Vec<u32> = mesh
         .vertices()
@@ -346,9 +348,18 @@ pub fn compute(
             if !any_mixed {
                 return Vec::new();
             }
-            let mut label = |t: f64| -> u32 { ev.label_edge(h, twin, t) };
             let la = vertex_cell[mesh.tail(h).idx()];
             let lb = vertex_cell[mesh.tip(h).idx()];
+            // An edge provably inside one cell has no bisector point: its samples would
+            // all carry its ends' label.
+            if la == lb
+                && la != UNREACHED
+                && !edge_sites.contains_key(&e.0)
+                && ev.edge_in_one_cell(h, twin, la, bound_margin)
+            {
+                return Vec::new();
+            }
+            let mut label = |t: f64| -> u32 { ev.label_edge(h, twin, t) };
             let mut ts: Vec<f64> = (1..samples).map(|i| i as f64 / samples as f64).collect();
             if let Some(extra) = edge_sites.get(&e.0) {
                 ts.extend(extra.iter().copied());
