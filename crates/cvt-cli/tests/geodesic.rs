@@ -4,13 +4,14 @@ use serde_json::Value;
 use std::path::Path;
 
 mod common;
-use common::{fixture, icvt};
+use common::icvt;
+use test_support::{fixture_path, require_shared};
 
 #[test]
 fn geodesic_writes_csv_with_nearest_source_and_answers_point_queries_in_order() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("d.csv");
-    let grid = fixture("flat_grid.obj");
+    let grid = fixture_path("flat_grid.obj");
     // Vertex j*17+i is (i/16, j/16, 0).
     let (code, stdout, stderr) = icvt(&[
         "geodesic",
@@ -55,7 +56,7 @@ fn geodesic_writes_ply_with_distance_and_source_properties() {
     let ply = dir.path().join("d.ply");
     let (code, _, stderr) = icvt(&[
         "geodesic",
-        fixture("icosphere.obj").to_str().unwrap(),
+        fixture_path("icosphere.obj").to_str().unwrap(),
         "--source",
         "f:3:0.2,0.3,0.5",
         "--out",
@@ -104,7 +105,7 @@ fn unreached_vertices_are_inf_with_source_minus_one() {
 fn bad_sources_and_broken_meshes_are_named_errors_without_output() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("d.csv");
-    let grid = fixture("flat_grid.obj");
+    let grid = fixture_path("flat_grid.obj");
     for spec in [
         "v:999",
         "f:0:0.5,0.6,0.2",
@@ -127,7 +128,9 @@ fn bad_sources_and_broken_meshes_are_named_errors_without_output() {
     }
     let (code, _, stderr) = icvt(&[
         "geodesic",
-        fixture("broken_nonmanifold_edge.obj").to_str().unwrap(),
+        fixture_path("broken_nonmanifold_edge.obj")
+            .to_str()
+            .unwrap(),
         "--source",
         "v:0",
     ]);
@@ -137,15 +140,10 @@ fn bad_sources_and_broken_meshes_are_named_errors_without_output() {
 
 #[test]
 fn messy_suzanne_is_a_clear_error_and_runs_after_explicit_repair() {
-    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    let mesh = shared.join("meshes/suzanne_messy.obj");
-    if !mesh.is_file() {
-        if std::env::var("CI").as_deref() == Ok("true") {
-            panic!("../shared is missing and CI=true");
-        }
-        eprintln!("SKIPPED: ../shared not found at {}", shared.display());
+    let Some(shared) = require_shared("meshes/suzanne_messy.obj") else {
         return;
-    }
+    };
+    let mesh = shared.join("meshes/suzanne_messy.obj");
     let (code, _, stderr) = icvt(&["geodesic", mesh.to_str().unwrap(), "--source", "v:0"]);
     assert_eq!(code, 1);
     assert!(stderr.contains("non manifold edge"), "{stderr}");
@@ -171,7 +169,7 @@ fn messy_suzanne_is_a_clear_error_and_runs_after_explicit_repair() {
 #[test]
 fn geodesic_parts_split_the_run_without_changing_distances_and_reject_too_many() {
     let dir = tempfile::tempdir().unwrap();
-    let torus = fixture("torus.obj");
+    let torus = fixture_path("torus.obj");
     let run = |parts: &str, out: &Path| {
         let mut args = vec!["geodesic", torus.to_str().unwrap()];
         let sources: Vec<String> = (0..12).map(|i| format!("v:{}", i * 37)).collect();

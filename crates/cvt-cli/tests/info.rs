@@ -2,26 +2,8 @@
 //! the broken inputs.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// `../shared` beside the checkout. `None` (after printing why) when it is absent outside CI;
-/// under `CI=true` its absence fails the test.
-fn shared_dir() -> Option<PathBuf> {
-    let dir = workspace_root().join("../shared");
-    if dir.join("meshes/catalog.json").is_file() {
-        return Some(dir);
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("../shared is missing at {} and CI=true", dir.display());
-    }
-    eprintln!("SKIPPED: ../shared not found at {}", dir.display());
-    None
-}
+use test_support::{fixtures_dir, require_shared};
 
 fn icvt_info(args: &[&str]) -> (i32, Value, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_icvt"))
@@ -48,7 +30,9 @@ fn problem<'a>(report: &'a Value, kind: &str) -> Option<&'a Value> {
 
 #[test]
 fn info_reproduces_the_catalog_topology_of_every_shared_mesh() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = require_shared("meshes/catalog.json") else {
+        return;
+    };
     let catalog: Value =
         serde_json::from_str(&std::fs::read_to_string(shared.join("meshes/catalog.json")).unwrap())
             .unwrap();
@@ -100,7 +84,9 @@ fn info_reproduces_the_catalog_topology_of_every_shared_mesh() {
 
 #[test]
 fn face_indices_are_the_file_order_of_face_and_vertex_lines() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = require_shared("meshes/catalog.json") else {
+        return;
+    };
     for name in ["bunny", "horse", "lion_pose06"] {
         let path = shared.join("meshes").join(format!("{name}.obj"));
         let text = std::fs::read_to_string(&path).unwrap();
@@ -131,7 +117,9 @@ fn face_indices_are_the_file_order_of_face_and_vertex_lines() {
 
 #[test]
 fn messy_suzanne_is_rejected_with_named_problems_and_repair_lists_its_changes() {
-    let Some(shared) = shared_dir() else { return };
+    let Some(shared) = require_shared("meshes/catalog.json") else {
+        return;
+    };
     let path = shared.join("meshes/suzanne_messy.obj");
     let (code, r, stderr) = icvt_info(&[path.to_str().unwrap(), "--json"]);
     assert_eq!(code, 1);
@@ -174,7 +162,7 @@ fn messy_suzanne_is_rejected_with_named_problems_and_repair_lists_its_changes() 
 
 #[test]
 fn broken_fixtures_fail_with_their_named_problem_and_still_print_json() {
-    let fixtures = workspace_root().join("fixtures");
+    let fixtures = fixtures_dir();
     let cases = [
         ("broken_nonmanifold_edge.obj", "non_manifold_edge"),
         ("broken_degenerate_face.obj", "zero_area_face"),
@@ -202,7 +190,7 @@ fn broken_fixtures_fail_with_their_named_problem_and_still_print_json() {
 
 #[test]
 fn good_fixtures_load_with_their_expected_genus() {
-    let fixtures = workspace_root().join("fixtures");
+    let fixtures = fixtures_dir();
     let cases = [
         ("flat_grid.obj", 1, 0, 1),
         ("flat_grid_jittered.obj", 1, 0, 1),
@@ -248,7 +236,7 @@ fn missing_file_and_unknown_extension_are_clear_errors_not_panics() {
 
 #[test]
 fn repair_fixes_broken_fixtures_it_can_and_names_what_it_cannot() {
-    let fixtures = workspace_root().join("fixtures");
+    let fixtures = fixtures_dir();
     // (file, loads after repair, a word the change list or problems must contain)
     let cases = [
         ("broken_degenerate_face.obj", true, "zero_area"),

@@ -4,10 +4,11 @@
 use serde_json::Value;
 
 mod common;
-use common::{fixture, icvt};
+use common::icvt;
+use test_support::fixture_path;
 
 fn quality_json(name: &str) -> Value {
-    let path = fixture(name);
+    let path = fixture_path(name);
     let (code, stdout, stderr) = icvt(&["quality", path.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{name}: {stderr}");
     serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("bad JSON ({e}): {stdout}"))
@@ -93,7 +94,7 @@ fn icosphere_is_nearly_equilateral_with_the_twelve_icosahedron_vertices_irregula
     assert_eq!(q["irregular_vertices"], 12);
 
     // The command measures the file's positions and triangles as read.
-    let soup = halfedge::io::read_path(fixture("icosphere.obj")).unwrap();
+    let soup = halfedge::io::read_path(fixture_path("icosphere.obj")).unwrap();
     let positions: Vec<[f64; 3]> = soup.positions().iter().map(|p| p.to_array()).collect();
     let direct = cvt_opt::quality::mesh_quality(&positions, &soup.faces);
     assert_eq!(q["triangles"], direct.triangles);
@@ -115,7 +116,7 @@ fn icosphere_is_nearly_equilateral_with_the_twelve_icosahedron_vertices_irregula
 
 #[test]
 fn quality_text_summary_names_every_metric() {
-    let path = fixture("flat_grid.obj");
+    let path = fixture_path("flat_grid.obj");
     let (code, stdout, stderr) = icvt(&["quality", path.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
     for needle in [
@@ -154,7 +155,7 @@ fn quality_of_broken_meshes_exits_1_with_the_problem() {
         ("broken_nan_vertex.obj", "NaN"),
         ("broken_truncated.ply", "broken_truncated.ply"),
     ] {
-        let path = fixture(name);
+        let path = fixture_path(name);
         let (code, stdout, stderr) = icvt(&["quality", path.to_str().unwrap()]);
         assert_eq!(code, 1, "{name}: {stderr}");
         assert!(stdout.is_empty(), "{name}: {stdout}");

@@ -8,7 +8,8 @@ use serde_json::Value;
 use std::path::Path;
 
 mod common;
-use common::{fixture, icvt};
+use common::icvt;
+use test_support::fixture_path;
 
 fn read_mesh(path: &Path) -> (Vec<glam::DVec3>, Mesh, IntrinsicGeometry) {
     let soup = read_path(path).unwrap();
@@ -25,7 +26,7 @@ fn remesh_of_the_torus_is_a_closed_genus_one_manifold_with_a_complete_report() {
     let cells = dir.path().join("c.ply");
     let (code, _, stderr) = icvt(&[
         "remesh",
-        fixture("torus.obj").to_str().unwrap(),
+        fixture_path("torus.obj").to_str().unwrap(),
         "--sites",
         "150",
         "--max-iter",
@@ -120,7 +121,7 @@ fn remesh_is_reproducible_for_a_seed_and_both_reports_lloyd_and_lbfgs() {
         let report = dir.path().join(format!("r{k}.json"));
         let (code, _, stderr) = icvt(&[
             "remesh",
-            fixture("icosphere.obj").to_str().unwrap(),
+            fixture_path("icosphere.obj").to_str().unwrap(),
             "--sites",
             "60",
             "--seed",
@@ -154,7 +155,7 @@ fn spring_remesh_keeps_genus_zero_and_no_edge_joins_two_turns() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("spring.obj");
     let sites = dir.path().join("s.csv");
-    let input = fixture("spring.obj");
+    let input = fixture_path("spring.obj");
     let (code, _, stderr) = icvt(&[
         "remesh",
         input.to_str().unwrap(),
@@ -226,7 +227,7 @@ fn spring_remesh_keeps_genus_zero_and_no_edge_joins_two_turns() {
 fn remesh_errors_name_the_problem_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.obj");
-    let grid = fixture("flat_grid.obj");
+    let grid = fixture_path("flat_grid.obj");
     for (args, needle) in [
         (vec!["--sites", "0"], "at least 1"),
         (vec!["--sites", "1"], "at least 2"),
@@ -271,7 +272,7 @@ fn a_density_file_concentrates_sites_where_the_density_is_high() {
     // goes as rho^(1/2) in 2D, so the left half should hold clearly more than half the
     // sites (about 3/4 in the limit).
     let dir = tempfile::tempdir().unwrap();
-    let grid = fixture("flat_grid.obj");
+    let grid = fixture_path("flat_grid.obj");
     let (pos, mesh, _) = read_mesh(&grid);
     let density = dir.path().join("rho.txt");
     let text: String = pos
@@ -335,7 +336,7 @@ fn fix_topology_inserts_sites_until_the_genus_three_dual_is_a_closed_manifold() 
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o.obj");
     let report = dir.path().join("r.json");
-    let input = fixture("genus3.obj");
+    let input = fixture_path("genus3.obj");
     // Without the fix: too few sites for genus 3, reported, exit code 3.
     let (code, _, _) = icvt(&[
         "remesh",

@@ -9,7 +9,8 @@ use std::path::Path;
 use tiny_skia::Pixmap;
 
 mod common;
-use common::{fixture, icvt, s};
+use common::{icvt, s};
+use test_support::fixture_path;
 
 fn ok(args: &[&str]) -> String {
     let (code, out, err) = icvt(args);
@@ -87,7 +88,7 @@ fn voronoi_preview_shows_every_cell_colour_bisectors_and_a_plausible_silhouette(
     let cells = dir.path().join("cells.ply");
     let out = ok(&[
         "voronoi",
-        s(&fixture("icosphere.obj")),
+        s(&fixture_path("icosphere.obj")),
         "--sites",
         "12",
         "--out",
@@ -112,7 +113,7 @@ fn voronoi_preview_shows_every_cell_colour_bisectors_and_a_plausible_silhouette(
 
     ok(&[
         "voronoi",
-        s(&fixture("icosphere.obj")),
+        s(&fixture_path("icosphere.obj")),
         "--sites",
         "12",
         "--out",
@@ -148,7 +149,7 @@ fn voronoi_cells_as_glb_carry_one_colour_per_piece() {
     let glb = dir.path().join("cells.glb");
     ok(&[
         "voronoi",
-        s(&fixture("icosphere.obj")),
+        s(&fixture_path("icosphere.obj")),
         "--sites",
         "12",
         "--out",
@@ -188,7 +189,7 @@ fn geodesic_preview_is_a_colour_gradient_with_iso_lines() {
     let args = |p: &Path, iso: &str| {
         ok(&[
             "geodesic",
-            s(&fixture("torus.obj")),
+            s(&fixture_path("torus.obj")),
             "--source",
             "v:0",
             "--preview",
@@ -224,7 +225,7 @@ fn remesh_preview_plot_and_marked_output() {
     let cells = dir.path().join("cells.glb");
     let (code, stdout, stderr) = icvt(&[
         "remesh",
-        s(&fixture("icosphere.obj")),
+        s(&fixture_path("icosphere.obj")),
         "--sites",
         "80",
         "--method",
@@ -279,7 +280,7 @@ fn remesh_plot_as_png_has_both_runs_and_readable_labels() {
     let plot = dir.path().join("plot.png");
     let (code, stdout, stderr) = icvt(&[
         "remesh",
-        s(&fixture("icosphere.obj")),
+        s(&fixture_path("icosphere.obj")),
         "--sites",
         "40",
         "--method",
@@ -318,7 +319,7 @@ fn render_any_mesh_plain_with_file_colours_or_a_scalar() {
     let plain = dir.path().join("plain.png");
     ok(&[
         "render",
-        s(&fixture("spring.obj")),
+        s(&fixture_path("spring.obj")),
         "--out",
         s(&plain),
         "--size",
@@ -340,7 +341,7 @@ fn render_any_mesh_plain_with_file_colours_or_a_scalar() {
     let cells = dir.path().join("cells.ply");
     ok(&[
         "voronoi",
-        s(&fixture("icosphere.obj")),
+        s(&fixture_path("icosphere.obj")),
         "--sites",
         "12",
         "--out",
@@ -364,7 +365,7 @@ fn render_any_mesh_plain_with_file_colours_or_a_scalar() {
     let csv = dir.path().join("d.csv");
     ok(&[
         "geodesic",
-        s(&fixture("flat_grid.obj")),
+        s(&fixture_path("flat_grid.obj")),
         "--source",
         "v:0",
         "--out",
@@ -373,7 +374,7 @@ fn render_any_mesh_plain_with_file_colours_or_a_scalar() {
     let scalar = dir.path().join("scalar.png");
     ok(&[
         "render",
-        s(&fixture("flat_grid.obj")),
+        s(&fixture_path("flat_grid.obj")),
         "--scalar",
         s(&csv),
         "--out",
@@ -400,7 +401,7 @@ fn bad_view_options_exit_1_with_a_clear_message_and_leave_the_target_alone() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("keep.png");
     std::fs::write(&target, b"old").unwrap();
-    let mesh = fixture("icosphere.obj");
+    let mesh = fixture_path("icosphere.obj");
     for (opt, value, says) in [
         ("--size", "800", "WIDTHxHEIGHT"),
         ("--size", "0x100", "16 to 4096"),
@@ -464,7 +465,7 @@ fn pictures_are_deterministic() {
     for p in [&a, &b] {
         ok(&[
             "render",
-            s(&fixture("genus3.obj")),
+            s(&fixture_path("genus3.obj")),
             "--out",
             s(p),
             "--size",

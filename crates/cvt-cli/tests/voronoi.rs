@@ -8,7 +8,8 @@ use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{fixture, icvt, s};
+use common::{icvt, s};
+use test_support::fixture_path;
 
 /// The faces of a cells PLY as written by `icvt voronoi` (binary little endian): corner
 /// indices, colour and the `cell` property, read by a small parser of that header.
@@ -92,7 +93,10 @@ fn read_cells_ply(path: &Path) -> CellsPly {
 
 /// A sites file `face,b0,b1,b2` of the given vertices of a fixture.
 fn vertex_sites_file(dir: &Path, mesh_name: &str, vertices: &[u32]) -> PathBuf {
-    let (mesh, _) = read_path(fixture(mesh_name)).unwrap().to_mesh().unwrap();
+    let (mesh, _) = read_path(fixture_path(mesh_name))
+        .unwrap()
+        .to_mesh()
+        .unwrap();
     let mut text = String::from("face,b0,b1,b2\n");
     for &v in vertices {
         let p = SurfacePoint::at_vertex(&mesh, VertexId(v)).unwrap();
@@ -112,7 +116,7 @@ fn icosphere_with_icosahedron_vertex_sites_gives_an_icosahedron_dual_and_coloure
     let dual = dir.path().join("dual.obj");
     let (code, stdout, stderr) = icvt(&[
         "voronoi",
-        s(&fixture("icosphere.obj")),
+        s(&fixture_path("icosphere.obj")),
         "--sites",
         s(&sites),
         "--out",
@@ -192,7 +196,7 @@ fn icosphere_with_icosahedron_vertex_sites_gives_an_icosahedron_dual_and_coloure
     let dual_soup = read_path(&dual).unwrap();
     assert_eq!(dual_soup.n_vertices(), 12);
     assert_eq!(dual_soup.faces.len(), 20);
-    let fixture_soup = read_path(fixture("icosphere.obj")).unwrap();
+    let fixture_soup = read_path(fixture_path("icosphere.obj")).unwrap();
     for v in 0..12 {
         let d = dual_soup.position(v) - fixture_soup.position(v);
         assert!(d.length() < 1e-12, "site {v} at its vertex");
@@ -214,7 +218,7 @@ fn coincident_sites_get_an_empty_cell_and_still_a_dual_vertex_line() {
     let dual = dir.path().join("dual.obj");
     let (code, stdout, stderr) = icvt(&[
         "voronoi",
-        s(&fixture("icosphere.obj")),
+        s(&fixture_path("icosphere.obj")),
         "--sites",
         s(&sites),
         "--out",
@@ -243,7 +247,7 @@ fn random_sites_on_the_torus_give_genus_one_and_the_same_seed_the_same_bytes() {
         let dual = dir.path().join(format!("dual_{tag}.obj"));
         let (code, stdout, stderr) = icvt(&[
             "voronoi",
-            s(&fixture("torus.obj")),
+            s(&fixture_path("torus.obj")),
             "--sites",
             "60",
             "--seed",
@@ -280,7 +284,7 @@ fn random_sites_on_the_torus_give_genus_one_and_the_same_seed_the_same_bytes() {
     // Text mode: a short summary.
     let (code, stdout, stderr) = icvt(&[
         "voronoi",
-        s(&fixture("torus.obj")),
+        s(&fixture_path("torus.obj")),
         "--sites",
         "60",
         "--seed",
@@ -300,7 +304,7 @@ fn bad_sites_and_missing_meshes_are_named_errors_without_output() {
     let dual = dir.path().join("dual.obj");
     let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, "face,b0,b1,b2\n0,1,0,0\n1,0.5,zero,0.5\n").unwrap();
-    let ico = fixture("icosphere.obj");
+    let ico = fixture_path("icosphere.obj");
     let fail = |args: &[&str]| {
         let (code, stdout, stderr) = icvt(args);
         assert_eq!(code, 1, "{args:?}: {stdout}");
@@ -352,7 +356,7 @@ fn bad_sites_and_missing_meshes_are_named_errors_without_output() {
     assert!(e.contains("missing.obj"), "{e}");
 
     let mut v = base("5");
-    v[1] = s(&fixture("broken_nonmanifold_edge.obj")).to_string();
+    v[1] = s(&fixture_path("broken_nonmanifold_edge.obj")).to_string();
     fail(&args(&v));
 
     let mut v = base("5");

@@ -1,15 +1,9 @@
-//! Helpers shared by the `icvt` integration tests: fixture paths and running the binary.
+//! Helpers shared by the `icvt` integration tests: running the binary (fixture paths come
+//! from `test-support`).
 #![allow(dead_code)] // each test file uses some of them
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-/// Path of a bundled fixture mesh.
-pub fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name)
-}
 
 /// Runs `icvt` with `args`: exit code (-1 if killed), stdout, stderr.
 pub fn icvt(args: &[&str]) -> (i32, String, String) {
