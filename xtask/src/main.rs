@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::{Result, bail};
 
 mod bench;
+mod crosscheck;
 mod fixtures;
 mod gallery;
 mod meshes;
@@ -38,6 +39,15 @@ Commands:
       1, fertility and horse at level 2. --only NAME_lN... writes just those (any shared
       mesh, any level >= 1); a bare NAME means its default levels, or level 1. Files newer
       than their input are skipped (delete one to rebuild it).
+  crosscheck [--shared DIR] [--quick] [--only GROUP]
+      Run every exactness cross-check and print one Markdown table (check, mesh, n, worst
+      error, tolerance, result): geodesics against DIR/reference/geodesic (default DIR
+      $ICVT_SHARED_DIR, else <workspace>/../shared) and analytic cases, cell areas against
+      the mesh area, the flat grids' cells against the Euclidean Voronoi cells, evaluate's
+      energies, masses and moments against an adaptive quadrature, output genus against
+      input genus. Exits non-zero when a check fails; without DIR, runs the fixture-only
+      checks. --quick: small meshes only. --only GROUP (repeatable): geodesic, cell areas,
+      flat Voronoi, quadrature, genus.
   help, --help, -h
       Print this text.
 ";
@@ -63,6 +73,7 @@ fn run(args: &[String]) -> Result<()> {
         Some("gallery") => gallery_cmd(&args[1..]),
         Some("bench") => bench_cmd(&args[1..]),
         Some("meshes") => meshes_cmd(&args[1..]),
+        Some("crosscheck") => crosscheck::cmd(&args[1..], HELP),
         Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
     }
 }
