@@ -7,58 +7,28 @@
 //! first evaluation (propagation, diagram, integrals) is printed before each benchmark.
 
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
-use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
+use halfedge::{IntrinsicGeometry, Mesh};
 use ich::GeodesicSolver;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
+use test_support::{shared_path, uniform_by_area, workspace_root};
 
 fn load(path: &Path, hint: &str) -> Option<(Mesh, IntrinsicGeometry)> {
-    let Ok(soup) = read_path(path) else {
+    if !path.exists() {
         eprintln!("SKIPPED: {} not found{hint}", path.display());
         return None;
-    };
-    Some(soup.to_mesh().expect("a valid mesh"))
-}
-
-/// `n` sites uniform by area, as `icvt remesh --init random` draws them: a face by binary
-/// search in the cumulative areas, a point uniform in it by the square-root trick.
-fn random_sites(mesh: &Mesh, geom: &IntrinsicGeometry, n: usize, seed: u64) -> Vec<SurfacePoint> {
-    let mut state = seed;
-    let mut next = || {
-        state = state.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let cumulative: Vec<f64> = mesh
-        .faces()
-        .scan(0.0, |total, f| {
-            *total += geom.face_area(f);
-            Some(*total)
-        })
-        .collect();
-    let total = *cumulative.last().expect("faces");
-    (0..n)
-        .map(|_| {
-            let t = next() * total;
-            let f = cumulative
-                .partition_point(|&c| c <= t)
-                .min(mesh.n_faces() - 1);
-            let (r, v) = (next().sqrt(), next());
-            SurfacePoint::new(mesh, FaceId(f as u32), [1.0 - r, r * (1.0 - v), r * v])
-                .expect("valid barycentrics")
-        })
-        .collect()
+    }
+    Some(test_support::load(path))
 }
 
 fn bench_one(c: &mut Criterion, name: &str, path: &Path, hint: &str, n: usize) {
     let Some((mesh, geom)) = load(path, hint) else {
         return;
     };
-    let sites = random_sites(&mesh, &geom, n, 0x5eed);
+    // Uniform by area: a face by binary search in the cumulative areas, a point uniform in
+    // it by the square-root trick.
+    let sites = uniform_by_area(&mesh, &geom, n, 0x5eed);
     let options = gvd::Options::default();
     let mut solver = GeodesicSolver::new(&mesh, &geom);
     let first =
@@ -93,12 +63,11 @@ fn bench_one(c: &mut Criterion, name: &str, path: &Path, hint: &str, n: usize) {
 }
 
 fn evaluation(c: &mut Criterion) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let shared = |name: &str| root.join(format!("../shared/meshes/{name}.obj"));
+    let shared = |name: &str| shared_path(format!("meshes/{name}.obj"));
     bench_one(c, "bunny", &shared("bunny"), "", 500);
     bench_one(c, "kitten", &shared("kitten"), "", 1500);
     bench_one(c, "horse", &shared("horse"), "", 1500);
-    let horse_l1 = root.join("target/bench-meshes/horse_l1.obj");
+    let horse_l1 = workspace_root().join("target/bench-meshes/horse_l1.obj");
     bench_one(
         c,
         "horse_l1",

@@ -4,41 +4,8 @@
 //! count.
 
 use cvt_opt::{Method, Options, optimize};
-use glam::DVec3;
-use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
-use std::path::Path;
-
-fn fixture(name: &str) -> (Vec<DVec3>, Mesh, IntrinsicGeometry) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(name);
-    let soup = read_path(&path).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
-    (soup.positions(), mesh, geom)
-}
-
-/// splitmix64, for reproducible random points.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn point(&mut self, mesh: &Mesh) -> SurfacePoint {
-        let f = ((self.next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
-        let (a, b) = (self.next(), self.next());
-        let (a, b) = if a + b > 1.0 {
-            (1.0 - a, 1.0 - b)
-        } else {
-            (a, b)
-        };
-        SurfacePoint::new(mesh, FaceId(f), [1.0 - a - b, a, b]).unwrap()
-    }
-}
+use halfedge::SurfacePoint;
+use test_support::{SplitMix64, fixture, fixture_positions};
 
 /// The Euclidean Voronoi cell of site `i` in the unit square, by half-plane clipping.
 fn euclidean_cell(sites: &[[f64; 2]], i: usize) -> Vec<[f64; 2]> {
@@ -83,9 +50,9 @@ fn centroid(poly: &[[f64; 2]]) -> [f64; 2] {
 
 #[test]
 fn flat_square_lloyd_equals_euclidean_lloyd_and_never_raises_the_energy() {
-    let (pos, mesh, geom) = fixture("flat_grid.obj");
-    let mut rng = Rng(21);
-    let start: Vec<SurfacePoint> = (0..10).map(|_| rng.point(&mesh)).collect();
+    let (pos, mesh, geom) = fixture_positions("flat_grid.obj");
+    let mut rng = SplitMix64::new(21);
+    let start: Vec<SurfacePoint> = (0..10).map(|_| rng.face_point(&mesh)).collect();
     let iters = 8;
     let options = Options {
         method: Method::Lloyd,
@@ -133,9 +100,9 @@ fn flat_square_lloyd_equals_euclidean_lloyd_and_never_raises_the_energy() {
 
 #[test]
 fn sphere_lloyd_never_raises_the_energy() {
-    let (_, mesh, geom) = fixture("icosphere.obj");
-    let mut rng = Rng(8);
-    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.point(&mesh)).collect();
+    let (mesh, geom) = fixture("icosphere.obj");
+    let mut rng = SplitMix64::new(8);
+    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.face_point(&mesh)).collect();
     let options = Options {
         max_iterations: 15,
         tolerance: Some(0.0),
@@ -157,9 +124,9 @@ fn sphere_lloyd_never_raises_the_energy() {
 
 #[test]
 fn lbfgs_reaches_lloyds_energy_in_fewer_evaluations_on_the_torus() {
-    let (_, mesh, geom) = fixture("torus.obj");
-    let mut rng = Rng(4);
-    let start: Vec<SurfacePoint> = (0..80).map(|_| rng.point(&mesh)).collect();
+    let (mesh, geom) = fixture("torus.obj");
+    let mut rng = SplitMix64::new(4);
+    let start: Vec<SurfacePoint> = (0..80).map(|_| rng.face_point(&mesh)).collect();
     let lloyd = optimize(
         &mesh,
         &geom,
@@ -207,9 +174,9 @@ fn lbfgs_reaches_lloyds_energy_in_fewer_evaluations_on_the_torus() {
 
 #[test]
 fn results_are_bit_identical_with_one_three_and_eight_threads() {
-    let (_, mesh, geom) = fixture("double_torus.obj");
-    let mut rng = Rng(9);
-    let start: Vec<SurfacePoint> = (0..60).map(|_| rng.point(&mesh)).collect();
+    let (mesh, geom) = fixture("double_torus.obj");
+    let mut rng = SplitMix64::new(9);
+    let start: Vec<SurfacePoint> = (0..60).map(|_| rng.face_point(&mesh)).collect();
     let mut results = Vec::new();
     for threads in [1, 3, 8] {
         for method in [Method::Lloyd, Method::Lbfgs] {
@@ -260,9 +227,9 @@ fn results_are_bit_identical_with_one_three_and_eight_threads() {
 
 #[test]
 fn polygon_centre_and_area_centre_lloyd_both_lower_the_energy_to_within_a_percent() {
-    let (_, mesh, geom) = fixture("icosphere.obj");
-    let mut rng = Rng(12);
-    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.point(&mesh)).collect();
+    let (mesh, geom) = fixture("icosphere.obj");
+    let mut rng = SplitMix64::new(12);
+    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.face_point(&mesh)).collect();
     let run = |center| {
         optimize(
             &mesh,
@@ -302,9 +269,9 @@ fn degree_two_energy_rule_agrees_with_a_refined_integration_of_the_exact_cells()
     // log map is affine inside each window's region, so the difference comes only from pieces
     // that straddle window boundaries.
     for (name, n, tol) in [("flat_grid.obj", 12, 1e-12), ("icosphere.obj", 30, 1e-4)] {
-        let (_, mesh, geom) = fixture(name);
-        let mut rng = Rng(31);
-        let sites: Vec<SurfacePoint> = (0..n).map(|_| rng.point(&mesh)).collect();
+        let (mesh, geom) = fixture(name);
+        let mut rng = SplitMix64::new(31);
+        let sites: Vec<SurfacePoint> = (0..n).map(|_| rng.face_point(&mesh)).collect();
         let mut solver = ich::GeodesicSolver::new(&mesh, &geom);
         let ev = cvt_opt::evaluate(
             &mesh,

@@ -4,38 +4,13 @@
 #![cfg(feature = "lbfgsb")]
 
 use cvt_opt::{Method, Options, optimize};
-use halfedge::io::read_path;
-use halfedge::{FaceId, SurfacePoint};
-use std::path::Path;
+use test_support::{face_points_as_drawn, fixture};
 
 #[test]
 fn lbfgsb_lowers_the_energy_below_lloyds_and_is_compared_with_the_riemannian_lbfgs() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/torus.obj");
-    let soup = read_path(&path).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
-    let mut state = 4u64;
-    let mut next = || {
-        state = state.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let start: Vec<SurfacePoint> = (0..80)
-        .map(|_| {
-            let f = ((next() * mesh.n_faces() as f64) as u32).min(mesh.n_faces() as u32 - 1);
-            let (a, b) = (next(), next());
-            let (a, b) = if a + b > 1.0 {
-                (1.0 - a, 1.0 - b)
-            } else {
-                (a, b)
-            };
-            SurfacePoint {
-                face: FaceId(f),
-                bary: [1.0 - a - b, a, b],
-            }
-        })
-        .collect();
+    let (mesh, geom) = fixture("torus.obj");
+    // 80 sites uniform by face, barycentrics as drawn.
+    let start = face_points_as_drawn(&mesh, 80, 4);
     let run = |method, iters| {
         optimize(
             &mesh,

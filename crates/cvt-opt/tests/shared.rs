@@ -4,57 +4,7 @@
 
 use cvt_opt::quality::mesh_quality;
 use cvt_opt::{Method, Options, optimize};
-use halfedge::io::read_path;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
-use std::path::{Path, PathBuf};
-
-fn shared_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared");
-    if dir.join("meshes").is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").as_deref() == Ok("true") {
-        panic!("../shared is missing at {} and CI=true", dir.display());
-    }
-    eprintln!("SKIPPED: ../shared not found at {}", dir.display());
-    None
-}
-
-fn load(shared: &Path, name: &str) -> (Vec<glam::DVec3>, Mesh, IntrinsicGeometry) {
-    let soup = read_path(shared.join("meshes").join(name)).unwrap();
-    let (mesh, geom) = soup.to_mesh().unwrap();
-    (soup.positions(), mesh, geom)
-}
-
-/// Uniform random sites by area (splitmix64), as `icvt remesh --init random` does.
-fn random_sites(mesh: &Mesh, geom: &IntrinsicGeometry, n: usize, seed: u64) -> Vec<SurfacePoint> {
-    let mut state = seed;
-    let mut next = || {
-        state = state.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut cum = Vec::with_capacity(mesh.n_faces());
-    let mut total = 0.0;
-    for f in mesh.faces() {
-        total += geom.face_area(f);
-        cum.push(total);
-    }
-    (0..n)
-        .map(|_| {
-            let t = next() * total;
-            let f = cum.partition_point(|&c| c <= t).min(mesh.n_faces() - 1);
-            let r = next().sqrt();
-            let v = next();
-            SurfacePoint {
-                face: FaceId(f as u32),
-                bary: [1.0 - r, r * (1.0 - v), r * v],
-            }
-        })
-        .collect()
-}
+use test_support::{load, load_positions, shared_dir, uniform_by_area_as_drawn};
 
 #[test]
 fn remeshing_reaches_the_papers_quality_and_keeps_the_genus_on_shared_meshes() {
@@ -65,8 +15,9 @@ fn remeshing_reaches_the_papers_quality_and_keeps_the_genus_on_shared_meshes() {
         ("bunny.obj", 1500, 0),
         ("fertility.obj", 2000, 4),
     ] {
-        let (pos, mesh, geom) = load(&shared, name);
-        let start = random_sites(&mesh, &geom, n, 0);
+        let (pos, mesh, geom) = load_positions(shared.join("meshes").join(name));
+        // Uniform by area, barycentrics as drawn (as `icvt remesh --init random` does).
+        let start = uniform_by_area_as_drawn(&mesh, &geom, n, 0);
         let options = Options {
             method: Method::Lbfgs,
             max_iterations: 80,
@@ -121,8 +72,8 @@ fn remeshing_reaches_the_papers_quality_and_keeps_the_genus_on_shared_meshes() {
 fn lbfgs_reaches_lloyds_final_energy_in_fewer_evaluations_on_kitten_and_fertility() {
     let Some(shared) = shared_dir() else { return };
     for (name, n) in [("kitten.obj", 1000), ("fertility.obj", 2000)] {
-        let (_, mesh, geom) = load(&shared, name);
-        let start = random_sites(&mesh, &geom, n, 0);
+        let (mesh, geom) = load(shared.join("meshes").join(name));
+        let start = uniform_by_area_as_drawn(&mesh, &geom, n, 0);
         let run = |method, iters| {
             optimize(
                 &mesh,
