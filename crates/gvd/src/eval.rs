@@ -1,6 +1,7 @@
 //! Point evaluations on a face: which site is nearest, and the difference of two sites'
 //! exact distances, read off the `ich` distance field's candidates.
 
+use crate::face::PairModel;
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::{Candidate, DistanceField, FaceCandidates};
 
@@ -91,6 +92,22 @@ impl<'a> Eval<'a> {
         let n = [ga[0] - gb[0], ga[1] - gb[1]];
         let len = n[0].hypot(n[1]);
         (len > 0.0).then(|| [-n[1] / len, n[0] / len])
+    }
+
+    /// Sites `a` and `b`'s winning paths at the last evaluated point `x` (in the face
+    /// layout) as a [`PairModel`], if both reach it.
+    pub fn last_pair_model(&self, a: u32, b: u32, x: [f64; 2]) -> Option<PairModel> {
+        let path = |k: u32| {
+            let c = self.buf.iter().find(|c| c.source == k as usize)?;
+            let o = c.origin;
+            let (dx, dy) = (x[0] - o[0], x[1] - o[1]);
+            let sigma = c.distance - (dx * dx + dy * dy).sqrt();
+            Some((o, sigma))
+        };
+        Some(PairModel {
+            a: path(a)?,
+            b: path(b)?,
+        })
     }
 
     /// The nearest site at a point (ties to the smaller index); `u32::MAX` if none.

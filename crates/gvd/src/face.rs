@@ -986,11 +986,31 @@ impl FaceCtx<'_, '_> {
             } else {
                 None
             };
-            if let Some((lo, hi, glo, ghi)) = bracket {
+            if let Some((mut lo, mut hi, mut glo, mut ghi)) = bracket {
                 let xtol = 1e-15 * len;
                 let ftol = 1e-5 * self.tie_tol;
-                let (lo, hi) = root(|t| g(self, t), lo, hi, glo, ghi, xtol, ftol);
-                g(self, 0.5 * (lo + hi));
+                // The two sites' paths that win at m, as exact distance functions along the
+                // normal: where they tie is the root when the same paths win there, which
+                // one evaluation checks; otherwise it still narrows the bracket.
+                let mut found = None;
+                let model = self.ev.last_pair_model(a, b, m);
+                if let Some(sm) = model.and_then(|p| p.root_on_line(m, n, lo, hi)) {
+                    let gs = g(self, sm);
+                    if gs.abs() <= ftol {
+                        found = Some((sm, sm));
+                    } else if !gs.is_nan() {
+                        if (gs < 0.0) == (glo < 0.0) {
+                            (lo, glo) = (sm, gs);
+                        } else {
+                            (hi, ghi) = (sm, gs);
+                        }
+                    }
+                }
+                let (lo, hi) = found.unwrap_or_else(|| {
+                    let (lo, hi) = root(|t| g(self, t), lo, hi, glo, ghi, xtol, ftol);
+                    g(self, 0.5 * (lo + hi));
+                    (lo, hi)
+                });
                 if self.ev.last_is_tie(self.tie_tol) && forward(self) {
                     return Some((lo, hi));
                 }
@@ -1446,6 +1466,70 @@ fn damped_step(
         lambda *= 0.5;
     }
     Step::Stalled
+}
+
+/// Two sites' distances near a point as the paths that win there: `σ + |y − c|` each.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PairModel {
+    pub a: ([f64; 2], f64),
+    pub b: ([f64; 2], f64),
+}
+
+impl PairModel {
+    /// `d_a − d_b` by the model at `y`, and its derivative along `n`.
+    fn at(&self, y: [f64; 2], n: [f64; 2]) -> (f64, f64) {
+        let part = |(c, sigma): ([f64; 2], f64)| {
+            let r = [y[0] - c[0], y[1] - c[1]];
+            let d = (r[0] * r[0] + r[1] * r[1]).sqrt();
+            let slope = if d > 0.0 {
+                (r[0] * n[0] + r[1] * n[1]) / d
+            } else {
+                0.0
+            };
+            (sigma + d, slope)
+        };
+        let (da, sa) = part(self.a);
+        let (db, sb) = part(self.b);
+        (da - db, sa - sb)
+    }
+
+    /// The model's root on the line `m + s·n` strictly inside `(lo, hi)`, where it changes
+    /// sign: Newton steps kept inside the bracket (halving when a step leaves it).
+    pub fn root_on_line(&self, m: [f64; 2], n: [f64; 2], lo: f64, hi: f64) -> Option<f64> {
+        let at = |s: f64| self.at([m[0] + n[0] * s, m[1] + n[1] * s], n);
+        let (mut lo, mut hi) = (lo, hi);
+        let (hlo, hhi) = (at(lo).0, at(hi).0);
+        if !(hlo.is_finite() && hhi.is_finite()) || (hlo < 0.0) == (hhi < 0.0) {
+            return None;
+        }
+        let negative_low = hlo < 0.0;
+        let tol = 1e-15 * (hi - lo);
+        let mut s = 0.5 * (lo + hi);
+        for _ in 0..40 {
+            let (h, dh) = at(s);
+            if h == 0.0 {
+                break;
+            }
+            if (h < 0.0) == negative_low {
+                lo = s;
+            } else {
+                hi = s;
+            }
+            let newton = s - h / dh;
+            let next = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            let step = (next - s).abs();
+            s = next;
+            if !(step > tol) {
+                break;
+            }
+        }
+        // Inside the bracket, so inside the one given.
+        Some(s).filter(|s| s.is_finite())
+    }
 }
 
 /// Non-crossing pairings of the bisector points around a boundary: point `i` (labels

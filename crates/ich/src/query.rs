@@ -29,6 +29,10 @@ pub struct Candidate {
     /// Unit direction of that path at the point (away from the source, the gradient of
     /// the source's distance), in the point's face layout frame.
     pub direction: [f64; 2],
+    /// Where that path's last straight piece starts, in the face layout frame: the
+    /// (unfolded) source, pseudo-source or corner it comes straight from, so that near the
+    /// point the distance is `distance − |point − origin| + |y − origin|`.
+    pub origin: [f64; 2],
 }
 
 /// The candidate paths into one face, ready to be evaluated at many of its points; see
@@ -63,7 +67,7 @@ impl FaceCandidates {
         let c = &self.layout;
         let x = point_in_layout(c, bary);
         // Keeps, per source, the first strictly shortest offer; `direction` holds the
-        // path's last start point until the end.
+        // path's last start point (`origin`) until the end.
         let mut offer = |d: f64, k: u32, from: [f64; 2]| {
             if k == NONE || !d.is_finite() {
                 return;
@@ -73,12 +77,14 @@ impl FaceCandidates {
                     if d < e.distance {
                         e.distance = d;
                         e.direction = from;
+                        e.origin = from;
                     }
                 }
                 None => out.push(Candidate {
                     source: k as usize,
                     distance: d,
                     direction: from,
+                    origin: from,
                 }),
             }
         };
