@@ -260,6 +260,7 @@ fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
         "iterations": its.len().saturating_sub(1),
         "diagram_evaluations": out.diagram_evaluations,
         "converged": out.converged,
+        "stop_reason": out.stop.name(),
         "energy": its.iter().map(|i| i.energy).collect::<Vec<_>>(),
         "grad_norm": its.iter().map(|i| i.grad_norm).collect::<Vec<_>>(),
         "evaluations": its.iter().map(|i| i.evaluations).collect::<Vec<_>>(),
@@ -567,11 +568,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             out.sites.len(),
             out.iterations.len().saturating_sub(1),
             out.diagram_evaluations,
-            if out.converged {
-                "converged"
-            } else {
-                "iteration cap"
-            },
+            out.stop.name(),
             out.iterations.last().map_or(f64::NAN, |i| i.energy),
             dual.vertices,
             dual.triangles.len(),

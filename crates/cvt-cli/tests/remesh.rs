@@ -50,6 +50,7 @@ fn remesh_of_the_torus_is_a_closed_genus_one_manifold_with_a_complete_report() {
         "iterations",
         "diagram_evaluations",
         "converged",
+        "stop_reason",
         "energy",
         "grad_norm",
         "time_s",
@@ -78,6 +79,12 @@ fn remesh_of_the_torus_is_a_closed_genus_one_manifold_with_a_complete_report() {
         assert!(r["quality"][key].is_number(), "quality.{key}");
     }
     assert_eq!(r["method"], "lbfgs");
+    let stop = r["stop_reason"].as_str().unwrap();
+    assert!(
+        ["tolerance", "line search stall", "iteration cap"].contains(&stop),
+        "stop_reason {stop}"
+    );
+    assert_eq!(r["converged"] == true, stop == "tolerance");
     assert_eq!(r["sites"], 150);
     assert_eq!(r["input"]["genus"], 1);
     assert_eq!(r["output"]["genus"], 1);

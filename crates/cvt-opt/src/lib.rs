@@ -26,7 +26,9 @@ mod optimize;
 pub mod quality;
 
 pub use energy::{CellMoments, Evaluation, evaluate};
-pub use optimize::{Center, Iteration, Method, Options, Outcome, optimize, optimize_observed};
+pub use optimize::{
+    Center, Iteration, Method, Options, Outcome, StopReason, optimize, optimize_observed,
+};
 
 /// Why an optimisation cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -3,7 +3,7 @@
 //! energy, L-BFGS gets lower in fewer evaluations, and results do not depend on the thread
 //! count.
 
-use cvt_opt::{Method, Options, optimize};
+use cvt_opt::{Method, Options, StopReason, optimize};
 use halfedge::SurfacePoint;
 use test_support::{SplitMix64, fixture, fixture_positions};
 
@@ -120,6 +120,36 @@ fn sphere_lloyd_never_raises_the_energy() {
     let dual = out.last.diagram.dual();
     assert!(dual.is_valid(), "{:?}", dual.problems);
     assert_eq!(dual.genus, Some(0));
+}
+
+#[test]
+fn stop_reason_says_whether_the_cap_or_the_tolerance_ended_the_run() {
+    let (mesh, geom) = fixture("icosphere.obj");
+    let mut rng = SplitMix64::new(8);
+    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.face_point(&mesh)).collect();
+    for method in [Method::Lloyd, Method::Lbfgs] {
+        let capped = Options {
+            method,
+            max_iterations: 3,
+            tolerance: Some(0.0),
+            ..Options::default()
+        };
+        let out = optimize(&mesh, &geom, &start, &capped, |_| {}).unwrap();
+        assert_eq!(out.stop, StopReason::IterationCap, "{method:?}");
+        assert!(!out.converged);
+        assert_eq!(out.iterations.len(), 4, "{method:?}: start + 3 iterations");
+        // A tolerance every start meets ends the run before its first step.
+        let loose = Options {
+            method,
+            max_iterations: 3,
+            tolerance: Some(1e6),
+            ..Options::default()
+        };
+        let out = optimize(&mesh, &geom, &start, &loose, |_| {}).unwrap();
+        assert_eq!(out.stop, StopReason::Tolerance, "{method:?}");
+        assert!(out.converged);
+        assert_eq!(out.iterations.len(), 1, "{method:?}: the start only");
+    }
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! stacked tangent gradients, steps by the exponential map, stored pairs carried by
 //! parallel transport, Armijo backtracking along the retraction.
 
-use super::{Context, Iteration, State};
+use super::{Context, Iteration, State, StopReason};
 use crate::Error;
 use crate::energy::Evaluation;
 use expmap::{Trace, exp_map};
@@ -14,13 +14,13 @@ use std::collections::VecDeque;
 type Pair = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64);
 
 /// Runs Riemannian L-BFGS from `state` until the gradient norm falls below the tolerance
-/// of its first value (returns `true`), the line search fails from a fresh memory, or the
-/// iteration cap is reached (`false`).
+/// of its first value, the line search fails from a fresh memory, or the iteration cap is
+/// reached.
 pub(super) fn run<'a>(
     ctx: &Context<'a>,
     state: &mut State<'a>,
     progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
-) -> Result<bool, Error> {
+) -> Result<StopReason, Error> {
     let (mesh, geometry, options) = (ctx.mesh, ctx.geometry, ctx.options);
     let cell_size = ctx.cell_size;
     let tol = options.tolerance.unwrap_or(1e-4);
@@ -29,7 +29,7 @@ pub(super) fn run<'a>(
     let mut hist: VecDeque<Pair> = VecDeque::new();
     for _ in 0..options.max_iterations {
         if !(g0 > 0.0) || norm2(&g) <= tol * g0 {
-            return Ok(true);
+            return Ok(StopReason::Tolerance);
         }
         let ev = &state.ev;
         // Initial inverse Hessian: the CVT Hessian is close to 2·m_i per site, which
@@ -77,7 +77,7 @@ pub(super) fn run<'a>(
         }
         let Some((traces, trial, ev2)) = accepted else {
             if hist.is_empty() {
-                break;
+                return Ok(StopReason::LineSearchStall);
             }
             hist.clear();
             continue;
@@ -120,7 +120,7 @@ pub(super) fn run<'a>(
         progress(&it, &state.sites, &state.ev);
         state.iterations.push(it);
     }
-    Ok(false)
+    Ok(StopReason::IterationCap)
 }
 
 /// The Euclidean norm of stacked tangent vectors.

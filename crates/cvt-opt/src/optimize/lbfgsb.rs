@@ -3,20 +3,19 @@
 //! carried back to the base by parallel transport, and a restart from the current sites
 //! whenever an offset grows past half a cell.
 
-use super::{Context, Iteration, State};
+use super::{Context, Iteration, State, StopReason};
 use crate::Error;
 use crate::energy::Evaluation;
 use expmap::{Trace, exp_map};
 use halfedge::SurfacePoint;
 
 /// Runs L-BFGS-B rounds from `state` until the gradient norm falls below the tolerance of
-/// its first value (returns `true`), a round brings no improvement, or the iteration cap is
-/// reached (`false`).
+/// its first value, a round brings no improvement, or the iteration cap is reached.
 pub(super) fn run<'a>(
     ctx: &Context<'a>,
     state: &mut State<'a>,
     progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
-) -> Result<bool, Error> {
+) -> Result<StopReason, Error> {
     let (mesh, geometry, options) = (ctx.mesh, ctx.geometry, ctx.options);
     let area = ctx.area;
     let tol = options.tolerance.unwrap_or(1e-4);
@@ -25,11 +24,11 @@ pub(super) fn run<'a>(
     // Dimensionless variables (offsets in cell sizes) and energy.
     let scale_f = 1.0 / (area * h * h);
     let mut rounds = 0;
-    let mut converged = false;
+    let mut stop = StopReason::IterationCap;
     while state.iterations.len() <= options.max_iterations && rounds < 10_000 {
         rounds += 1;
         if !(g0 > 0.0) || state.ev.gradient_norm() <= tol * g0 {
-            converged = true;
+            stop = StopReason::Tolerance;
             break;
         }
         let base = state.sites.clone();
@@ -123,13 +122,16 @@ pub(super) fn run<'a>(
                 state.sites = s2;
                 state.ev = e2;
                 if finished {
-                    converged = true;
+                    stop = StopReason::Tolerance;
                     break;
                 }
             }
             // No improvement from this base: L-BFGS-B stopped on its own tests.
-            None => break,
+            None => {
+                stop = StopReason::LineSearchStall;
+                break;
+            }
         }
     }
-    Ok(converged)
+    Ok(stop)
 }

@@ -1,6 +1,6 @@
 //! Lloyd iteration: every site moves to its cell's centre of mass (paper Algorithm 1).
 
-use super::{Center, Context, Iteration, State, polygon};
+use super::{Center, Context, Iteration, State, StopReason, polygon};
 use crate::Error;
 use crate::energy::Evaluation;
 use expmap::exp_map;
@@ -8,12 +8,12 @@ use halfedge::SurfacePoint;
 use rayon::prelude::*;
 
 /// Runs Lloyd's iteration from `state` until the mean displacement falls below the
-/// tolerance (returns `true`) or the iteration cap is reached (`false`).
+/// tolerance or the iteration cap is reached.
 pub(super) fn run<'a>(
     ctx: &Context<'a>,
     state: &mut State<'a>,
     progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
-) -> Result<bool, Error> {
+) -> Result<StopReason, Error> {
     let (mesh, geometry) = (ctx.mesh, ctx.geometry);
     let tol = ctx.options.tolerance.unwrap_or(1e-4);
     for _ in 0..ctx.options.max_iterations {
@@ -23,7 +23,7 @@ pub(super) fn run<'a>(
             / state.sites.len() as f64
             / ctx.cell_size;
         if mean < tol {
-            return Ok(true);
+            return Ok(StopReason::Tolerance);
         }
         let sites = &state.sites;
         state.sites = match ctx.options.center {
@@ -46,5 +46,5 @@ pub(super) fn run<'a>(
         progress(&it, &state.sites, &state.ev);
         state.iterations.push(it);
     }
-    Ok(false)
+    Ok(StopReason::IterationCap)
 }

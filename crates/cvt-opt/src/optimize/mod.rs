@@ -77,6 +77,31 @@ impl Default for Options {
     }
 }
 
+/// Why [`optimize`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StopReason {
+    /// The method's stopping test was met ([`Options::tolerance`]).
+    Tolerance,
+    /// The line search found no step that lowers the energy enough, even from a fresh
+    /// L-BFGS memory (for L-BFGS-B: a round from the current sites improved nothing).
+    LineSearchStall,
+    /// [`Options::max_iterations`] accepted iterations were made.
+    IterationCap,
+}
+
+impl StopReason {
+    /// The reason as a short lower-case name (`tolerance`, `line search stall`,
+    /// `iteration cap`), as the CLI prints and reports it.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::Tolerance => "tolerance",
+            StopReason::LineSearchStall => "line search stall",
+            StopReason::IterationCap => "iteration cap",
+        }
+    }
+}
+
 /// One accepted iteration (iteration 0 is the start).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Iteration {
@@ -99,8 +124,11 @@ pub struct Outcome {
     pub sites: Vec<SurfacePoint>,
     /// Per iteration, starting with the initial sites.
     pub iterations: Vec<Iteration>,
-    /// Whether the stopping test was met before the cap.
+    /// Whether the stopping test was met before the cap (`stop` is
+    /// [`StopReason::Tolerance`]).
     pub converged: bool,
+    /// Why the optimisation stopped.
+    pub stop: StopReason,
     /// Total energy evaluations (each one a propagation and a diagram).
     pub diagram_evaluations: usize,
     /// The evaluation at the final sites (field, diagram, cell integrals).
@@ -158,7 +186,7 @@ pub fn optimize_observed(
         evaluations,
         iterations,
     };
-    let converged = match options.method {
+    let stop = match options.method {
         Method::Lloyd => lloyd::run(&ctx, &mut state, &mut progress)?,
         Method::Lbfgs => lbfgs::run(&ctx, &mut state, &mut progress)?,
         Method::LbfgsB => {
@@ -175,7 +203,8 @@ pub fn optimize_observed(
     Ok(Outcome {
         sites: state.sites,
         iterations: state.iterations,
-        converged,
+        converged: stop == StopReason::Tolerance,
+        stop,
         diagram_evaluations: state.evaluations,
         last: state.ev,
     })
