@@ -2,12 +2,12 @@
 //! user runs.
 
 use crate::input::load_valid;
-use crate::sites::{SitesArg, parse_sites_file, random_sites};
+use crate::sites::{SitesArg, parse_sites_file};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use cvt_opt::{Iteration, Method, Options, Outcome, optimize_observed};
+use cvt_opt::{Iteration, Method, Options, Outcome, Remesher};
 use halfedge::io::{Attributes, write_atomic, write_path};
-use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
+use halfedge::{IntrinsicGeometry, Mesh};
 use serde_json::{Value, json};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -127,52 +127,6 @@ pub struct RemeshArgs {
     pub repair: bool,
 }
 
-/// Rounds of `--fix-topology` (each adds a site to every offending cell).
-const MAX_FIX_ROUNDS: usize = 8;
-
-/// Farthest-point sampling: each new site is the centre of the face farthest (by the
-/// exact distance of its corners) from the sites so far; each step propagates only from
-/// the new site, within the current largest distance.
-fn farthest_point_sites(
-    mesh: &Mesh,
-    geometry: &IntrinsicGeometry,
-    n: usize,
-    seed: u64,
-) -> anyhow::Result<Vec<SurfacePoint>> {
-    let mut sites = random_sites(mesh, geometry, 1, seed);
-    let mut dist = vec![f64::INFINITY; mesh.n_vertices()];
-    let mut solver = ich::GeodesicSolver::new(mesh, geometry);
-    while sites.len() < n {
-        let last = *sites.last().context("no site")?;
-        let radius = dist
-            .iter()
-            .copied()
-            .filter(|d| d.is_finite())
-            .fold(0.0, f64::max);
-        let options = ich::Options {
-            max_distance: if sites.len() == 1 {
-                f64::INFINITY
-            } else {
-                radius
-            },
-            ..ich::Options::default()
-        };
-        let field = solver.solve(&[last], &options)?;
-        for (d, &e) in dist.iter_mut().zip(field.distances()) {
-            *d = d.min(e);
-        }
-        let far = mesh
-            .faces()
-            .max_by(|&a, &b| {
-                let s = |f| -> f64 { mesh.face_vertices(f).iter().map(|v| dist[v.idx()]).sum() };
-                s(a).total_cmp(&s(b)).then(b.0.cmp(&a.0))
-            })
-            .context("the mesh has no face")?;
-        sites.push(SurfacePoint::face_centroid(far));
-    }
-    Ok(sites)
-}
-
 /// Per-vertex density from `--density`.
 fn density(spec: &str, mesh: &Mesh, geometry: &IntrinsicGeometry) -> anyhow::Result<Vec<f64>> {
     if let Some(rest) = spec.strip_prefix("curvature") {
@@ -187,28 +141,7 @@ fn density(spec: &str, mesh: &Mesh, geometry: &IntrinsicGeometry) -> anyhow::Res
             exp.is_finite(),
             "--density {spec}: the exponent must be finite"
         );
-        let mut area = vec![0.0; mesh.n_vertices()];
-        for f in mesh.faces() {
-            for v in mesh.face_vertices(f) {
-                area[v.idx()] += geometry.face_area(f) / 3.0;
-            }
-        }
-        let k: Vec<f64> = mesh
-            .vertices()
-            .map(|v| {
-                let a = area[v.idx()];
-                if a > 0.0 && !mesh.is_boundary_vertex(v) {
-                    (geometry.angle_defect(mesh, v) / a).abs()
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let mean = k.iter().sum::<f64>() / k.len().max(1) as f64;
-        return Ok(k
-            .iter()
-            .map(|&x| (1.0 + if mean > 0.0 { x / mean } else { 0.0 }).powf(exp))
-            .collect());
+        return Ok(cvt_opt::density::curvature_density(mesh, geometry, exp));
     }
     let path = Path::new(spec);
     let text = std::fs::read_to_string(path)
@@ -296,11 +229,14 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             "--tol {t}: must be finite and >= 0"
         );
     }
-    let mut sites = match SitesArg::parse(&args.sites)? {
-        SitesArg::Count(n) => match args.init {
-            Init::Random => random_sites(&mesh, &geometry, n, args.seed),
-            Init::Fps => farthest_point_sites(&mesh, &geometry, n, args.seed)?,
-        },
+    let sites = match SitesArg::parse(&args.sites)? {
+        SitesArg::Count(n) => {
+            let init = match args.init {
+                Init::Random => cvt_opt::init::Init::Random,
+                Init::Fps => cvt_opt::init::Init::FarthestPoint,
+            };
+            cvt_opt::init::starting_sites(&mesh, &geometry, n, init, args.seed)?
+        }
         SitesArg::File(path) => parse_sites_file(path, &mesh)?,
     };
     anyhow::ensure!(
@@ -329,102 +265,66 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         MethodArg::Both => vec![Method::Lloyd, Method::Lbfgs],
         MethodArg::LbfgsB => vec![Method::LbfgsB],
     };
-    let mut added = 0usize;
-    let mut runs: Vec<(Method, Outcome, f64)> = Vec::new();
-    // Per run, the dual's quality at every accepted iteration (only for --plot).
-    let mut run_quality: Vec<Vec<crate::plot::QualityPoint>> = Vec::new();
+    let options = Options {
+        method: methods[methods.len() - 1],
+        center: match args.center {
+            CenterArg::Area => cvt_opt::Center::Area,
+            CenterArg::Polygon => cvt_opt::Center::Polygon,
+        },
+        max_iterations: args.max_iter,
+        tolerance: args.tol,
+        density,
+        ..Options::default()
+    };
+    let remesher = Remesher::new(&mesh, &geometry)
+        .options(options)
+        .methods(&methods)
+        .fix_topology(args.fix_topology);
+    // Per run, the dual's quality at every accepted iteration (only for --plot), of the
+    // last repair round.
+    let mut run_quality: Vec<Vec<crate::plot::QualityPoint>> = vec![Vec::new(); methods.len()];
     let plot_positions = args.plot.as_ref().map(|_| soup.positions());
-    for round in 0..=MAX_FIX_ROUNDS {
-        runs.clear();
-        run_quality.clear();
-        for &method in &methods {
-            let options = Options {
-                method,
-                center: match args.center {
-                    CenterArg::Area => cvt_opt::Center::Area,
-                    CenterArg::Polygon => cvt_opt::Center::Polygon,
-                },
-                max_iterations: args.max_iter,
-                tolerance: args.tol,
-                density: density.clone(),
-                ..Options::default()
-            };
+    let mut current = None;
+    let mut run_start = Instant::now();
+    let remesh = remesher.run_observed(&sites, |step| {
+        if current != Some((step.round, step.run)) {
+            if current.is_some_and(|(round, _)| round != step.round) {
+                run_quality.iter_mut().for_each(Vec::clear);
+            }
+            current = Some((step.round, step.run));
+            run_start = Instant::now();
             if let Some(b) = &bar {
                 b.reset();
-                b.set_prefix(format!("{method:?}"));
-            }
-            let t = Instant::now();
-            let mut curve: Vec<crate::plot::QualityPoint> = Vec::new();
-            let out = optimize_observed(&mesh, &geometry, &sites, &options, |it, now, ev| {
-                if let Some(pos) = &plot_positions {
-                    let dual = ev.diagram.dual();
-                    let p: Vec<[f64; 3]> = now
-                        .iter()
-                        .map(|s| s.position(&mesh, pos).to_array())
-                        .collect();
-                    let q = cvt_opt::quality::mesh_quality(&p, &dual.triangles);
-                    curve.push([it.evaluations as f64, q.q_avg, q.angle_avg_deg]);
-                }
-                if let Some(b) = &bar {
-                    b.set_position((it.evaluations as u64).min(args.max_iter as u64));
-                    b.set_message(format!(
-                        "energy {:.6e}  |g| {:.2e}  {:.2}s",
-                        it.energy,
-                        it.grad_norm,
-                        t.elapsed().as_secs_f64()
-                    ));
-                }
-            })?;
-            runs.push((method, out, t.elapsed().as_secs_f64()));
-            run_quality.push(curve);
-        }
-        let last = &runs.last().context("no run")?.1;
-        if !args.fix_topology || round == MAX_FIX_ROUNDS {
-            break;
-        }
-        // Cells that break the closed-ball property: not disks, or meeting another cell
-        // along more than one arc (a non-manifold dual edge or vertex).
-        let mut bad = last.last.diagram.non_disk_cells();
-        for p in last.last.diagram.dual().problems {
-            match p {
-                gvd::DualProblem::NonManifoldEdge { sites, .. } => bad.extend(sites),
-                gvd::DualProblem::NonManifoldVertex { site }
-                | gvd::DualProblem::SiteNotInDual { site } => bad.push(site),
-                gvd::DualProblem::DegenerateVertex { sites } => bad.extend(sites),
-                _ => {}
+                b.set_prefix(format!("{:?}", step.method));
             }
         }
-        bad.sort_unstable();
-        bad.dedup();
-        if bad.is_empty() {
-            break;
-        }
-        // Closed-ball repair (Liu et al. 2015): a new site in every offending cell, at the
-        // centre of its piece farthest from the site, then optimise again from the
-        // current sites.
-        let d = &last.last.diagram;
-        let mut next = last.sites.clone();
-        for &c in &bad {
-            let far = d.cells[c as usize]
-                .pieces
+        let it = step.iteration;
+        if let Some(pos) = &plot_positions {
+            let dual = step.evaluation.diagram.dual();
+            let p: Vec<[f64; 3]> = step
+                .sites
                 .iter()
-                .map(|&p| {
-                    let q = d.pieces[p as usize].centroid();
-                    let dist = last
-                        .last
-                        .field
-                        .log_from(&mesh, &geometry, &q, c as usize)
-                        .map_or(0.0, |l| l.distance);
-                    (q, dist)
-                })
-                .max_by(|a, b| a.1.total_cmp(&b.1));
-            if let Some((q, _)) = far {
-                next.push(q);
-                added += 1;
-            }
+                .map(|s| s.position(&mesh, pos).to_array())
+                .collect();
+            let q = cvt_opt::quality::mesh_quality(&p, &dual.triangles);
+            run_quality[step.run].push([it.evaluations as f64, q.q_avg, q.angle_avg_deg]);
         }
-        sites = next;
-    }
+        if let Some(b) = &bar {
+            b.set_position((it.evaluations as u64).min(args.max_iter as u64));
+            b.set_message(format!(
+                "energy {:.6e}  |g| {:.2e}  {:.2}s",
+                it.energy,
+                it.grad_norm,
+                run_start.elapsed().as_secs_f64()
+            ));
+        }
+    })?;
+    let added = remesh.sites_added;
+    let runs: Vec<(Method, Outcome, f64)> = remesh
+        .runs
+        .into_iter()
+        .map(|r| (r.method, r.outcome, r.seconds))
+        .collect();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

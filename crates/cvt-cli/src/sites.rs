@@ -1,6 +1,6 @@
-//! Sites for the Voronoi and remeshing commands: reading a sites file, drawing random
-//! sites uniformly by area, and the `--sites FILE_OR_COUNT` argument that chooses between
-//! the two.
+//! Sites for the Voronoi and remeshing commands: reading a sites file, and the
+//! `--sites FILE_OR_COUNT` argument that chooses between it and random sites
+//! ([`halfedge::sampling::random_sites`]).
 //!
 //! A sites file is CSV, one site a line, `face,b0,b1,b2`: a 0-based face index in file
 //! order and barycentric coordinates weighting that face's corners in the order the file
@@ -9,6 +9,7 @@
 //! are ignored.
 
 use anyhow::Context;
+use halfedge::sampling::random_sites;
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
 use std::path::Path;
 
@@ -18,89 +19,6 @@ pub(crate) const MAX_RANDOM_SITES: usize = 10_000_000;
 /// How far from 1 the barycentric coordinates of a sites-file line may sum before the
 /// line is refused (within it they are divided by their sum).
 pub(crate) const BARY_SUM_TOLERANCE: f64 = 1e-9;
-
-/// splitmix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators",
-/// OOPSLA 2014; the constants of Vigna's reference `splitmix64.c`): a 64-bit counter
-/// advanced by the golden-ratio increment and passed through a bijective mixer. Small,
-/// fast, good enough for sampling, and fully specified here so that a seed gives the same
-/// sites on every platform and in every version of this program (no external RNG crate
-/// whose stream could change).
-#[derive(Clone, Debug)]
-pub(crate) struct SplitMix64 {
-    state: u64,
-}
-
-impl SplitMix64 {
-    /// A generator whose stream is a pure function of `seed`.
-    pub(crate) fn new(seed: u64) -> Self {
-        SplitMix64 { state: seed }
-    }
-
-    /// The next 64 random bits.
-    pub(crate) fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// A uniform number in [0, 1) with 53 random bits.
-    pub(crate) fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
-
-/// `n` sites drawn uniformly by area, deterministically for `seed`.
-///
-/// A face is chosen with probability proportional to its (intrinsic) area by a binary
-/// search in the cumulative face areas, then a point uniform in that triangle by the
-/// square-root trick: with `u, v` uniform in [0, 1) and `r = √u`, the barycentric
-/// coordinates `(1 − r, r·(1 − v), r·v)`. Each site uses three numbers of one
-/// [`SplitMix64`] stream seeded with `seed`, so the same mesh and seed always give the
-/// same sites. (Should every face have zero area, faces are chosen uniformly.)
-pub(crate) fn random_sites(
-    mesh: &Mesh,
-    geometry: &IntrinsicGeometry,
-    n: usize,
-    seed: u64,
-) -> Vec<SurfacePoint> {
-    let n_faces = mesh.n_faces();
-    if n_faces == 0 {
-        return Vec::new();
-    }
-    let mut cumulative = Vec::with_capacity(n_faces);
-    let mut total = 0.0;
-    for f in mesh.faces() {
-        let a = geometry.face_area(f);
-        if a.is_finite() && a > 0.0 {
-            total += a;
-        }
-        cumulative.push(total);
-    }
-    let by_area = total.is_finite() && total > 0.0;
-    let mut rng = SplitMix64::new(seed);
-    (0..n)
-        .map(|_| {
-            let pick = rng.next_f64();
-            let f = if by_area {
-                let target = pick * total;
-                // The first face whose cumulative area exceeds the target; faces of zero
-                // area (equal cumulative values) are never chosen.
-                cumulative.partition_point(|&c| c <= target)
-            } else {
-                (pick * n_faces as f64) as usize
-            }
-            .min(n_faces - 1);
-            let r = rng.next_f64().sqrt();
-            let v = rng.next_f64();
-            SurfacePoint {
-                face: FaceId(f as u32),
-                bary: [1.0 - r, r * (1.0 - v), r * v],
-            }
-        })
-        .collect()
-}
 
 /// Reads a sites file (see the module documentation for the format).
 ///
@@ -252,41 +170,6 @@ mod tests {
         )
         .to_mesh()
         .unwrap()
-    }
-
-    #[test]
-    fn splitmix64_matches_the_reference_stream() {
-        // Vigna's splitmix64.c with x = 1234567.
-        let mut r = SplitMix64::new(1234567);
-        assert_eq!(r.next_u64(), 6457827717110365317);
-        assert_eq!(r.next_u64(), 3203168211198807973);
-        let x = SplitMix64::new(7).next_f64();
-        assert!((0.0..1.0).contains(&x));
-    }
-
-    #[test]
-    fn random_sites_are_valid_deterministic_and_spread_by_area() {
-        let (mesh, geom) = square();
-        let a = random_sites(&mesh, &geom, 20_000, 3);
-        assert_eq!(a, random_sites(&mesh, &geom, 20_000, 3));
-        assert_ne!(a, random_sites(&mesh, &geom, 20_000, 4));
-        let mut per_face = [0usize; 3];
-        for s in &a {
-            let p = SurfacePoint::new(&mesh, s.face, s.bary).unwrap();
-            assert!((p.bary.iter().sum::<f64>() - 1.0).abs() < 1e-15);
-            per_face[s.face.idx()] += 1;
-        }
-        // Areas 0.5, 0.5, 1 of 2.
-        let share = |k: usize| per_face[k] as f64 / a.len() as f64;
-        assert!((share(0) - 0.25).abs() < 0.02, "{per_face:?}");
-        assert!((share(2) - 0.5).abs() < 0.02, "{per_face:?}");
-        // Uniform in a triangle: the mean of the barycentrics is the centroid.
-        let mean: Vec<f64> = (0..3)
-            .map(|k| a.iter().map(|s| s.bary[k]).sum::<f64>() / a.len() as f64)
-            .collect();
-        for m in mean {
-            assert!((m - 1.0 / 3.0).abs() < 0.01);
-        }
     }
 
     #[test]

@@ -383,3 +383,132 @@ fn fix_topology_inserts_sites_until_the_genus_three_dual_is_a_closed_manifold() 
     assert_eq!(r["output"]["genus"], 3);
     assert_eq!(r["output"]["manifold"], true);
 }
+
+/// The report without its wall times, which differ between any two runs.
+fn without_timings(mut r: Value) -> Value {
+    fn strip(v: &mut Value) {
+        if let Some(o) = v.as_object_mut() {
+            o.remove("time_s");
+            for (_, x) in o.iter_mut() {
+                strip(x);
+            }
+        }
+    }
+    strip(&mut r);
+    r
+}
+
+#[test]
+fn the_library_remesher_gives_the_binarys_output_byte_for_byte() {
+    // `icvt remesh` with farthest-point sites, a curvature density, L-BFGS and the
+    // closed-ball repair, against cvt_opt::Remesher with the same settings.
+    let dir = tempfile::tempdir().unwrap();
+    let (out, sites_out, report) = (
+        dir.path().join("cli.obj"),
+        dir.path().join("cli.csv"),
+        dir.path().join("cli.json"),
+    );
+    let path = fixture_path("torus.obj");
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        path.to_str().unwrap(),
+        "--sites",
+        "60",
+        "--init",
+        "fps",
+        "--seed",
+        "5",
+        "--method",
+        "lbfgs",
+        "--density",
+        "curvature:0.5",
+        "--max-iter",
+        "8",
+        "--fix-topology",
+        "--out",
+        out.to_str().unwrap(),
+        "--sites-out",
+        sites_out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+
+    let (positions, mesh, geometry) = read_mesh(&path);
+    let start =
+        cvt_opt::init::starting_sites(&mesh, &geometry, 60, cvt_opt::init::Init::FarthestPoint, 5)
+            .unwrap();
+    let options = cvt_opt::Options {
+        method: cvt_opt::Method::Lbfgs,
+        max_iterations: 8,
+        density: Some(cvt_opt::density::curvature_density(&mesh, &geometry, 0.5)),
+        ..cvt_opt::Options::default()
+    };
+    let remesh = cvt_opt::Remesher::new(&mesh, &geometry)
+        .options(options)
+        .fix_topology(true)
+        .run(&start)
+        .unwrap();
+    let outcome = remesh.outcome();
+    let dual = outcome.last.diagram.dual();
+    let vertices: Vec<glam::DVec3> = outcome
+        .sites
+        .iter()
+        .map(|s| s.position(&mesh, &positions))
+        .collect();
+    let lib_out = dir.path().join("lib.obj");
+    halfedge::io::write_path(
+        &lib_out,
+        &vertices,
+        &dual.triangles,
+        &halfedge::io::Attributes::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        std::fs::read(&lib_out).unwrap(),
+        "the output meshes differ"
+    );
+    let mut csv = String::from("face,b0,b1,b2\n");
+    for s in &outcome.sites {
+        csv += &format!("{},{},{},{}\n", s.face.0, s.bary[0], s.bary[1], s.bary[2]);
+    }
+    assert_eq!(std::fs::read_to_string(&sites_out).unwrap(), csv);
+
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let energies: Vec<f64> = outcome.iterations.iter().map(|i| i.energy).collect();
+    assert_eq!(r["energy"], serde_json::json!(energies));
+    assert_eq!(r["stop_reason"], outcome.stop.name());
+    assert_eq!(r["sites_added"], remesh.sites_added);
+    assert_eq!(r["diagram_evaluations"], outcome.diagram_evaluations);
+    // The same binary run twice gives the same report, less timings.
+    let report2 = dir.path().join("cli2.json");
+    let out2 = dir.path().join("cli2.obj");
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        path.to_str().unwrap(),
+        "--sites",
+        "60",
+        "--init",
+        "fps",
+        "--seed",
+        "5",
+        "--method",
+        "lbfgs",
+        "--density",
+        "curvature:0.5",
+        "--max-iter",
+        "8",
+        "--fix-topology",
+        "--out",
+        out2.to_str().unwrap(),
+        "--report",
+        report2.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let mut r2: Value = serde_json::from_str(&std::fs::read_to_string(&report2).unwrap()).unwrap();
+    r2["output"]["path"] = r["output"]["path"].clone();
+    assert_eq!(without_timings(r), without_timings(r2));
+}

@@ -98,10 +98,10 @@ pub fn evaluate(
     };
     let field = solver
         .solve(sites, &options)
-        .map_err(|e| crate::Error::Geodesic(e.to_string()))?;
+        .map_err(crate::Error::Geodesic)?;
     let t1 = Instant::now();
-    let diagram = gvd::compute(mesh, geometry, &field, diagram_options)
-        .map_err(|e| crate::Error::Diagram(e.to_string()))?;
+    let diagram =
+        gvd::compute(mesh, geometry, &field, diagram_options).map_err(crate::Error::Diagram)?;
     let t2 = Instant::now();
     let cells: Vec<CellMoments> = (0..sites.len())
         .into_par_iter()

@@ -20,15 +20,23 @@
 //! its pieces, and collected in site order; no reduction's order depends on scheduling.
 //!
 //! [`quality`] holds the triangle-mesh quality metrics of the paper's Section 5.2.
+//!
+//! The whole remesh of `icvt remesh` is [`Remesher`]: starting sites ([`init`]: uniform by
+//! area or farthest-point), an optional density ([`density`]), one or more methods, and the
+//! closed-ball repair that adds sites until the dual is a valid manifold.
 
+pub mod density;
 pub mod energy;
+pub mod init;
 mod optimize;
 pub mod quality;
+mod remesh;
 
 pub use energy::{CellMoments, Evaluation, evaluate};
 pub use optimize::{
     Center, Iteration, Method, Options, Outcome, StopReason, optimize, optimize_observed,
 };
+pub use remesh::{DEFAULT_FIX_ROUNDS, Remesh, Remesher, Run, Step, closed_ball_offenders};
 
 /// Why an optimisation cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -45,8 +53,8 @@ pub enum Error {
     InvalidOption(String),
     /// The geodesic propagation failed.
     #[error("geodesic propagation: {0}")]
-    Geodesic(String),
+    Geodesic(#[from] ich::Error),
     /// The diagram failed.
     #[error("Voronoi diagram: {0}")]
-    Diagram(String),
+    Diagram(#[from] gvd::Error),
 }

@@ -103,28 +103,16 @@ impl Default for Options {
 }
 
 /// Why a diagram cannot be computed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
     /// The distance field was computed without kept windows.
+    #[error("the distance field has no kept windows (propagate with keep_windows = true)")]
     NoWindows,
     /// An option is out of range.
+    #[error("invalid diagram option: {0}")]
     InvalidOption(String),
 }
-
-impl std::fmt::Display for Error {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Error::NoWindows => write!(
-                f,
-                "the distance field has no kept windows (propagate with keep_windows = true)"
-            ),
-            Error::InvalidOption(s) => write!(f, "invalid diagram option: {s}"),
-        }
-    }
-}
-
-impl std::error::Error for Error {}
 
 /// A triangle inside one face and one cell: the unit the later stages integrate over.
 #[derive(Clone, Debug, PartialEq)]

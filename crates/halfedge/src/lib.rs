@@ -14,7 +14,7 @@
 //!   and [`IntrinsicGeometry`]: edge lengths, corner angles, face areas, angle sums. The
 //!   algorithms of the later stages use only these, never positions.
 //! - [`SurfacePoint`]: a face and barycentric coordinates; vertex and edge points are its
-//!   special cases ([`Location`]).
+//!   special cases ([`Location`]); [`sampling`] draws them at random, uniformly by area.
 //!
 //! ```
 //! use halfedge::{Mesh, IntrinsicGeometry, TriangleSoup, VertexId, inspect};
@@ -39,6 +39,7 @@ mod ids;
 mod mesh;
 mod point;
 mod repair;
+pub mod sampling;
 mod soup;
 pub mod tangent;
 

@@ -1,50 +1,40 @@
 //! [`SplitMix64`], the one random number generator of the tests, benchmarks and examples.
 
-/// splitmix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators",
-/// OOPSLA 2014, with the constants of Vigna's reference `splitmix64.c`): a 64-bit counter
-/// advanced by the golden-ratio increment and passed through a bijective mixer.
-///
-/// Written out here so that a seed gives the same stream on every platform and in every
-/// version: tests that draw random cases keep testing the same cases. The surface-point
-/// samplers of [`crate::sites`] are further methods of this type.
+/// The workspace's one generator, [`halfedge::sampling::SplitMix64`] (splitmix64 of
+/// Steele, Lea and Flood, with Vigna's constants), wrapped so that the surface-point
+/// samplers of [`crate::sites`] can be further methods of it. A seed gives the same stream
+/// on every platform and in every version: tests that draw random cases keep testing the
+/// same cases.
 #[derive(Clone, Debug)]
-pub struct SplitMix64 {
-    state: u64,
-}
+pub struct SplitMix64(halfedge::sampling::SplitMix64);
 
 impl SplitMix64 {
     /// A generator whose stream is a pure function of `seed`.
     pub const fn new(seed: u64) -> Self {
-        SplitMix64 { state: seed }
+        SplitMix64(halfedge::sampling::SplitMix64::new(seed))
     }
 
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
-    /// A uniform number in [0, 1): the top 53 bits of [`SplitMix64::next_u64`] divided by
-    /// 2^53 (exact).
+    /// A uniform number in [0, 1) (the top 53 bits of [`SplitMix64::next_u64`] / 2^53).
     pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
 
-    /// A uniform number in [a, b): `a + (b − a) · u`, `u` from [`SplitMix64::next_f64`].
+    /// A uniform number in [a, b).
     pub fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next_f64()
+        self.0.range(a, b)
     }
 
-    /// A uniform index in `0..n` (`n > 0`): `⌊u · n⌋`, capped at `n − 1`.
+    /// A uniform index in `0..n` (`n > 0`).
     ///
     /// # Panics
     /// If `n` is 0.
     pub fn index(&mut self, n: usize) -> usize {
-        assert!(n > 0, "SplitMix64::index: empty range");
-        ((self.next_f64() * n as f64) as usize).min(n - 1)
+        self.0.index(n)
     }
 }
 

@@ -134,15 +134,12 @@ pub fn face_points_as_drawn(mesh: &Mesh, n: usize, seed: u64) -> Vec<SurfacePoin
     (0..n).map(|_| rng.face_point_as_drawn(mesh)).collect()
 }
 
-/// A face by area and square-root-trick barycentrics in it, as drawn.
+/// A face by area and square-root-trick barycentrics in it, as drawn: the sampler of
+/// [`halfedge::sampling::random_sites`].
 fn by_area(mesh: &Mesh, geom: &IntrinsicGeometry, n: usize, seed: u64) -> Vec<(FaceId, [f64; 3])> {
-    let areas = Cumulative::face_areas(mesh, geom);
-    let mut rng = SplitMix64::new(seed);
-    (0..n)
-        .map(|_| {
-            let f = FaceId(areas.pick(&mut rng) as u32);
-            (f, rng.sqrt_trick_bary())
-        })
+    halfedge::sampling::random_sites(mesh, geom, n, seed)
+        .into_iter()
+        .map(|p| (p.face, p.bary))
         .collect()
 }
 
@@ -160,8 +157,8 @@ pub fn uniform_by_area(
         .collect()
 }
 
-/// `n` sites uniform by area with the barycentrics as drawn: for a mesh whose faces all
-/// have a positive finite area, the sites `icvt` draws for the same seed.
+/// `n` sites uniform by area with the barycentrics as drawn: exactly
+/// [`halfedge::sampling::random_sites`], the sites `icvt` draws for the same seed.
 pub fn uniform_by_area_as_drawn(
     mesh: &Mesh,
     geom: &IntrinsicGeometry,
