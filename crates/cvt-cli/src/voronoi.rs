@@ -8,7 +8,6 @@ use clap::Args;
 use halfedge::Mesh;
 use halfedge::io::{Attributes, Format, Values, write_path};
 use serde_json::json;
-use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -110,70 +109,11 @@ fn hsv(h: f64, s: f64, v: f64) -> [u8; 3] {
     [r, g, b].map(|x| (x * 255.0).round() as u8)
 }
 
-/// Which cells touch: along a bisector (its left and right cells), or where two pieces of
-/// different cells share an edge (this also catches a bisector running exactly along a
-/// mesh edge).
-fn cell_adjacency(diagram: &gvd::Diagram) -> Vec<BTreeSet<u32>> {
-    let n = diagram.sites.len();
-    let mut adj = vec![BTreeSet::new(); n];
-    let mut link = |a: u32, b: u32| {
-        if a != b && (a as usize) < n && (b as usize) < n {
-            adj[a as usize].insert(b);
-            adj[b as usize].insert(a);
-        }
-    };
-    for b in &diagram.bisectors {
-        link(b.left, b.right);
-    }
-    let mut edge_cell: HashMap<(u32, u32), u32> = HashMap::new();
-    for p in &diagram.pieces {
-        for k in 0..3 {
-            let (a, b) = (p.points[k], p.points[(k + 1) % 3]);
-            if a == b {
-                continue;
-            }
-            match edge_cell.entry((a.min(b), a.max(b))) {
-                std::collections::hash_map::Entry::Occupied(e) => link(*e.get(), p.cell),
-                std::collections::hash_map::Entry::Vacant(e) => {
-                    e.insert(p.cell);
-                }
-            }
-        }
-    }
-    adj
-}
-
-/// Greedy colouring in site order: each cell takes, among the palette colours none of its
-/// already coloured neighbours has, the one used least so far (the lowest on ties), so
-/// that the palette is spread evenly; only a cell whose neighbours took every palette
-/// colour goes beyond it (the first index none of them has). Deterministic, and
-/// neighbours never share a colour.
-fn greedy_coloring(adj: &[BTreeSet<u32>]) -> Vec<usize> {
-    let mut colors = vec![usize::MAX; adj.len()];
-    let mut used = [0usize; PALETTE.len()];
-    for i in 0..adj.len() {
-        let taken: BTreeSet<usize> = adj[i]
-            .iter()
-            .map(|&j| colors[j as usize])
-            .filter(|&c| c != usize::MAX)
-            .collect();
-        let pick = (0..PALETTE.len())
-            .filter(|c| !taken.contains(c))
-            .min_by_key(|&c| (used[c], c))
-            .unwrap_or_else(|| (0..).find(|c| !taken.contains(c)).unwrap_or(0));
-        if pick < PALETTE.len() {
-            used[pick] += 1;
-        }
-        colors[i] = pick;
-    }
-    colors
-}
-
 /// The colour of every cell (site order): neighbouring cells never share one. The same
 /// colours go to the cells file and to the preview.
 pub(crate) fn cell_colors(diagram: &gvd::Diagram) -> Vec<[u8; 3]> {
     let mut extra = Vec::new();
-    greedy_coloring(&cell_adjacency(diagram))
+    gvd::greedy_coloring(&diagram.cell_adjacency(), PALETTE.len())
         .into_iter()
         .map(|k| color(k, &mut extra))
         .collect()
@@ -324,7 +264,10 @@ pub(crate) fn write_cells(
         .with_context(|| format!("writing the cells to {}", path.display()))?;
     Ok(CellsWritten {
         pieces: faces.len(),
-        colors: colors.iter().collect::<BTreeSet<_>>().len(),
+        colors: colors
+            .iter()
+            .collect::<std::collections::BTreeSet<_>>()
+            .len(),
     })
 }
 
@@ -504,13 +447,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn greedy_coloring_separates_neighbours_even_beyond_the_palette() {
+    fn cell_colours_separate_neighbours_even_beyond_the_palette() {
         // A wheel: hub 0 adjacent to 20 rim cells in a cycle, plus a 14-clique.
         let n = 21 + 14;
-        let mut adj = vec![BTreeSet::new(); n];
+        let mut adj = vec![Vec::new(); n];
         let mut link = |a: usize, b: usize| {
-            adj[a].insert(b as u32);
-            adj[b].insert(a as u32);
+            adj[a].push(b as u32);
+            adj[b].push(a as u32);
         };
         for i in 1..=20 {
             link(0, i);
@@ -521,8 +464,8 @@ mod tests {
                 link(a, b);
             }
         }
-        let c = greedy_coloring(&adj);
-        assert_eq!(c, greedy_coloring(&adj));
+        let c = gvd::greedy_coloring(&adj, PALETTE.len());
+        assert_eq!(c, gvd::greedy_coloring(&adj, PALETTE.len()));
         let mut extra = Vec::new();
         let rgb: Vec<[u8; 3]> = c.iter().map(|&k| color(k, &mut extra)).collect();
         for (a, ns) in adj.iter().enumerate() {

@@ -60,11 +60,13 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod adjacency;
 mod assemble;
 mod dual;
 mod eval;
 mod face;
 
+pub use adjacency::greedy_coloring;
 pub use dual::{Dual, DualProblem};
 
 use eval::Eval;
