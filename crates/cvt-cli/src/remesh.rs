@@ -56,8 +56,17 @@ pub struct RemeshArgs {
     /// Input mesh (OBJ, OFF, PLY, STL, glTF/GLB).
     pub mesh: PathBuf,
     /// Number of sites (placed by --init), or a CSV file of `face,b0,b1,b2` lines.
-    #[arg(long)]
-    pub sites: String,
+    #[arg(
+        long,
+        required_unless_present = "edge_length",
+        conflicts_with = "edge_length"
+    )]
+    pub sites: Option<String>,
+    /// Target mean edge length of the output instead of --sites: the site count is the
+    /// mesh area over the area per vertex of an equilateral triangulation with edge L,
+    /// `round(2·area / (√3·L²))`.
+    #[arg(long = "edge-length", value_name = "L")]
+    pub edge_length: Option<f64>,
     /// Placement of a number of sites.
     #[arg(long, value_enum, default_value = "random")]
     pub init: Init,
@@ -71,14 +80,23 @@ pub struct RemeshArgs {
     /// Seed of the random placement.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Iteration cap.
-    #[arg(long = "max-iter", default_value_t = 100)]
+    /// Iteration cap: a guard; runs normally end by --plateau or --tol first.
+    #[arg(long = "max-iter", default_value_t = 200)]
     pub max_iter: usize,
     /// Stopping tolerance: Lloyd stops when the mean site displacement is below T times
     /// the mean cell size sqrt(area/sites) (default 1e-4); L-BFGS when the gradient norm is
     /// below T times its first value (default 1e-4).
     #[arg(long)]
     pub tol: Option<f64>,
+    /// Energy plateau: stop when the energy fell by less than EPS (relative) over the last
+    /// 5 iterations, whichever of this and --tol comes first; 0 turns the test off.
+    #[arg(long, value_name = "EPS", default_value_t = cvt_opt::DEFAULT_PLATEAU)]
+    pub plateau: f64,
+    /// Wall-time budget of the optimisation in seconds: no iteration starts after it, and
+    /// the sites so far are the result (stop_reason "time budget"); the iteration under
+    /// way is finished.
+    #[arg(long = "time-budget", value_name = "SECONDS")]
+    pub time_budget: Option<f64>,
     /// Density: a file with one value per vertex (one per line, file order), or
     /// `curvature[:EXP]`: (1 + |K|/mean|K|)^EXP with K the discrete Gaussian curvature
     /// (angle defect over a third of the incident area), EXP 1 by default.
@@ -125,6 +143,28 @@ pub struct RemeshArgs {
     /// Repair the mesh first (see `icvt info --repair`).
     #[arg(long)]
     pub repair: bool,
+}
+
+/// The site count of `--edge-length L` on a mesh of area `area`: the area over the area
+/// per vertex of an equilateral triangulation with edge `L` (`√3/2 · L²`), rounded.
+fn sites_for_edge_length(l: f64, area: f64) -> anyhow::Result<usize> {
+    anyhow::ensure!(
+        l.is_finite() && l > 0.0,
+        "--edge-length {l}: must be a finite length > 0"
+    );
+    let n = (2.0 * area / (3f64.sqrt() * l * l)).round();
+    anyhow::ensure!(
+        n >= 2.0,
+        "--edge-length {l}: gives {n} sites on a mesh of area {area:.6e}; at least 2 are \
+         needed (a shorter length gives more)"
+    );
+    anyhow::ensure!(
+        n <= crate::sites::MAX_RANDOM_SITES as f64,
+        "--edge-length {l}: gives {n:.0} sites on a mesh of area {area:.6e}, more than {} \
+         (a longer length gives fewer)",
+        crate::sites::MAX_RANDOM_SITES
+    );
+    Ok(n as usize)
 }
 
 /// Per-vertex density from `--density`.
@@ -223,13 +263,29 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         "--max-iter {} (at most 100000)",
         args.max_iter
     );
+    anyhow::ensure!(
+        args.plateau.is_finite() && args.plateau >= 0.0,
+        "--plateau {}: must be finite and >= 0",
+        args.plateau
+    );
     if let Some(t) = args.tol {
         anyhow::ensure!(
             t.is_finite() && t >= 0.0,
             "--tol {t}: must be finite and >= 0"
         );
     }
-    let sites = match SitesArg::parse(&args.sites)? {
+    if let Some(t) = args.time_budget {
+        anyhow::ensure!(
+            t.is_finite() && t >= 0.0,
+            "--time-budget {t}: must be a finite number of seconds >= 0"
+        );
+    }
+    let sites_spec = match (&args.sites, args.edge_length) {
+        (Some(s), _) => s.clone(),
+        (None, Some(l)) => sites_for_edge_length(l, geometry.total_area())?.to_string(),
+        (None, None) => anyhow::bail!("give --sites N|FILE or --edge-length L"),
+    };
+    let sites = match SitesArg::parse(&sites_spec)? {
         SitesArg::Count(n) => {
             let init = match args.init {
                 Init::Random => cvt_opt::init::Init::Random,
@@ -241,8 +297,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     };
     anyhow::ensure!(
         sites.len() >= 2,
-        "--sites {}: at least 2 sites are needed for a tessellation",
-        args.sites
+        "--sites {sites_spec}: at least 2 sites are needed for a tessellation"
     );
     let density = args
         .density
@@ -273,6 +328,8 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         },
         max_iterations: args.max_iter,
         tolerance: args.tol,
+        plateau: (args.plateau > 0.0).then_some(args.plateau),
+        time_budget: args.time_budget.map(std::time::Duration::from_secs_f64),
         density,
         ..Options::default()
     };
@@ -433,6 +490,9 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     );
     obj.insert("sites".into(), json!(out.sites.len()));
     obj.insert("seed".into(), json!(args.seed));
+    obj.insert("plateau".into(), json!(args.plateau));
+    obj.insert("edge_length".into(), json!(args.edge_length));
+    obj.insert("time_budget_s".into(), json!(args.time_budget));
     obj.insert("sites_added".into(), json!(added));
     obj.insert("quality".into(), serde_json::to_value(&quality)?);
     obj.insert(

@@ -51,6 +51,7 @@ fn remesh_of_the_torus_is_a_closed_genus_one_manifold_with_a_complete_report() {
         "diagram_evaluations",
         "converged",
         "stop_reason",
+        "plateau",
         "energy",
         "grad_norm",
         "time_s",
@@ -81,7 +82,13 @@ fn remesh_of_the_torus_is_a_closed_genus_one_manifold_with_a_complete_report() {
     assert_eq!(r["method"], "lbfgs");
     let stop = r["stop_reason"].as_str().unwrap();
     assert!(
-        ["tolerance", "line search stall", "iteration cap"].contains(&stop),
+        [
+            "tolerance",
+            "line search stall",
+            "iteration cap",
+            "energy plateau"
+        ]
+        .contains(&stop),
         "stop_reason {stop}"
     );
     assert_eq!(r["converged"] == true, stop == "tolerance");
@@ -240,6 +247,11 @@ fn remesh_errors_name_the_problem_and_write_nothing() {
         (vec!["--sites", "1"], "at least 2"),
         (vec!["--sites", "10", "--tol=-1"], "--tol"),
         (vec!["--sites", "10", "--tol=nan"], "--tol"),
+        (vec!["--sites", "10", "--plateau=-1"], "--plateau"),
+        (vec!["--edge-length=-1"], "--edge-length"),
+        (vec!["--edge-length", "1e9"], "at least 2"),
+        (vec!["--sites", "10", "--time-budget=-1"], "--time-budget"),
+        (vec!["--sites", "10", "--plateau=inf"], "--plateau"),
         (
             vec!["--sites", "10", "--density", "curvature:x"],
             "not a number",
@@ -511,4 +523,84 @@ fn the_library_remesher_gives_the_binarys_output_byte_for_byte() {
     let mut r2: Value = serde_json::from_str(&std::fs::read_to_string(&report2).unwrap()).unwrap();
     r2["output"]["path"] = r["output"]["path"].clone();
     assert_eq!(without_timings(r), without_timings(r2));
+}
+
+#[test]
+fn edge_length_sets_the_site_count_and_the_output_edges_come_out_near_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("t.obj"), dir.path().join("r.json"));
+    let path = fixture_path("torus.obj");
+    let (_, _, geom) = read_mesh(&path);
+    let l = 0.12;
+    let expected = (2.0 * geom.total_area() / (3f64.sqrt() * l * l)).round() as u64;
+    assert!((50..2000).contains(&expected), "{expected} sites");
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        path.to_str().unwrap(),
+        "--edge-length",
+        &l.to_string(),
+        "--max-iter",
+        "30",
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["sites"], expected);
+    assert_eq!(r["edge_length"], l);
+    let soup = read_path(&out).unwrap();
+    let p = soup.positions();
+    let mut total = 0.0;
+    let mut count = 0usize;
+    for t in &soup.faces {
+        for k in 0..3 {
+            total += p[t[k] as usize].distance(p[t[(k + 1) % 3] as usize]);
+            count += 1;
+        }
+    }
+    let mean = total / count as f64;
+    assert!(
+        (mean / l - 1.0).abs() < 0.1,
+        "mean output edge {mean} for --edge-length {l}"
+    );
+    // --sites and --edge-length together are a usage error.
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        path.to_str().unwrap(),
+        "--sites",
+        "10",
+        "--edge-length",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+}
+
+#[test]
+fn a_spent_time_budget_ends_the_run_after_the_start_with_its_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("t.obj"), dir.path().join("r.json"));
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        fixture_path("torus.obj").to_str().unwrap(),
+        "--sites",
+        "100",
+        "--time-budget",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(code == 0 || code == 3, "{stderr}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["stop_reason"], "time budget");
+    assert_eq!(r["iterations"], 0);
+    assert_eq!(r["time_budget_s"], 0.0);
+    assert!(out.exists());
 }

@@ -34,7 +34,8 @@ mod remesh;
 
 pub use energy::{CellMoments, Evaluation, evaluate};
 pub use optimize::{
-    Center, Iteration, Method, Options, Outcome, StopReason, optimize, optimize_observed,
+    Center, DEFAULT_PLATEAU, Iteration, Method, Options, Outcome, PLATEAU_WINDOW, StopReason,
+    optimize, optimize_observed,
 };
 pub use remesh::{DEFAULT_FIX_ROUNDS, Remesh, Remesher, Run, Step, closed_ball_offenders};
 

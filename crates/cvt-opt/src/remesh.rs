@@ -128,7 +128,8 @@ impl<'a> Remesher<'a> {
     }
 
     /// With `true`, repairs the closed-ball property for up to [`DEFAULT_FIX_ROUNDS`]
-    /// rounds: while a cell is not a disk or meets another along more than one arc (a
+    /// rounds (no round starts once [`Options::time_budget`], counted for the whole
+    /// remesh, has run out): while a cell is not a disk or meets another along more than one arc (a
     /// problem of the dual), a site is added to every such cell at the centroid of its
     /// piece farthest from its site, and the methods run again from the sites so far.
     pub fn fix_topology(mut self, on: bool) -> Self {
@@ -154,6 +155,7 @@ impl<'a> Remesher<'a> {
         start: &[SurfacePoint],
         mut observer: impl FnMut(&Step<'_>),
     ) -> Result<Remesh, Error> {
+        let started = Instant::now();
         let mut sites = start.to_vec();
         let mut sites_added = 0;
         let mut round = 0;
@@ -162,6 +164,11 @@ impl<'a> Remesher<'a> {
             for (run, &method) in self.methods.iter().enumerate() {
                 let options = Options {
                     method,
+                    // One budget for the whole remesh: each run gets what is left.
+                    time_budget: self
+                        .options
+                        .time_budget
+                        .map(|b| b.saturating_sub(started.elapsed())),
                     ..self.options.clone()
                 };
                 let t = Instant::now();
@@ -189,7 +196,11 @@ impl<'a> Remesher<'a> {
             }
             let last = &runs[runs.len() - 1].outcome;
             let bad = closed_ball_offenders(&last.last.diagram);
-            if round == self.fix_rounds || bad.is_empty() {
+            let out_of_time = self
+                .options
+                .time_budget
+                .is_some_and(|b| started.elapsed() >= b);
+            if round == self.fix_rounds || bad.is_empty() || out_of_time {
                 return Ok(Remesh {
                     runs,
                     sites_added,

@@ -3,7 +3,7 @@
 //! energy, L-BFGS gets lower in fewer evaluations, and results do not depend on the thread
 //! count.
 
-use cvt_opt::{Method, Options, StopReason, optimize};
+use cvt_opt::{Method, Options, PLATEAU_WINDOW, StopReason, optimize};
 use halfedge::SurfacePoint;
 use test_support::{SplitMix64, fixture, fixture_positions};
 
@@ -149,6 +149,74 @@ fn stop_reason_says_whether_the_cap_or_the_tolerance_ended_the_run() {
         assert_eq!(out.stop, StopReason::Tolerance, "{method:?}");
         assert!(out.converged);
         assert_eq!(out.iterations.len(), 1, "{method:?}: the start only");
+    }
+}
+
+#[test]
+fn an_energy_plateau_or_a_spent_time_budget_ends_the_run_with_its_reason() {
+    let (mesh, geom) = fixture("icosphere.obj");
+    let mut rng = SplitMix64::new(8);
+    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.face_point(&mesh)).collect();
+    for method in [Method::Lloyd, Method::Lbfgs] {
+        let eps = 1e-3;
+        let options = Options {
+            method,
+            max_iterations: 200,
+            tolerance: Some(0.0),
+            plateau: Some(eps),
+            ..Options::default()
+        };
+        let out = optimize(&mesh, &geom, &start, &options, |_| {}).unwrap();
+        assert_eq!(out.stop, StopReason::EnergyPlateau, "{method:?}");
+        assert!(!out.converged);
+        let e: Vec<f64> = out.iterations.iter().map(|i| i.energy).collect();
+        let k = e.len() - 1;
+        assert!(k > PLATEAU_WINDOW && k < 200, "{method:?}: {k} iterations");
+        let gain = |j: usize| (e[j - PLATEAU_WINDOW] - e[j]) / e[j - PLATEAU_WINDOW];
+        assert!(
+            gain(k) < eps,
+            "{method:?}: the last window gained {}",
+            gain(k)
+        );
+        for j in PLATEAU_WINDOW..k {
+            assert!(
+                gain(j) >= eps,
+                "{method:?}: iteration {j} gained {} already",
+                gain(j)
+            );
+        }
+        // Without the test the same run goes on to the cap.
+        let off = Options {
+            plateau: None,
+            max_iterations: k + 3,
+            ..options
+        };
+        let out = optimize(&mesh, &geom, &start, &off, |_| {}).unwrap();
+        assert_eq!(out.stop, StopReason::IterationCap, "{method:?}");
+        assert_eq!(out.iterations.len(), k + 4);
+    }
+    // A budget already spent ends the run after its start, with the start's sites.
+    for method in [Method::Lloyd, Method::Lbfgs] {
+        let spent = Options {
+            method,
+            time_budget: Some(std::time::Duration::ZERO),
+            ..Options::default()
+        };
+        let out = optimize(&mesh, &geom, &start, &spent, |_| {}).unwrap();
+        assert_eq!(out.stop, StopReason::TimeBudget, "{method:?}");
+        assert_eq!(out.iterations.len(), 1);
+        assert_eq!(out.sites, start);
+    }
+    // A plateau that is not a finite fraction >= 0 is refused.
+    for bad in [-1e-3, f64::NAN, f64::INFINITY] {
+        let options = Options {
+            plateau: Some(bad),
+            ..Options::default()
+        };
+        assert!(matches!(
+            optimize(&mesh, &geom, &start, &options, |_| {}),
+            Err(cvt_opt::Error::InvalidOption(_))
+        ));
     }
 }
 

@@ -31,6 +31,9 @@ pub(super) fn run<'a>(
         if !(g0 > 0.0) || norm2(&g) <= tol * g0 {
             return Ok(StopReason::Tolerance);
         }
+        if ctx.out_of_time() {
+            return Ok(StopReason::TimeBudget);
+        }
         let ev = &state.ev;
         // Initial inverse Hessian: the CVT Hessian is close to 2·m_i per site, which
         // makes the first step exactly Lloyd's.
@@ -119,6 +122,9 @@ pub(super) fn run<'a>(
         let it = ctx.record(&state.ev, moved, state.evaluations, time);
         progress(&it, &state.sites, &state.ev);
         state.iterations.push(it);
+        if state.plateaued(ctx.options.plateau) {
+            return Ok(StopReason::EnergyPlateau);
+        }
     }
     Ok(StopReason::IterationCap)
 }

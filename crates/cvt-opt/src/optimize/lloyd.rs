@@ -25,6 +25,9 @@ pub(super) fn run<'a>(
         if mean < tol {
             return Ok(StopReason::Tolerance);
         }
+        if ctx.out_of_time() {
+            return Ok(StopReason::TimeBudget);
+        }
         let sites = &state.sites;
         state.sites = match ctx.options.center {
             Center::Area => sites
@@ -45,6 +48,9 @@ pub(super) fn run<'a>(
         let it = ctx.record(&state.ev, mean, state.evaluations, state.ev.time);
         progress(&it, &state.sites, &state.ev);
         state.iterations.push(it);
+        if state.plateaued(ctx.options.plateau) {
+            return Ok(StopReason::EnergyPlateau);
+        }
     }
     Ok(StopReason::IterationCap)
 }

@@ -55,6 +55,17 @@ pub struct Options {
     /// displacement is below `1e-4` of the mean cell size `sqrt(area / sites)`, L-BFGS when
     /// the gradient norm is below `1e-4` of its first value.
     pub tolerance: Option<f64>,
+    /// Energy plateau test: stop when the energy fell by less than this fraction of its
+    /// value [`PLATEAU_WINDOW`] accepted iterations ago, `(E_{k−5} − E_k) / E_{k−5} <
+    /// plateau`, whichever of this and [`Options::tolerance`] comes first. `None` turns it
+    /// off (the run then ends by the tolerance or the cap). Default [`DEFAULT_PLATEAU`].
+    /// Lloyd and L-BFGS only; L-BFGS-B keeps its own tests.
+    pub plateau: Option<f64>,
+    /// Wall-time budget of the run: no iteration starts after it has passed, and the run
+    /// ends with the sites so far ([`StopReason::TimeBudget`]). An iteration under way
+    /// (with its line search) is finished, so a run can overrun by one iteration. `None`
+    /// for no budget. Lloyd and L-BFGS only.
+    pub time_budget: Option<std::time::Duration>,
     /// Per-vertex density (linear on faces); `None` for uniform.
     pub density: Option<Vec<f64>>,
     /// L-BFGS memory (stored pairs).
@@ -70,12 +81,22 @@ impl Default for Options {
             center: Center::Area,
             max_iterations: 100,
             tolerance: None,
+            plateau: Some(DEFAULT_PLATEAU),
+            time_budget: None,
             density: None,
             memory: 7,
             diagram: gvd::Options::default(),
         }
     }
 }
+
+/// Accepted iterations over which [`Options::plateau`] measures the energy's decrease.
+pub const PLATEAU_WINDOW: usize = 5;
+
+/// The default [`Options::plateau`]: measured on bunny, kitten and fertility
+/// (docs/BENCHMARKS.md, "Stopping"), where the dual's quality stops changing before the
+/// energy's decrease over five iterations falls below it.
+pub const DEFAULT_PLATEAU: f64 = 1e-4;
 
 /// Why [`optimize`] stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -88,16 +109,23 @@ pub enum StopReason {
     LineSearchStall,
     /// [`Options::max_iterations`] accepted iterations were made.
     IterationCap,
+    /// The energy fell by less than [`Options::plateau`] over the last
+    /// [`PLATEAU_WINDOW`] accepted iterations.
+    EnergyPlateau,
+    /// [`Options::time_budget`] ran out.
+    TimeBudget,
 }
 
 impl StopReason {
     /// The reason as a short lower-case name (`tolerance`, `line search stall`,
-    /// `iteration cap`), as the CLI prints and reports it.
+    /// `iteration cap`, `energy plateau`, `time budget`), as the CLI prints and reports it.
     pub fn name(self) -> &'static str {
         match self {
             StopReason::Tolerance => "tolerance",
             StopReason::LineSearchStall => "line search stall",
             StopReason::IterationCap => "iteration cap",
+            StopReason::EnergyPlateau => "energy plateau",
+            StopReason::TimeBudget => "time budget",
         }
     }
 }
@@ -167,6 +195,7 @@ pub fn optimize_observed(
     check(mesh, start, options)?;
     let area = geometry.total_area();
     let ctx = Context {
+        started: std::time::Instant::now(),
         mesh,
         geometry,
         options,
@@ -238,11 +267,18 @@ fn check(mesh: &Mesh, start: &[SurfacePoint], options: &Options) -> Result<(), E
     {
         return Err(Error::InvalidOption(format!("tolerance {t}")));
     }
+    if let Some(p) = options.plateau
+        && !(p >= 0.0 && p.is_finite())
+    {
+        return Err(Error::InvalidOption(format!("plateau {p}")));
+    }
     Ok(())
 }
 
 /// What every method reads: the mesh, the settings and the run's scales.
 struct Context<'a> {
+    /// When the run started (for [`Options::time_budget`]).
+    started: std::time::Instant,
     mesh: &'a Mesh,
     geometry: &'a IntrinsicGeometry,
     options: &'a Options,
@@ -253,6 +289,13 @@ struct Context<'a> {
 }
 
 impl<'a> Context<'a> {
+    /// Whether [`Options::time_budget`] has run out.
+    fn out_of_time(&self) -> bool {
+        self.options
+            .time_budget
+            .is_some_and(|b| self.started.elapsed() >= b)
+    }
+
     /// One evaluation (propagation, diagram, integrals) at `sites`.
     fn evaluate(
         &self,
@@ -295,4 +338,22 @@ struct State<'a> {
     ev: Evaluation,
     evaluations: usize,
     iterations: Vec<Iteration>,
+}
+
+impl State<'_> {
+    /// Whether the energy fell by less than `plateau` (relative) over the last
+    /// [`PLATEAU_WINDOW`] accepted iterations; never before that many were made.
+    fn plateaued(&self, plateau: Option<f64>) -> bool {
+        let (Some(eps), Some(i)) = (
+            plateau,
+            self.iterations.len().checked_sub(PLATEAU_WINDOW + 1),
+        ) else {
+            return false;
+        };
+        let (before, now) = (
+            self.iterations[i].energy,
+            self.iterations[self.iterations.len() - 1].energy,
+        );
+        before > 0.0 && (before - now) < eps * before
+    }
 }
