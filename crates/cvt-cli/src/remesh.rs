@@ -167,6 +167,25 @@ fn sites_for_edge_length(l: f64, area: f64) -> anyhow::Result<usize> {
     Ok(n as usize)
 }
 
+/// A token that the first Ctrl-C triggers (the run stops before its next iteration and
+/// the outputs of the sites so far are written); a second Ctrl-C exits at once with 130.
+/// Where no handler can be installed the token is simply never triggered.
+fn ctrl_c_token() -> cvt_opt::Cancel {
+    let token = cvt_opt::Cancel::new();
+    let handler = token.clone();
+    let installed = ctrlc::set_handler(move || {
+        if handler.is_cancelled() {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: stopping after this iteration (Ctrl-C again to quit now)");
+        handler.cancel();
+    });
+    if let Err(e) = installed {
+        eprintln!("warning: Ctrl-C will quit at once ({e})");
+    }
+    token
+}
+
 /// Per-vertex density from `--density`.
 fn density(spec: &str, mesh: &Mesh, geometry: &IntrinsicGeometry) -> anyhow::Result<Vec<f64>> {
     if let Some(rest) = spec.strip_prefix("curvature") {
@@ -330,6 +349,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         tolerance: args.tol,
         plateau: (args.plateau > 0.0).then_some(args.plateau),
         time_budget: args.time_budget.map(std::time::Duration::from_secs_f64),
+        cancel: Some(ctrl_c_token()),
         density,
         ..Options::default()
     };
@@ -552,7 +572,9 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    Ok(if dual.problems.is_empty() {
+    Ok(if out.stop == cvt_opt::StopReason::Cancelled {
+        ExitCode::from(130)
+    } else if dual.problems.is_empty() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(3)

@@ -415,36 +415,41 @@ fn the_library_remesher_gives_the_binarys_output_byte_for_byte() {
     // `icvt remesh` with farthest-point sites, a curvature density, L-BFGS and the
     // closed-ball repair, against cvt_opt::Remesher with the same settings.
     let dir = tempfile::tempdir().unwrap();
-    let (out, sites_out, report) = (
-        dir.path().join("cli.obj"),
-        dir.path().join("cli.csv"),
-        dir.path().join("cli.json"),
-    );
+    let (out, report) = (dir.path().join("cli.obj"), dir.path().join("cli.json"));
+    let sites_out = dir.path().join("cli.obj.csv");
     let path = fixture_path("torus.obj");
-    let (code, _, stderr) = icvt(&[
-        "remesh",
-        path.to_str().unwrap(),
-        "--sites",
-        "60",
-        "--init",
-        "fps",
-        "--seed",
-        "5",
-        "--method",
-        "lbfgs",
-        "--density",
-        "curvature:0.5",
-        "--max-iter",
-        "8",
-        "--fix-topology",
-        "--out",
-        out.to_str().unwrap(),
-        "--sites-out",
-        sites_out.to_str().unwrap(),
-        "--report",
-        report.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let run = |out: &Path, report: &Path| {
+        let (p, o, r) = (
+            path.to_str().unwrap(),
+            out.to_str().unwrap(),
+            report.to_str().unwrap(),
+        );
+        icvt(&[
+            "remesh",
+            p,
+            "--sites",
+            "60",
+            "--init",
+            "fps",
+            "--seed",
+            "5",
+            "--method",
+            "lbfgs",
+            "--density",
+            "curvature:0.5",
+            "--max-iter",
+            "8",
+            "--fix-topology",
+            "--out",
+            o,
+            "--report",
+            r,
+            "--sites-out",
+            &format!("{o}.csv"),
+            "--quiet",
+        ])
+    };
+    let (code, _, stderr) = run(&out, &report);
     assert_eq!(code, 0, "{stderr}");
 
     let (positions, mesh, geometry) = read_mesh(&path);
@@ -497,28 +502,7 @@ fn the_library_remesher_gives_the_binarys_output_byte_for_byte() {
     // The same binary run twice gives the same report, less timings.
     let report2 = dir.path().join("cli2.json");
     let out2 = dir.path().join("cli2.obj");
-    let (code, _, stderr) = icvt(&[
-        "remesh",
-        path.to_str().unwrap(),
-        "--sites",
-        "60",
-        "--init",
-        "fps",
-        "--seed",
-        "5",
-        "--method",
-        "lbfgs",
-        "--density",
-        "curvature:0.5",
-        "--max-iter",
-        "8",
-        "--fix-topology",
-        "--out",
-        out2.to_str().unwrap(),
-        "--report",
-        report2.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let (code, _, stderr) = run(&out2, &report2);
     assert_eq!(code, 0, "{stderr}");
     let mut r2: Value = serde_json::from_str(&std::fs::read_to_string(&report2).unwrap()).unwrap();
     r2["output"]["path"] = r["output"]["path"].clone();
@@ -602,5 +586,53 @@ fn a_spent_time_budget_ends_the_run_after_the_start_with_its_reason() {
     assert_eq!(r["stop_reason"], "time budget");
     assert_eq!(r["iterations"], 0);
     assert_eq!(r["time_budget_s"], 0.0);
+    assert!(out.exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_the_run_writes_the_sites_so_far_and_exits_130() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("t.obj"), dir.path().join("r.json"));
+    // Lloyd with every stopping test off: it would run to the 100000-iteration cap.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_icvt"))
+        .args([
+            "remesh",
+            fixture_path("torus.obj").to_str().unwrap(),
+            "--sites",
+            "200",
+            "--method",
+            "lloyd",
+            "--tol",
+            "0",
+            "--plateau",
+            "0",
+            "--max-iter",
+            "100000",
+            "--out",
+            out.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+            "--quiet",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let status = child.wait().unwrap();
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["stop_reason"], "cancelled");
+    let iterations = r["iterations"].as_u64().unwrap();
+    assert!(iterations < 100000, "{iterations}");
+    assert_eq!(r["output"]["genus"], 1);
     assert!(out.exists());
 }

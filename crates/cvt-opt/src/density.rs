@@ -12,7 +12,7 @@ use halfedge::{IntrinsicGeometry, Mesh};
 /// diameters about proportional to `ρ^(−1/4)` (Gersho's rule in two dimensions), so they
 /// come out smaller where the surface bends.
 ///
-/// The values are finite and positive for a finite `exponent`; [`crate::optimize`]
+/// The values are finite and positive for a finite `exponent`; [`crate::optimize()`]
 /// checks them as it checks any density.
 pub fn curvature_density(mesh: &Mesh, geometry: &IntrinsicGeometry, exponent: f64) -> Vec<f64> {
     let mut area = vec![0.0; mesh.n_vertices()];

@@ -129,7 +129,7 @@ impl<'a> Remesher<'a> {
 
     /// With `true`, repairs the closed-ball property for up to [`DEFAULT_FIX_ROUNDS`]
     /// rounds (no round starts once [`Options::time_budget`], counted for the whole
-    /// remesh, has run out): while a cell is not a disk or meets another along more than one arc (a
+    /// remesh, has run out or [`Options::cancel`] was triggered): while a cell is not a disk or meets another along more than one arc (a
     /// problem of the dual), a site is added to every such cell at the centroid of its
     /// piece farthest from its site, and the methods run again from the sites so far.
     pub fn fix_topology(mut self, on: bool) -> Self {
@@ -140,7 +140,7 @@ impl<'a> Remesher<'a> {
     /// Runs the remesh from `start`.
     ///
     /// # Errors
-    /// As [`crate::optimize`].
+    /// As [`crate::optimize()`].
     pub fn run(&self, start: &[SurfacePoint]) -> Result<Remesh, Error> {
         self.run_observed(start, |_| {})
     }
@@ -149,7 +149,7 @@ impl<'a> Remesher<'a> {
     /// run of every round.
     ///
     /// # Errors
-    /// As [`crate::optimize`].
+    /// As [`crate::optimize()`].
     pub fn run_observed(
         &self,
         start: &[SurfacePoint],
@@ -196,11 +196,16 @@ impl<'a> Remesher<'a> {
             }
             let last = &runs[runs.len() - 1].outcome;
             let bad = closed_ball_offenders(&last.last.diagram);
-            let out_of_time = self
+            let interrupted = self
                 .options
                 .time_budget
-                .is_some_and(|b| started.elapsed() >= b);
-            if round == self.fix_rounds || bad.is_empty() || out_of_time {
+                .is_some_and(|b| started.elapsed() >= b)
+                || self
+                    .options
+                    .cancel
+                    .as_ref()
+                    .is_some_and(|c| c.is_cancelled());
+            if round == self.fix_rounds || bad.is_empty() || interrupted {
                 return Ok(Remesh {
                     runs,
                     sites_added,

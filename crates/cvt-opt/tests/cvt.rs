@@ -3,7 +3,7 @@
 //! energy, L-BFGS gets lower in fewer evaluations, and results do not depend on the thread
 //! count.
 
-use cvt_opt::{Method, Options, PLATEAU_WINDOW, StopReason, optimize};
+use cvt_opt::{Cancel, Method, Options, PLATEAU_WINDOW, StopReason, optimize};
 use halfedge::SurfacePoint;
 use test_support::{SplitMix64, fixture, fixture_positions};
 
@@ -217,6 +217,46 @@ fn an_energy_plateau_or_a_spent_time_budget_ends_the_run_with_its_reason() {
             optimize(&mesh, &geom, &start, &options, |_| {}),
             Err(cvt_opt::Error::InvalidOption(_))
         ));
+    }
+}
+
+#[test]
+fn a_token_cancelled_during_a_run_stops_it_before_the_next_iteration() {
+    let (mesh, geom) = fixture("icosphere.obj");
+    let mut rng = SplitMix64::new(8);
+    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.face_point(&mesh)).collect();
+    for method in [Method::Lloyd, Method::Lbfgs] {
+        let cancel = Cancel::new();
+        let options = Options {
+            method,
+            max_iterations: 50,
+            tolerance: Some(0.0),
+            plateau: None,
+            cancel: Some(cancel.clone()),
+            ..Options::default()
+        };
+        // Triggered from the progress callback once two iterations were accepted.
+        let out = optimize(&mesh, &geom, &start, &options, |it| {
+            if it.evaluations >= 3 {
+                cancel.cancel();
+            }
+        })
+        .unwrap();
+        assert_eq!(out.stop, StopReason::Cancelled, "{method:?}");
+        assert!(cancel.is_cancelled());
+        let k = out.iterations.len() - 1;
+        assert!((1..50).contains(&k), "{method:?}: {k} iterations");
+        // The run stopped right after the iteration that triggered the token.
+        assert!(out.iterations[k].evaluations >= 3);
+        assert!(out.iterations[k - 1].evaluations < 3);
+        // The same token stays triggered: a new run with it makes no step.
+        let again = optimize(&mesh, &geom, &start, &options, |_| {}).unwrap();
+        assert_eq!(again.stop, StopReason::Cancelled);
+        assert_eq!(again.iterations.len(), 1);
+        assert_eq!(again.sites, start);
+        // Tokens compare by identity.
+        assert_eq!(cancel, cancel.clone());
+        assert_ne!(cancel, Cancel::new());
     }
 }
 

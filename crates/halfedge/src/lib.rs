@@ -9,7 +9,7 @@
 //!   and duplicate faces, non-finite coordinates, unreferenced vertices, ...) with its count
 //!   and first offending element, plus components, boundary loops, χ and genus, computed on
 //!   the face list alone so a broken file still gets its numbers.
-//! - [`repair`]: opt-in fixes that report every change; nothing is repaired silently.
+//! - [`repair()`]: opt-in fixes that report every change; nothing is repaired silently.
 //! - [`Mesh`]: connectivity (typed `u32` ids, structure-of-arrays, implicit half-edges),
 //!   and [`IntrinsicGeometry`]: edge lengths, corner angles, face areas, angle sums. The
 //!   algorithms of the later stages use only these, never positions.

@@ -3,7 +3,7 @@
 //! and `remesh`.
 //!
 //! A [`Scene`] holds triangles (each with a flat colour or a scalar per corner), line
-//! segments and point markers in 3D. [`render`] projects it orthographically, sorts every
+//! segments and point markers in 3D. [`raster::render`] projects it orthographically, sorts every
 //! primitive by depth and paints them far to near with `tiny-skia` (the painter's
 //! algorithm): triangles facing away from the camera are culled when the surface is closed
 //! and drawn darker (both sides shown) when it has a boundary. Painting is exact for convex

@@ -31,8 +31,8 @@ pub(super) fn run<'a>(
         if !(g0 > 0.0) || norm2(&g) <= tol * g0 {
             return Ok(StopReason::Tolerance);
         }
-        if ctx.out_of_time() {
-            return Ok(StopReason::TimeBudget);
+        if let Some(stop) = ctx.interrupted() {
+            return Ok(stop);
         }
         let ev = &state.ev;
         // Initial inverse Hessian: the CVT Hessian is close to 2·m_i per site, which

@@ -25,8 +25,8 @@ pub(super) fn run<'a>(
         if mean < tol {
             return Ok(StopReason::Tolerance);
         }
-        if ctx.out_of_time() {
-            return Ok(StopReason::TimeBudget);
+        if let Some(stop) = ctx.interrupted() {
+            return Ok(stop);
         }
         let sites = &state.sites;
         state.sites = match ctx.options.center {

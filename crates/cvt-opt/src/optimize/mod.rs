@@ -66,6 +66,10 @@ pub struct Options {
     /// (with its line search) is finished, so a run can overrun by one iteration. `None`
     /// for no budget. Lloyd and L-BFGS only.
     pub time_budget: Option<std::time::Duration>,
+    /// A token another thread (a Ctrl-C handler, a GUI, a Python caller) can trigger: no
+    /// iteration starts after it was, and the run ends with the sites so far
+    /// ([`StopReason::Cancelled`]). Lloyd and L-BFGS only.
+    pub cancel: Option<Cancel>,
     /// Per-vertex density (linear on faces); `None` for uniform.
     pub density: Option<Vec<f64>>,
     /// L-BFGS memory (stored pairs).
@@ -83,6 +87,7 @@ impl Default for Options {
             tolerance: None,
             plateau: Some(DEFAULT_PLATEAU),
             time_budget: None,
+            cancel: None,
             density: None,
             memory: 7,
             diagram: gvd::Options::default(),
@@ -114,11 +119,42 @@ pub enum StopReason {
     EnergyPlateau,
     /// [`Options::time_budget`] ran out.
     TimeBudget,
+    /// [`Options::cancel`] was triggered.
+    Cancelled,
+}
+
+/// A cancellation token: cheap to clone (all clones are the same token), safe to trigger
+/// from any thread, and never reset. Two tokens are equal when they are the same token.
+#[derive(Clone, Debug, Default)]
+pub struct Cancel(std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl Cancel {
+    /// A token not yet triggered.
+    pub fn new() -> Self {
+        Cancel::default()
+    }
+
+    /// Triggers the token: every run holding it stops before its next iteration.
+    pub fn cancel(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Whether the token was triggered.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl PartialEq for Cancel {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 impl StopReason {
     /// The reason as a short lower-case name (`tolerance`, `line search stall`,
-    /// `iteration cap`, `energy plateau`, `time budget`), as the CLI prints and reports it.
+    /// `iteration cap`, `energy plateau`, `time budget`, `cancelled`), as the CLI prints and
+    /// reports it.
     pub fn name(self) -> &'static str {
         match self {
             StopReason::Tolerance => "tolerance",
@@ -126,6 +162,7 @@ impl StopReason {
             StopReason::IterationCap => "iteration cap",
             StopReason::EnergyPlateau => "energy plateau",
             StopReason::TimeBudget => "time budget",
+            StopReason::Cancelled => "cancelled",
         }
     }
 }
@@ -289,11 +326,25 @@ struct Context<'a> {
 }
 
 impl<'a> Context<'a> {
-    /// Whether [`Options::time_budget`] has run out.
-    fn out_of_time(&self) -> bool {
-        self.options
+    /// Why the run must stop before its next iteration: the time budget ran out or the
+    /// token was triggered.
+    fn interrupted(&self) -> Option<StopReason> {
+        if self
+            .options
+            .cancel
+            .as_ref()
+            .is_some_and(Cancel::is_cancelled)
+        {
+            Some(StopReason::Cancelled)
+        } else if self
+            .options
             .time_budget
             .is_some_and(|b| self.started.elapsed() >= b)
+        {
+            Some(StopReason::TimeBudget)
+        } else {
+            None
+        }
     }
 
     /// One evaluation (propagation, diagram, integrals) at `sites`.

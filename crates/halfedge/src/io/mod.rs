@@ -21,7 +21,7 @@ mod write;
 use crate::soup::{Provenance, TriangleSoup};
 use std::path::{Path, PathBuf};
 
-pub use write::{Attributes, Values, write_atomic, write_path};
+pub use write::{Attributes, Values, WriteError, write_atomic, write_path};
 
 /// A mesh file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
