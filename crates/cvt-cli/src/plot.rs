@@ -337,7 +337,7 @@ mod tests {
             grad_norm,
             displacement: 0.0,
             evaluations,
-            time_s: [0.0; 3],
+            time_s: cvt_opt::StageTimes::default(),
         }
     }
 

@@ -245,7 +245,10 @@ fn valence_color(valence: Option<u32>) -> Option<[u8; 3]> {
 /// JSON of one run.
 fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
     let its = &out.iterations;
-    let sum = |k: usize| its.iter().map(|i| i.time_s[k]).sum::<f64>();
+    let mut sum = cvt_opt::StageTimes::default();
+    for i in its {
+        sum += i.time_s;
+    }
     let n = its.len().max(1) as f64;
     json!({
         "method": method,
@@ -258,10 +261,10 @@ fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
         "evaluations": its.iter().map(|i| i.evaluations).collect::<Vec<_>>(),
         "time_s": {
             "total": total_s,
-            "geodesic": sum(0),
-            "diagram": sum(1),
-            "centers": sum(2),
-            "per_iteration_mean": (sum(0) + sum(1) + sum(2)) / n,
+            "geodesic": sum.geodesic,
+            "diagram": sum.diagram,
+            "centers": sum.centers,
+            "per_iteration_mean": sum.total() / n,
         },
     })
 }

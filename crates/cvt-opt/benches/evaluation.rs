@@ -38,10 +38,10 @@ fn bench_one(c: &mut Criterion, name: &str, path: &Path, hint: &str, n: usize) {
          {:.3}, diagram {:.3}, integrals {:.3}), {} windows, energy {:.6e}",
         mesh.n_vertices(),
         mesh.n_faces(),
-        first.time.iter().sum::<f64>(),
-        first.time[0],
-        first.time[1],
-        first.time[2],
+        first.time.total(),
+        first.time.geodesic,
+        first.time.diagram,
+        first.time.centers,
         first.field.stats.windows_created,
         first.energy
     );

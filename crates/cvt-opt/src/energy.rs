@@ -55,7 +55,33 @@ pub struct Evaluation {
     /// Total energy Σ ∫ ρ d².
     pub energy: f64,
     /// Seconds spent in the propagation, the diagram and the integrals.
-    pub time: [f64; 3],
+    pub time: StageTimes,
+}
+
+/// Wall seconds of the three stages of an evaluation (or a sum over evaluations).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// The multi-source propagation with kept windows (`ich`).
+    pub geodesic: f64,
+    /// The Voronoi diagram (`gvd::compute`).
+    pub diagram: f64,
+    /// The per-cell integrals (centres, masses, energies).
+    pub centers: f64,
+}
+
+impl StageTimes {
+    /// The three stages together.
+    pub fn total(&self) -> f64 {
+        self.geodesic + self.diagram + self.centers
+    }
+}
+
+impl std::ops::AddAssign for StageTimes {
+    fn add_assign(&mut self, o: StageTimes) {
+        self.geodesic += o.geodesic;
+        self.diagram += o.diagram;
+        self.centers += o.centers;
+    }
 }
 
 impl Evaluation {
@@ -114,11 +140,11 @@ pub fn evaluate(
         diagram,
         cells,
         energy,
-        time: [
-            (t1 - t0).as_secs_f64(),
-            (t2 - t1).as_secs_f64(),
-            (t3 - t2).as_secs_f64(),
-        ],
+        time: StageTimes {
+            geodesic: (t1 - t0).as_secs_f64(),
+            diagram: (t2 - t1).as_secs_f64(),
+            centers: (t3 - t2).as_secs_f64(),
+        },
     })
 }
 

@@ -32,7 +32,7 @@ mod optimize;
 pub mod quality;
 mod remesh;
 
-pub use energy::{CellMoments, Evaluation, evaluate};
+pub use energy::{CellMoments, Evaluation, StageTimes, evaluate};
 pub use optimize::{
     Cancel, Center, DEFAULT_PLATEAU, Iteration, Method, Options, Outcome, PLATEAU_WINDOW,
     StopReason, optimize, optimize_observed,

@@ -4,6 +4,7 @@
 
 use super::{Context, Iteration, State, StopReason};
 use crate::Error;
+use crate::StageTimes;
 use crate::energy::Evaluation;
 use expmap::{Trace, exp_map};
 use halfedge::SurfacePoint;
@@ -58,7 +59,7 @@ pub(super) fn run<'a>(
             1.0
         };
         let mut accepted = None;
-        let mut time = [0.0; 3];
+        let mut time = StageTimes::default();
         for _ in 0..20 {
             let traces: Vec<Trace> = state
                 .sites
@@ -69,9 +70,7 @@ pub(super) fn run<'a>(
             let trial: Vec<SurfacePoint> = traces.iter().map(|t| t.end).collect();
             let ev2 = ctx.evaluate(&mut state.solver, &trial)?;
             state.evaluations += 1;
-            for (t, dt) in time.iter_mut().zip(ev2.time) {
-                *t += dt;
-            }
+            time += ev2.time;
             if ev2.energy <= state.ev.energy + 1e-4 * alpha * slope {
                 accepted = Some((traces, trial, ev2));
                 break;

@@ -8,7 +8,7 @@ mod lloyd;
 mod polygon;
 
 use crate::Error;
-use crate::energy::{Evaluation, evaluate};
+use crate::energy::{Evaluation, StageTimes, evaluate};
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::GeodesicSolver;
 
@@ -178,8 +178,9 @@ pub struct Iteration {
     pub displacement: f64,
     /// Diagram evaluations so far (line-search trials included).
     pub evaluations: usize,
-    /// Seconds of propagation, diagram and integrals spent in this iteration.
-    pub time_s: [f64; 3],
+    /// Seconds of propagation, diagram and integrals spent in this iteration (its
+    /// line-search trials included).
+    pub time_s: StageTimes,
 }
 
 /// Result of [`optimize`].
@@ -369,7 +370,7 @@ impl<'a> Context<'a> {
         ev: &Evaluation,
         displacement: f64,
         evaluations: usize,
-        time: [f64; 3],
+        time: StageTimes,
     ) -> Iteration {
         Iteration {
             energy: ev.energy / (self.area * self.area),
