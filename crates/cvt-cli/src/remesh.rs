@@ -565,6 +565,14 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             quality.angle_min_deg,
             total
         );
+        if dual.triangles.is_empty() {
+            eprintln!(
+                "error: the dual has no triangles ({} of {} cells empty): the output is empty \
+                 (exit code 3)",
+                diagram.empty_cells().len(),
+                out.sites.len()
+            );
+        }
         if !dual.problems.is_empty() {
             eprintln!(
                 "warning: the dual is not a valid manifold: {} problem(s), e.g. {:?}; non-disk \
@@ -577,7 +585,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     }
     Ok(if out.stop == cvt_opt::StopReason::Cancelled {
         ExitCode::from(130)
-    } else if dual.problems.is_empty() {
+    } else if dual.problems.is_empty() && !dual.triangles.is_empty() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(3)

@@ -636,3 +636,22 @@ fn ctrl_c_stops_the_run_writes_the_sites_so_far_and_exits_130() {
     assert_eq!(r["output"]["genus"], 1);
     assert!(out.exists());
 }
+
+#[test]
+fn a_dual_without_triangles_is_not_a_success() {
+    // Two sites on a square: two cells, no branch point, so no dual triangle.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("two.obj");
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        fixture_path("flat_grid.obj").to_str().unwrap(),
+        "--sites",
+        "2",
+        "--max-iter",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 3, "{stderr}");
+    assert!(stderr.contains("no triangles"), "{stderr}");
+}
