@@ -68,7 +68,12 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
         "--iso {}: at most 1000 iso-lines",
         args.iso
     );
-    let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
+    let crate::input::Valid {
+        soup,
+        mesh,
+        geometry,
+        unit,
+    } = load_valid(&args.mesh, args.repair)?;
     let sources = args
         .sources
         .iter()
@@ -89,8 +94,15 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
     let field = solver.solve(&sources, &options)?;
     let answers: Vec<_> = at
         .iter()
-        .map(|p| field.query(&mesh, &geometry, p))
+        .map(|p| {
+            field.query(&mesh, &geometry, p).map(|mut q| {
+                q.distance *= unit;
+                q
+            })
+        })
         .collect();
+    // Distances in the file's units (`unit` is 1 but for extreme scales).
+    let distances: Vec<f64> = field.distances().iter().map(|d| d * unit).collect();
     let time_s = start.elapsed().as_secs_f64();
 
     if let Some(out) = &args.out {
@@ -101,7 +113,7 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
         if is_ply {
             let attributes = Attributes {
                 vertex_values: vec![
-                    ("distance".into(), Values::F64(field.distances().to_vec())),
+                    ("distance".into(), Values::F64(distances.clone())),
                     (
                         "source".into(),
                         Values::I32(mesh.vertices().map(|v| source_of(v) as i32).collect()),
@@ -114,7 +126,7 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
             write_atomic(out, |w: &mut dyn Write| {
                 writeln!(w, "vertex,distance,source")?;
                 for v in mesh.vertices() {
-                    let d = field.distance(v);
+                    let d = distances[v.idx()];
                     if d.is_finite() {
                         writeln!(w, "{},{},{}", v.0, d, source_of(v))?;
                     } else {
@@ -129,12 +141,10 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
 
     if let Some(p) = &args.preview {
         let positions = soup.positions();
-        let mut scene =
-            crate::render::scalar_scene(&positions, mesh.triangles(), field.distances());
+        let mut scene = crate::render::scalar_scene(&positions, mesh.triangles(), &distances);
         scene.scalar_range = Some((
             0.0,
-            field
-                .distances()
+            distances
                 .iter()
                 .copied()
                 .filter(|d| d.is_finite())
@@ -153,8 +163,7 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
         crate::render::preview(p, &scene, &view)?;
     }
 
-    let max_distance = field
-        .distances()
+    let max_distance = distances
         .iter()
         .copied()
         .filter(|d| d.is_finite())
@@ -171,7 +180,7 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
             "vertices": mesh.n_vertices(),
             "sources": sources.len(),
             "max_distance": max_distance,
-            "unreached_vertices": field.distances().iter().filter(|d| !d.is_finite()).count(),
+            "unreached_vertices": distances.iter().filter(|d| !d.is_finite()).count(),
             "time_s": time_s,
             "windows": field.stats.windows_created,
             "at": at_json,
@@ -179,17 +188,32 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!(
-            "{} vertices, {} sources, max distance {max_distance}, {:.3} s",
+            "{} vertices, {} sources, max distance {}, {:.3} s",
             mesh.n_vertices(),
             sources.len(),
+            readable(max_distance),
             time_s
         );
         for (spec, a) in args.at.iter().zip(&answers) {
             match a {
-                Some(q) => println!("at {spec}: distance {} (source {})", q.distance, q.source),
+                Some(q) => println!(
+                    "at {spec}: distance {} (source {})",
+                    readable(q.distance),
+                    q.source
+                ),
                 None => println!("at {spec}: unreached"),
             }
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A number as Rust prints it (shortest round-trip), in scientific notation outside
+/// 1e-4 ≤ |x| < 1e9 so that extreme scales stay readable.
+fn readable(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
 }

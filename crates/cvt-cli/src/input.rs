@@ -90,15 +90,80 @@ pub fn load(path: &Path, with_repair: bool) -> Loaded {
     }
 }
 
+/// Bounding-box diagonals outside `[2^-NORMAL_SCALE, 2^NORMAL_SCALE]` (about 1e-18 to 1e18)
+/// are computed on a copy of the mesh scaled by a power of two ([`load_valid`]).
+const NORMAL_SCALE: i32 = 60;
+
+/// A valid mesh for the commands that compute on it: the soup as read (positions in the
+/// file's units), the mesh, and its geometry in units of `unit` (see [`load_valid`]).
+pub struct Valid {
+    /// The soup as read (after repair when asked for).
+    pub soup: TriangleSoup,
+    /// The half-edge mesh.
+    pub mesh: Mesh,
+    /// The intrinsic geometry, lengths in units of `unit`.
+    pub geometry: IntrinsicGeometry,
+    /// The file's length of one geometry length unit: a computed length times `unit` (an
+    /// area times `unit²`) is in the file's units. 1 for every mesh of ordinary size.
+    pub unit: f64,
+}
+
 /// Loads a mesh that must be valid, for the commands that compute on it.
-pub fn load_valid(
-    path: &Path,
-    with_repair: bool,
-) -> anyhow::Result<(TriangleSoup, Mesh, IntrinsicGeometry)> {
+///
+/// The metric is scale-free, but a product of four lengths (an area by Heron's formula,
+/// a CVT energy) overflows or underflows a double for edges beyond about 1e±75. So a mesh
+/// whose bounding-box diagonal lies outside `[2^-60, 2^60]` gets its geometry from a copy
+/// scaled by the power of two that brings the diagonal into `[1, 2)`: exact (only the
+/// exponents move), so every result is the unit-scale one, and `unit` scales lengths back.
+pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
     let loaded = load(path, with_repair);
     let lines = loaded.error_lines();
     match (loaded.soup, loaded.mesh) {
-        (Some(soup), Some((mesh, geometry))) => Ok((soup, mesh, geometry)),
+        (Some(soup), Some((mesh, geometry))) => {
+            let positions = soup.positions();
+            let (lo, hi) = positions.iter().fold(
+                (
+                    glam::DVec3::splat(f64::INFINITY),
+                    glam::DVec3::splat(f64::NEG_INFINITY),
+                ),
+                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+            );
+            // The diagonal without overflow: the largest extent times the norm of the
+            // extents divided by it.
+            let extent = hi - lo;
+            let m = extent.max_element();
+            let diagonal = if m > 0.0 && m.is_finite() {
+                m * (extent / m).length()
+            } else {
+                m
+            };
+            let exponent = if diagonal > 0.0 && diagonal.is_finite() {
+                diagonal.log2().floor() as i32
+            } else {
+                0
+            };
+            if exponent.abs() <= NORMAL_SCALE {
+                return Ok(Valid {
+                    soup,
+                    mesh,
+                    geometry,
+                    unit: 1.0,
+                });
+            }
+            let down = 2f64.powi(-exponent);
+            let scaled: Vec<[f64; 3]> = positions.iter().map(|p| (*p * down).to_array()).collect();
+            let (mesh, geometry) = TriangleSoup::from_positions(&scaled, soup.faces.clone())
+                .to_mesh()
+                .map_err(|e| {
+                    anyhow::anyhow!("{}: scaled by 2^{}: {e}", path.display(), -exponent)
+                })?;
+            Ok(Valid {
+                soup,
+                mesh,
+                geometry,
+                unit: 2f64.powi(exponent),
+            })
+        }
         _ => anyhow::bail!(
             "{}: not a valid manifold triangle mesh:\n  {}\n(`icvt info {}` lists every problem; \
              `--repair` applies an explicit repair)",

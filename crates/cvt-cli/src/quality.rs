@@ -22,7 +22,7 @@ pub struct QualityArgs {
 
 /// Runs `icvt quality`.
 pub fn run(args: &QualityArgs) -> anyhow::Result<ExitCode> {
-    let (soup, _mesh, _geometry) = load_valid(&args.mesh, args.repair)?;
+    let soup = load_valid(&args.mesh, args.repair)?.soup;
     let positions: Vec<[f64; 3]> = soup.positions().iter().map(|p| p.to_array()).collect();
     let q = mesh_quality(&positions, &soup.faces);
     if args.json {

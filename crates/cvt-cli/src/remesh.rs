@@ -145,14 +145,17 @@ pub struct RemeshArgs {
     pub repair: bool,
 }
 
-/// The site count of `--edge-length L` on a mesh of area `area`: the area over the area
-/// per vertex of an equilateral triangulation with edge `L` (`√3/2 · L²`), rounded.
-fn sites_for_edge_length(l: f64, area: f64) -> anyhow::Result<usize> {
+/// The site count of `--edge-length L` (in the file's units) on a mesh of area `area` (in
+/// units of `unit`, see [`crate::input::Valid`]): the area over the area per vertex of an
+/// equilateral triangulation with edge `L` (`√3/2 · L²`), rounded.
+fn sites_for_edge_length(l: f64, unit: f64, area: f64) -> anyhow::Result<usize> {
     anyhow::ensure!(
         l.is_finite() && l > 0.0,
         "--edge-length {l}: must be a finite length > 0"
     );
-    let n = (2.0 * area / (3f64.sqrt() * l * l)).round();
+    let lu = l / unit;
+    let n = (2.0 * area / (3f64.sqrt() * lu * lu)).round();
+    let area = area * unit * unit;
     anyhow::ensure!(
         n >= 2.0,
         "--edge-length {l}: gives {n} sites on a mesh of area {area:.6e}; at least 2 are \
@@ -279,7 +282,12 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     if let Some(p) = &args.plot {
         crate::plot::plot_format(p)?;
     }
-    let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
+    let crate::input::Valid {
+        soup,
+        mesh,
+        geometry,
+        unit,
+    } = load_valid(&args.mesh, args.repair)?;
     anyhow::ensure!(
         args.max_iter <= 100_000,
         "--max-iter {} (at most 100000)",
@@ -304,7 +312,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     }
     let sites_spec = match (&args.sites, args.edge_length) {
         (Some(s), _) => s.clone(),
-        (None, Some(l)) => sites_for_edge_length(l, geometry.total_area())?.to_string(),
+        (None, Some(l)) => sites_for_edge_length(l, unit, geometry.total_area())?.to_string(),
         (None, None) => anyhow::bail!("give --sites N|FILE or --edge-length L"),
     };
     let sites = match SitesArg::parse(&sites_spec)? {

@@ -281,7 +281,12 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
     if let Some(p) = &args.preview {
         crate::render::check_png(p, "--preview")?;
     }
-    let (soup, mesh, geometry) = load_valid(&args.mesh, args.repair)?;
+    let crate::input::Valid {
+        soup,
+        mesh,
+        geometry,
+        unit,
+    } = load_valid(&args.mesh, args.repair)?;
     let sites = parse_sites_arg(&args.sites, &mesh, &geometry, args.seed)?;
 
     let start = std::time::Instant::now();
@@ -319,7 +324,9 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
         crate::render::preview(p, &diagram_scene(&mesh, &positions, &diagram), &view)?;
     }
 
-    let areas: Vec<f64> = diagram.cells.iter().map(|c| c.area).collect();
+    // Areas in the file's units (`unit` is 1 but for extreme scales).
+    let areas: Vec<f64> = diagram.cells.iter().map(|c| c.area * unit * unit).collect();
+    let mesh_area = geometry.total_area() * unit * unit;
     let area_min = areas.iter().copied().fold(f64::INFINITY, f64::min);
     let area_max = areas.iter().copied().fold(0.0, f64::max);
     let area_sum: f64 = areas.iter().sum();
@@ -358,7 +365,7 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
                 "area_min": area_min,
                 "area_max": area_max,
                 "area_sum": area_sum,
-                "mesh_area": geometry.total_area(),
+                "mesh_area": mesh_area,
             },
             "stats": {
                 "mixed_faces": diagram.stats.mixed_faces,
@@ -386,7 +393,7 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
         println!(
             "cells       area min {area_min:.6e}, max {area_max:.6e}, sum {area_sum:.6e} \
              (mesh {:.6e})",
-            geometry.total_area()
+            mesh_area
         );
         if !empty.is_empty() {
             println!("empty cells {} ({})", empty.len(), list(&empty));

@@ -58,4 +58,15 @@ pub enum Error {
     /// The diagram failed.
     #[error("Voronoi diagram: {0}")]
     Diagram(#[from] gvd::Error),
+    /// The energy of the start is not a finite number: its fourth powers of lengths
+    /// overflow or underflow (edges beyond about 1e±75). The metric is scale-free: scale
+    /// the mesh by a power of two first (exact), as `icvt` does.
+    #[error(
+        "the CVT energy is {energy} at this mesh's scale (lengths^4 overflow or underflow); \
+         scale the mesh by a power of two first"
+    )]
+    EnergyOverflow {
+        /// The energy found.
+        energy: f64,
+    },
 }

@@ -219,20 +219,51 @@ pub(crate) fn has_repeated_index(face: &[u32; 3]) -> bool {
     face[0] == face[1] || face[1] == face[2] || face[0] == face[2]
 }
 
+/// The power of two `2^e` nearest below `m`'s binade and its inverse, for scaling lengths
+/// exactly (multiplying by a power of two only moves the exponent): `(2^-e, 2^e)` with
+/// `2^e <= m < 2^(e+1)`. `(1, 1)` when `m` is zero, subnormal, not finite, or so large or
+/// small that the factors would not be normal numbers.
+fn pow2_scale(m: f64) -> (f64, f64) {
+    if !(m.is_normal() && m > 0.0) {
+        return (1.0, 1.0);
+    }
+    let e = ((m.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+    if !(-1022..=1022).contains(&e) {
+        return (1.0, 1.0);
+    }
+    let pow = |k: i64| f64::from_bits(((k + 1023) as u64) << 52);
+    (pow(-e), pow(e))
+}
+
 /// Area of a triangle from its side lengths (Kahan's stable Heron formula). Returns 0 for
 /// lengths that violate the triangle inequality.
+///
+/// The lengths are first scaled by the power of two of the largest (exact), so that the
+/// product of four lengths neither overflows nor underflows: the area is the same, to the
+/// bit, as that of the triangle scaled by any power of two, scaled back, for every triangle
+/// whose lengths and area are normal doubles (edges of 1e-150 or 1e150 included).
 pub fn triangle_area(a: f64, b: f64, c: f64) -> f64 {
     let mut s = [a, b, c];
     s.sort_by(|x, y| y.total_cmp(x));
-    let [a, b, c] = s;
+    let (down, up) = pow2_scale(s[0]);
+    let [a, b, c] = s.map(|x| x * down);
     let p = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
-    if p > 0.0 { 0.25 * p.sqrt() } else { 0.0 }
+    if p > 0.0 {
+        0.25 * p.sqrt() * up * up
+    } else {
+        0.0
+    }
 }
 
 /// The angle between sides `b` and `c` of a triangle, opposite side `a` (Kahan's stable
 /// formula, accurate for needle-like triangles). Lengths violating the triangle inequality
 /// give 0 or π.
+///
+/// Scale-free to the bit under power-of-two scaling: the lengths are scaled by the power of
+/// two of the largest first (exact), so that no product overflows or underflows.
 pub fn corner_angle(a: f64, b: f64, c: f64) -> f64 {
+    let (down, _) = pow2_scale(a.max(b).max(c));
+    let (a, b, c) = (a * down, b * down, c * down);
     // Kahan: with b >= c, mu = c - (b - a) if a >= c, else a - (b - c).
     let (b, c) = if b >= c { (b, c) } else { (c, b) };
     let mu = if a >= c {
@@ -283,5 +314,34 @@ mod tests {
         assert_eq!(triangle_area(1.0, 2.0, 3.0), 0.0);
         assert_eq!(triangle_area(3.0, 4.0, 5.0), 6.0);
         assert_eq!(triangle_area(1.0, 1.0, 3.0), 0.0);
+    }
+
+    #[test]
+    fn areas_and_angles_are_bit_identical_under_power_of_two_scaling_at_any_scale() {
+        // A needle, a right triangle and a near-equilateral one.
+        for [a, b, c] in [[1.0, 1.0, 1e-7], [3.0, 4.0, 5.0], [1.0, 1.1, 0.95]] {
+            let area = triangle_area(a, b, c);
+            let angle = corner_angle(a, b, c);
+            assert!(area > 0.0 && angle > 0.0);
+            for k in (-450..=450).step_by(15) {
+                let s = 2f64.powi(k);
+                // Wherever the scaled area is a normal double, it is the unit one scaled.
+                let expected = area * s * s;
+                if expected.is_normal() {
+                    assert_eq!(
+                        triangle_area(a * s, b * s, c * s),
+                        expected,
+                        "area at 2^{k}"
+                    );
+                }
+                assert_eq!(corner_angle(a * s, b * s, c * s), angle, "angle at 2^{k}");
+            }
+            // Powers of ten far from 1: within rounding of the unit answer.
+            for s in [1e150, 1e-150, 1e100, 1e-100] {
+                let r = triangle_area(a * s, b * s, c * s) / (s * s) / area;
+                assert!((r - 1.0).abs() < 1e-9, "area at {s:e}: ratio {r}");
+                assert!((corner_angle(a * s, b * s, c * s) / angle - 1.0).abs() < 1e-9);
+            }
+        }
     }
 }

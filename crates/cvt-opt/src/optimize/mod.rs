@@ -243,6 +243,10 @@ pub fn optimize_observed(
     let mut solver = GeodesicSolver::new(mesh, geometry);
     let sites = start.to_vec();
     let ev = ctx.evaluate(&mut solver, &sites)?;
+    if !(ev.energy.is_finite() && ev.energy > 0.0) && ev.diagram.pieces.iter().any(|p| p.area > 0.0)
+    {
+        return Err(Error::EnergyOverflow { energy: ev.energy });
+    }
     let evaluations = 1;
     let iterations = vec![ctx.record(&ev, 0.0, evaluations, ev.time)];
     progress(&iterations[0], &sites, &ev);

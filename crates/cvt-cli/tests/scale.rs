@@ -1,0 +1,160 @@
+//! Extreme but finite scales: a mesh multiplied by 1e±100 or 1e±150 gives the unit-scale
+//! answer, scaled — never a silently wrong one (geodesic distances, Voronoi areas, remesh
+//! quality and topology).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+mod common;
+use common::icvt;
+use test_support::fixture_path;
+
+/// The torus fixture with every coordinate multiplied by `s`, written into `dir`.
+fn scaled_torus(dir: &Path, s: f64) -> PathBuf {
+    let text = std::fs::read_to_string(fixture_path("torus.obj")).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        match line.strip_prefix("v ") {
+            Some(rest) => {
+                let x: Vec<f64> = rest
+                    .split_whitespace()
+                    .map(|t| t.parse::<f64>().unwrap() * s)
+                    .collect();
+                out += &format!("v {:e} {:e} {:e}\n", x[0], x[1], x[2]);
+            }
+            None => {
+                out += line;
+                out.push('\n');
+            }
+        }
+    }
+    let p = dir.join(format!("torus_{}.obj", s.to_bits()));
+    std::fs::write(&p, out).unwrap();
+    p
+}
+
+fn json(args: &[&str]) -> Value {
+    let (code, stdout, stderr) = icvt(args);
+    assert_eq!(code, 0, "{args:?}: {stderr}");
+    serde_json::from_str(&stdout).unwrap()
+}
+
+fn report(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn geodesics_at_1e100_and_1e_minus150_are_the_unit_answer_scaled() {
+    let dir = tempfile::tempdir().unwrap();
+    let geodesic = |mesh: &Path| {
+        json(&[
+            "geodesic",
+            mesh.to_str().unwrap(),
+            "--source",
+            "v:0",
+            "--source",
+            "f:100:0.2,0.3,0.5",
+            "--at",
+            "f:333:0.6,0.2,0.2",
+            "--json",
+        ])
+    };
+    let unit = geodesic(&scaled_torus(dir.path(), 1.0));
+    for s in [1e100, 1e-100, 1e150, 1e-150] {
+        let r = geodesic(&scaled_torus(dir.path(), s));
+        assert_eq!(r["unreached_vertices"], 0, "scale {s:e}");
+        let (a, b) = (
+            r["max_distance"].as_f64().unwrap() / s,
+            unit["max_distance"].as_f64().unwrap(),
+        );
+        assert!(
+            (a / b - 1.0).abs() < 1e-9,
+            "scale {s:e}: max distance {a} vs {b}"
+        );
+        let (a, b) = (
+            r["at"][0]["distance"].as_f64().unwrap() / s,
+            unit["at"][0]["distance"].as_f64().unwrap(),
+        );
+        assert!((a / b - 1.0).abs() < 1e-9, "scale {s:e}: at {a} vs {b}");
+        assert_eq!(r["at"][0]["source"], unit["at"][0]["source"]);
+    }
+}
+
+#[test]
+fn remesh_and_voronoi_at_extreme_scales_match_the_unit_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let remesh = |mesh: &Path, tag: &str| {
+        let out = dir.path().join(format!("{tag}.obj"));
+        let rep = dir.path().join(format!("{tag}.json"));
+        let (code, _, stderr) = icvt(&[
+            "remesh",
+            mesh.to_str().unwrap(),
+            "--sites",
+            "120",
+            "--max-iter",
+            "10",
+            "--out",
+            out.to_str().unwrap(),
+            "--report",
+            rep.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{tag}: {stderr}");
+        report(&rep)
+    };
+    let unit = remesh(&scaled_torus(dir.path(), 1.0), "unit");
+    // Power-of-two scales are exact: the same run to the bit.
+    for (s, tag) in [(2f64.powi(332), "big2"), (2f64.powi(-332), "small2")] {
+        let r = remesh(&scaled_torus(dir.path(), s), tag);
+        assert_eq!(r["energy"], unit["energy"], "{tag}");
+        assert_eq!(r["quality"]["q_avg"], unit["quality"]["q_avg"], "{tag}");
+        assert_eq!(r["output"]["faces"], unit["output"]["faces"], "{tag}");
+    }
+    // Powers of ten round every coordinate (1e-16 relative), and ten iterations amplify
+    // that: the same topology and iteration count, the quality within 1e-3.
+    for (s, tag) in [(1e100, "big"), (1e-100, "small")] {
+        let r = remesh(&scaled_torus(dir.path(), s), tag);
+        assert_eq!(r["output"]["faces"], unit["output"]["faces"], "{tag}");
+        assert_eq!(r["output"]["genus"], 1, "{tag}");
+        assert_eq!(r["output"]["manifold"], true, "{tag}");
+        assert_eq!(r["iterations"], unit["iterations"], "{tag}");
+        let (q, q0) = (
+            r["quality"]["q_avg"].as_f64().unwrap(),
+            unit["quality"]["q_avg"].as_f64().unwrap(),
+        );
+        assert!((q - q0).abs() < 1e-3, "{tag}: Q_avg {q} vs {q0}");
+        let (e, e0) = (
+            r["energy"]
+                .as_array()
+                .unwrap()
+                .last()
+                .unwrap()
+                .as_f64()
+                .unwrap(),
+            unit["energy"]
+                .as_array()
+                .unwrap()
+                .last()
+                .unwrap()
+                .as_f64()
+                .unwrap(),
+        );
+        assert!((e / e0 - 1.0).abs() < 1e-3, "{tag}: energy {e} vs {e0}");
+    }
+    let voronoi = |mesh: &Path, tag: &str| {
+        let out = dir.path().join(format!("{tag}_cells.ply"));
+        json(&[
+            "voronoi",
+            mesh.to_str().unwrap(),
+            "--sites",
+            "50",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ])
+    };
+    let v0 = voronoi(&scaled_torus(dir.path(), 1.0), "unit");
+    let v = voronoi(&scaled_torus(dir.path(), 1e100), "big");
+    let area = |r: &Value| r["cells"]["area_sum"].as_f64().unwrap();
+    assert!((area(&v) / 1e200 / area(&v0) - 1.0).abs() < 1e-9);
+}
