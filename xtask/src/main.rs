@@ -10,6 +10,7 @@ mod crosscheck;
 mod fixtures;
 mod gallery;
 mod meshes;
+mod tidy;
 
 const HELP: &str = "\
 cargo xtask <command> [options]
@@ -48,6 +49,12 @@ Commands:
       input genus. Exits non-zero when a check fails; without DIR, runs the fixture-only
       checks. --quick: small meshes only. --only GROUP (repeatable): geodesic, cell areas,
       flat Voronoi, quadrature, genus.
+  tidy
+      Check that the docs are true to the code (reads files, builds nothing): every crate,
+      subcommand and bench named in docs/ARCHITECTURE.md (and subcommands in the README),
+      every `icvt` subcommand and flag the README names declared, every `Error::Variant`
+      ARCHITECTURE.md names declared, every workspace dependency used, no absolute path of
+      one machine in a tracked text file. Exits non-zero listing each drift.
   help, --help, -h
       Print this text.
 ";
@@ -74,6 +81,18 @@ fn run(args: &[String]) -> Result<()> {
         Some("bench") => bench_cmd(&args[1..]),
         Some("meshes") => meshes_cmd(&args[1..]),
         Some("crosscheck") => crosscheck::cmd(&args[1..], HELP),
+        Some("tidy") => match args.get(1).map(String::as_str) {
+            None => tidy::run(
+                fixtures::default_dir()
+                    .parent()
+                    .expect("the fixtures folder lies in the workspace root"),
+            ),
+            Some("--help" | "-h") => {
+                print!("{HELP}");
+                Ok(())
+            }
+            Some(other) => bail!("unknown option `{other}` for `tidy`\n\n{HELP}"),
+        },
         Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
     }
 }
