@@ -98,6 +98,9 @@ pub fn run(options: &BenchOptions) -> Result<()> {
                 &n.to_string(),
                 "--max-iter",
                 &options.iters.to_string(),
+                // Exactly N iterations, like the peers' fixed counts.
+                "--plateau",
+                "0",
                 "--out",
                 &out.display().to_string(),
                 "--report",
