@@ -68,12 +68,7 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
         "--iso {}: at most 1000 iso-lines",
         args.iso
     );
-    let crate::input::Valid {
-        soup,
-        mesh,
-        geometry,
-        unit,
-    } = load_valid(&args.mesh, args.repair)?;
+    let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
     let sources = args
         .sources
         .iter()

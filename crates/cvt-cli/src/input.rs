@@ -108,6 +108,13 @@ pub struct Valid {
     pub unit: f64,
 }
 
+impl Valid {
+    /// `(soup, mesh, geometry, unit)`.
+    pub fn into_parts(self) -> (TriangleSoup, Mesh, IntrinsicGeometry, f64) {
+        (self.soup, self.mesh, self.geometry, self.unit)
+    }
+}
+
 /// Loads a mesh that must be valid, for the commands that compute on it.
 ///
 /// The metric is scale-free, but a product of four lengths (an area by Heron's formula,

@@ -282,12 +282,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     if let Some(p) = &args.plot {
         crate::plot::plot_format(p)?;
     }
-    let crate::input::Valid {
-        soup,
-        mesh,
-        geometry,
-        unit,
-    } = load_valid(&args.mesh, args.repair)?;
+    let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
     anyhow::ensure!(
         args.max_iter <= 100_000,
         "--max-iter {} (at most 100000)",

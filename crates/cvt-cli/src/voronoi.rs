@@ -281,12 +281,7 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
     if let Some(p) = &args.preview {
         crate::render::check_png(p, "--preview")?;
     }
-    let crate::input::Valid {
-        soup,
-        mesh,
-        geometry,
-        unit,
-    } = load_valid(&args.mesh, args.repair)?;
+    let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
     let sites = parse_sites_arg(&args.sites, &mesh, &geometry, args.seed)?;
 
     let start = std::time::Instant::now();
