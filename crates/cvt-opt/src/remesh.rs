@@ -196,15 +196,7 @@ impl<'a> Remesher<'a> {
             }
             let last = &runs[runs.len() - 1].outcome;
             let bad = closed_ball_offenders(&last.last.diagram);
-            let interrupted = self
-                .options
-                .time_budget
-                .is_some_and(|b| started.elapsed() >= b)
-                || self
-                    .options
-                    .cancel
-                    .as_ref()
-                    .is_some_and(|c| c.is_cancelled());
+            let interrupted = self.options.interruption(started).is_some();
             if round == self.fix_rounds || bad.is_empty() || interrupted {
                 return Ok(Remesh {
                     runs,

@@ -78,6 +78,21 @@ pub struct Options {
     pub diagram: gvd::Options,
 }
 
+impl Options {
+    /// Why work that began at `started` must not start another step: the token was
+    /// triggered ([`StopReason::Cancelled`]) or the time budget ran out
+    /// ([`StopReason::TimeBudget`]).
+    pub(crate) fn interruption(&self, started: std::time::Instant) -> Option<StopReason> {
+        if self.cancel.as_ref().is_some_and(Cancel::is_cancelled) {
+            Some(StopReason::Cancelled)
+        } else if self.time_budget.is_some_and(|b| started.elapsed() >= b) {
+            Some(StopReason::TimeBudget)
+        } else {
+            None
+        }
+    }
+}
+
 impl Default for Options {
     fn default() -> Self {
         Options {
@@ -331,25 +346,9 @@ struct Context<'a> {
 }
 
 impl<'a> Context<'a> {
-    /// Why the run must stop before its next iteration: the time budget ran out or the
-    /// token was triggered.
+    /// Why the run must stop before its next iteration ([`Options::interruption`]).
     fn interrupted(&self) -> Option<StopReason> {
-        if self
-            .options
-            .cancel
-            .as_ref()
-            .is_some_and(Cancel::is_cancelled)
-        {
-            Some(StopReason::Cancelled)
-        } else if self
-            .options
-            .time_budget
-            .is_some_and(|b| self.started.elapsed() >= b)
-        {
-            Some(StopReason::TimeBudget)
-        } else {
-            None
-        }
+        self.options.interruption(self.started)
     }
 
     /// One evaluation (propagation, diagram, integrals) at `sites`.
