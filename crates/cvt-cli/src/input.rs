@@ -125,30 +125,10 @@ impl Valid {
 pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
     let loaded = load(path, with_repair);
     let lines = loaded.error_lines();
+    let bbox = loaded.inspection.bbox.clone();
     match (loaded.soup, loaded.mesh) {
         (Some(soup), Some((mesh, geometry))) => {
-            let positions = soup.positions();
-            let (lo, hi) = positions.iter().fold(
-                (
-                    glam::DVec3::splat(f64::INFINITY),
-                    glam::DVec3::splat(f64::NEG_INFINITY),
-                ),
-                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-            );
-            // The diagonal without overflow: the largest extent times the norm of the
-            // extents divided by it.
-            let extent = hi - lo;
-            let m = extent.max_element();
-            let diagonal = if m > 0.0 && m.is_finite() {
-                m * (extent / m).length()
-            } else {
-                m
-            };
-            let exponent = if diagonal > 0.0 && diagonal.is_finite() {
-                diagonal.log2().floor() as i32
-            } else {
-                0
-            };
+            let exponent = bbox.map_or(0, |(lo, hi)| diagonal_exponent(&lo, &hi));
             if exponent.abs() <= NORMAL_SCALE {
                 return Ok(Valid {
                     soup,
@@ -157,13 +137,15 @@ pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
                     unit: 1.0,
                 });
             }
+            // Every coordinate (the geometry uses all `dim` of them) times 2^-exponent.
             let down = 2f64.powi(-exponent);
-            let scaled: Vec<[f64; 3]> = positions.iter().map(|p| (*p * down).to_array()).collect();
-            let (mesh, geometry) = TriangleSoup::from_positions(&scaled, soup.faces.clone())
-                .to_mesh()
-                .map_err(|e| {
-                    anyhow::anyhow!("{}: scaled by 2^{}: {e}", path.display(), -exponent)
-                })?;
+            let scaled = TriangleSoup {
+                coords: soup.coords.iter().map(|x| x * down).collect(),
+                ..soup.clone()
+            };
+            let (mesh, geometry) = scaled.to_mesh().map_err(|e| {
+                anyhow::anyhow!("{}: scaled by 2^{}: {e}", path.display(), -exponent)
+            })?;
             Ok(Valid {
                 soup,
                 mesh,
@@ -178,6 +160,23 @@ pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
             lines.join("\n  "),
             path.display()
         ),
+    }
+}
+
+/// `⌊log2⌋` of the diagonal of the box from `lo` to `hi` (any number of coordinates),
+/// computed without overflow (the largest extent times the norm of the extents divided by
+/// it); 0 for an empty, flat-to-a-point or non-finite box.
+fn diagonal_exponent(lo: &[f64], hi: &[f64]) -> i32 {
+    let extent: Vec<f64> = hi.iter().zip(lo).map(|(h, l)| h - l).collect();
+    let m = extent.iter().copied().fold(0.0, f64::max);
+    if !(m > 0.0 && m.is_finite()) {
+        return 0;
+    }
+    let diagonal = m * extent.iter().map(|e| (e / m) * (e / m)).sum::<f64>().sqrt();
+    if diagonal.is_finite() {
+        diagonal.log2().floor() as i32
+    } else {
+        0
     }
 }
 
