@@ -381,51 +381,48 @@ fn machine_path_markers() -> Vec<String> {
 }
 
 /// The workspace's text files worth checking: sources, manifests, docs and scripts,
-/// skipping `target/` and hidden folders.
+/// skipping `target/` and hidden folders (`.ci` aside).
 fn text_files(root: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            let name = e.file_name().to_string_lossy().into_owned();
-            if p.is_dir() {
-                if !(name.starts_with('.') && name != ".ci") && name != "target" {
-                    stack.push(p);
-                }
-            } else if ["rs", "md", "toml", "sh"]
-                .iter()
-                .any(|x| name.ends_with(&format!(".{x}")))
-                || name == "run"
-            {
-                out.push(p);
-            }
-        }
-    }
-    out.sort();
-    out
+    walk(
+        root,
+        |dir| dir == "target" || dir.starts_with('.') && dir != ".ci",
+        |file| {
+            file == "run"
+                || ["rs", "md", "toml", "sh"]
+                    .iter()
+                    .any(|x| file.ends_with(&format!(".{x}")))
+        },
+    )
 }
 
 /// Files under `dir` (recursively) whose name ends in `.ext`.
 fn files_with(dir: PathBuf, ext: &str) -> Vec<PathBuf> {
+    let suffix = format!(".{ext}");
+    walk(&dir, |_| false, |file| file.ends_with(&suffix))
+}
+
+/// The files below `dir` whose name `keep` accepts, not descending into folders whose
+/// name `skip` accepts; sorted.
+fn walk(dir: &Path, skip: impl Fn(&str) -> bool, keep: impl Fn(&str) -> bool) -> Vec<PathBuf> {
     let mut out = Vec::new();
-    let mut stack = vec![dir];
+    let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
         let Ok(entries) = std::fs::read_dir(&d) else {
             continue;
         };
         for e in entries.flatten() {
             let p = e.path();
+            let name = e.file_name().to_string_lossy().into_owned();
             if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == ext) {
+                if !skip(&name) {
+                    stack.push(p);
+                }
+            } else if keep(&name) {
                 out.push(p);
             }
         }
     }
+    out.sort();
     out
 }
 
