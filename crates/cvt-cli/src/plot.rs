@@ -338,6 +338,7 @@ mod tests {
             displacement: 0.0,
             evaluations,
             time_s: cvt_opt::StageTimes::default(),
+            coarse: false,
         }
     }
 

@@ -92,6 +92,13 @@ pub struct RemeshArgs {
     /// 5 iterations, whichever of this and --tol comes first; 0 turns the test off.
     #[arg(long, value_name = "EPS", default_value_t = cvt_opt::DEFAULT_PLATEAU)]
     pub plateau: f64,
+    /// Chord tolerance of the first phase's diagrams, relative to the mean edge length:
+    /// the run iterates on these cheaper diagrams (the same exact distances, bisector
+    /// points and branch points; coarser polylines between them) until a stopping test is
+    /// met, then on exact ones (chord 1e-6) until one is met again; 0 for exact diagrams
+    /// throughout.
+    #[arg(long = "coarse-chord", value_name = "TOL", default_value_t = cvt_opt::DEFAULT_COARSE_CHORD)]
+    pub coarse_chord: f64,
     /// Wall-time budget of the optimisation in seconds: no iteration starts after it, and
     /// the sites so far are the result (stop_reason "time budget"); the iteration under
     /// way is finished.
@@ -262,6 +269,7 @@ fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
         "energy": its.iter().map(|i| i.energy).collect::<Vec<_>>(),
         "grad_norm": its.iter().map(|i| i.grad_norm).collect::<Vec<_>>(),
         "evaluations": its.iter().map(|i| i.evaluations).collect::<Vec<_>>(),
+        "coarse_iterations": its.iter().skip(1).filter(|i| i.coarse).count(),
         "time_s": {
             "total": total_s,
             "geodesic": sum.geodesic,
@@ -292,6 +300,11 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         args.plateau.is_finite() && args.plateau >= 0.0,
         "--plateau {}: must be finite and >= 0",
         args.plateau
+    );
+    anyhow::ensure!(
+        args.coarse_chord.is_finite() && args.coarse_chord >= 0.0,
+        "--coarse-chord {}: must be finite and >= 0",
+        args.coarse_chord
     );
     if let Some(t) = args.tol {
         anyhow::ensure!(
@@ -354,6 +367,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         max_iterations: args.max_iter,
         tolerance: args.tol,
         plateau: (args.plateau > 0.0).then_some(args.plateau),
+        coarse_chord: (args.coarse_chord > 0.0).then_some(args.coarse_chord),
         time_budget: args.time_budget.map(std::time::Duration::from_secs_f64),
         cancel: Some(ctrl_c_token()),
         density,
@@ -517,6 +531,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     obj.insert("sites".into(), json!(out.sites.len()));
     obj.insert("seed".into(), json!(args.seed));
     obj.insert("plateau".into(), json!(args.plateau));
+    obj.insert("coarse_chord".into(), json!(args.coarse_chord));
     obj.insert("edge_length".into(), json!(args.edge_length));
     obj.insert("time_budget_s".into(), json!(args.time_budget));
     obj.insert("sites_added".into(), json!(added));

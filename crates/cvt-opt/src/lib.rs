@@ -34,8 +34,8 @@ mod remesh;
 
 pub use energy::{CellMoments, Evaluation, StageTimes, evaluate};
 pub use optimize::{
-    Cancel, Center, DEFAULT_PLATEAU, Iteration, Method, Options, Outcome, PLATEAU_WINDOW,
-    StopReason, optimize, optimize_observed,
+    Cancel, Center, DEFAULT_COARSE_CHORD, DEFAULT_PLATEAU, Iteration, Method, Options, Outcome,
+    PLATEAU_WINDOW, StopReason, optimize, optimize_observed,
 };
 pub use remesh::{DEFAULT_FIX_ROUNDS, Remesh, Remesher, Run, Step, closed_ball_offenders};
 

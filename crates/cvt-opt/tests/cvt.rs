@@ -164,6 +164,7 @@ fn an_energy_plateau_or_a_spent_time_budget_ends_the_run_with_its_reason() {
             max_iterations: 200,
             tolerance: Some(0.0),
             plateau: Some(eps),
+            coarse_chord: None,
             ..Options::default()
         };
         let out = optimize(&mesh, &geom, &start, &options, |_| {}).unwrap();
@@ -211,6 +212,87 @@ fn an_energy_plateau_or_a_spent_time_budget_ends_the_run_with_its_reason() {
     for bad in [-1e-3, f64::NAN, f64::INFINITY] {
         let options = Options {
             plateau: Some(bad),
+            ..Options::default()
+        };
+        assert!(matches!(
+            optimize(&mesh, &geom, &start, &options, |_| {}),
+            Err(cvt_opt::Error::InvalidOption(_))
+        ));
+    }
+}
+
+#[test]
+fn a_coarse_first_phase_hands_over_to_exact_diagrams_and_ends_on_the_exact_energy() {
+    let (mesh, geom) = fixture("icosphere.obj");
+    let mut rng = SplitMix64::new(8);
+    let start: Vec<SurfacePoint> = (0..40).map(|_| rng.face_point(&mesh)).collect();
+    // The energy of a fresh exact evaluation at some sites.
+    let exact = |sites: &[SurfacePoint]| {
+        let mut solver = ich::GeodesicSolver::new(&mesh, &geom);
+        let diagram = gvd::Options::default();
+        cvt_opt::evaluate(&mesh, &geom, &mut solver, sites, None, &diagram)
+            .unwrap()
+            .energy
+    };
+    for method in [Method::Lloyd, Method::Lbfgs] {
+        let options = Options {
+            method,
+            max_iterations: 200,
+            tolerance: Some(0.0),
+            plateau: Some(1e-3),
+            coarse_chord: Some(1e-2),
+            ..Options::default()
+        };
+        let out = optimize(&mesh, &geom, &start, &options, |_| {}).unwrap();
+        assert_eq!(out.stop, StopReason::EnergyPlateau, "{method:?}");
+        let its = &out.iterations;
+        let k = its.len() - 1;
+        // Coarse iterations first, long enough for their own plateau, then exact ones to
+        // the end, long enough for the exact plateau.
+        let switch = its.iter().position(|i| !i.coarse).unwrap();
+        assert!(switch > PLATEAU_WINDOW, "{method:?}: switched at {switch}");
+        assert!(its[..switch].iter().all(|i| i.coarse));
+        assert!(its[switch..].iter().all(|i| !i.coarse));
+        assert!(k - switch >= PLATEAU_WINDOW, "{method:?}: {switch} of {k}");
+        // The last evaluation is an exact one, bit for bit.
+        assert_eq!(out.last.energy, exact(&out.sites), "{method:?}");
+        let recorded = its[k].energy * geom.total_area().powi(2);
+        assert!(
+            (recorded - out.last.energy).abs() <= 1e-14 * out.last.energy,
+            "{method:?}: the last record {recorded} is not the last evaluation {}",
+            out.last.energy
+        );
+        if method == Method::Lloyd {
+            // One evaluation per iteration, and one more for the switch.
+            assert_eq!(out.diagram_evaluations, its.len() + 1);
+        }
+    }
+    // A run capped in the first phase keeps its cap and still ends on an exact evaluation.
+    let capped = Options {
+        max_iterations: 3,
+        tolerance: Some(0.0),
+        plateau: None,
+        coarse_chord: Some(1e-2),
+        ..Options::default()
+    };
+    let out = optimize(&mesh, &geom, &start, &capped, |_| {}).unwrap();
+    assert_eq!(out.stop, StopReason::IterationCap);
+    assert_eq!(out.iterations.len(), 4);
+    assert!(out.iterations[..3].iter().all(|i| i.coarse));
+    assert!(!out.iterations[3].coarse);
+    assert_eq!(out.last.energy, exact(&out.sites));
+    // Without a coarse phase no iteration is coarse.
+    let single = Options {
+        coarse_chord: None,
+        ..capped.clone()
+    };
+    let out = optimize(&mesh, &geom, &start, &single, |_| {}).unwrap();
+    assert!(out.iterations.iter().all(|i| !i.coarse));
+    assert_eq!(out.diagram_evaluations, 4);
+    // A coarse chord that is not a finite tolerance > 0 is refused.
+    for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        let options = Options {
+            coarse_chord: Some(bad),
             ..Options::default()
         };
         assert!(matches!(

@@ -25,10 +25,11 @@ pub(super) fn run<'a>(
     let (mesh, geometry, options) = (ctx.mesh, ctx.geometry, ctx.options);
     let cell_size = ctx.cell_size;
     let tol = options.tolerance.unwrap_or(1e-4);
-    let g0 = state.ev.gradient_norm();
+    let g0 = state.first_gradient;
     let mut g: Vec<[f64; 2]> = state.ev.cells.iter().map(|c| c.gradient()).collect();
     let mut hist: VecDeque<Pair> = VecDeque::new();
-    for _ in 0..options.max_iterations {
+    // `iterations` holds the start: accepted iterations are one fewer.
+    while state.iterations.len() <= options.max_iterations {
         if !(g0 > 0.0) || norm2(&g) <= tol * g0 {
             return Ok(StopReason::Tolerance);
         }

@@ -16,7 +16,8 @@ pub(super) fn run<'a>(
 ) -> Result<StopReason, Error> {
     let (mesh, geometry) = (ctx.mesh, ctx.geometry);
     let tol = ctx.options.tolerance.unwrap_or(1e-4);
-    for _ in 0..ctx.options.max_iterations {
+    // `iterations` holds the start: accepted iterations are one fewer.
+    while state.iterations.len() <= ctx.options.max_iterations {
         let ev = &state.ev;
         let centers: Vec<[f64; 2]> = ev.cells.iter().map(|c| c.center()).collect();
         let mean = centers.iter().map(|c| c[0].hypot(c[1])).sum::<f64>()

@@ -74,8 +74,22 @@ pub struct Options {
     pub density: Option<Vec<f64>>,
     /// L-BFGS memory (stored pairs).
     pub memory: usize,
-    /// Diagram extraction settings.
+    /// Diagram extraction settings (the exact phase's, see [`Options::coarse_chord`]).
     pub diagram: gvd::Options,
+    /// Chord tolerance of the diagrams of the run's first phase, relative to the mean edge
+    /// length as [`gvd::Options::chord_tolerance`]. Those diagrams have the same exact
+    /// distances, bisector points on edges and branch points; only the polylines between
+    /// them are coarser, which makes them about half as costly. The run iterates on them
+    /// until a stopping test ([`Options::tolerance`], [`Options::plateau`], or a line-search
+    /// stall) is met, re-evaluates the sites with [`Options::diagram`] (one more
+    /// evaluation, whose record replaces the last iteration's, and the observer is called
+    /// again for it; [`Iteration::coarse`] is false from there on) and goes on until a
+    /// stopping test is met again, so that it always ends on the exact energy. When the run
+    /// ends in the first phase by the cap, the time budget or cancellation, the sites are
+    /// still re-evaluated, so [`Outcome::last`] and the last iteration are exact. `None`, or a value no larger than
+    /// the diagram's own, for a single phase. Default [`DEFAULT_COARSE_CHORD`]. Lloyd and
+    /// L-BFGS only; L-BFGS-B runs a single phase.
+    pub coarse_chord: Option<f64>,
 }
 
 impl Options {
@@ -106,6 +120,7 @@ impl Default for Options {
             density: None,
             memory: 7,
             diagram: gvd::Options::default(),
+            coarse_chord: Some(DEFAULT_COARSE_CHORD),
         }
     }
 }
@@ -117,6 +132,11 @@ pub const PLATEAU_WINDOW: usize = 5;
 /// (docs/BENCHMARKS.md, "Stopping"), where the dual's quality stops changing before the
 /// energy's decrease over five iterations falls below it.
 pub const DEFAULT_PLATEAU: f64 = 1e-4;
+
+/// The default [`Options::coarse_chord`]: measured on the spring, bunny, kitten and
+/// fertility (docs/BENCHMARKS.md, "Coarse first phase"), where it makes a whole run about
+/// 1.5× faster and ends at the same quality.
+pub const DEFAULT_COARSE_CHORD: f64 = 1e-3;
 
 /// Why [`optimize`] stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -196,6 +216,10 @@ pub struct Iteration {
     /// Seconds of propagation, diagram and integrals spent in this iteration (its
     /// line-search trials included).
     pub time_s: StageTimes,
+    /// Whether its diagram had the first phase's coarse polylines
+    /// ([`Options::coarse_chord`]); the energy of such an iteration is that of the coarse
+    /// diagram.
+    pub coarse: bool,
 }
 
 /// Result of [`optimize`].
@@ -247,6 +271,10 @@ pub fn optimize_observed(
 ) -> Result<Outcome, Error> {
     check(mesh, start, options)?;
     let area = geometry.total_area();
+    let two_phases = options.method != Method::LbfgsB
+        && options
+            .coarse_chord
+            .is_some_and(|c| c > options.diagram.chord_tolerance);
     let ctx = Context {
         started: std::time::Instant::now(),
         mesh,
@@ -254,6 +282,7 @@ pub fn optimize_observed(
         options,
         area,
         cell_size: (area / start.len() as f64).sqrt(),
+        coarse: std::sync::atomic::AtomicBool::new(two_phases),
     };
     let mut solver = GeodesicSolver::new(mesh, geometry);
     let sites = start.to_vec();
@@ -265,16 +294,58 @@ pub fn optimize_observed(
     let evaluations = 1;
     let iterations = vec![ctx.record(&ev, 0.0, evaluations, ev.time)];
     progress(&iterations[0], &sites, &ev);
+    let first_gradient = ev.gradient_norm();
     let mut state = State {
         solver,
         sites,
         ev,
         evaluations,
         iterations,
+        first_gradient,
+        phase_start: 0,
     };
-    let stop = match options.method {
-        Method::Lloyd => lloyd::run(&ctx, &mut state, &mut progress)?,
-        Method::Lbfgs => lbfgs::run(&ctx, &mut state, &mut progress)?,
+    let mut stop = run_method(&ctx, &mut state, &mut progress)?;
+    if ctx.is_coarse() {
+        // The switch to the exact diagrams: the same sites evaluated again, in place of
+        // the last iteration's coarse evaluation (an extra evaluation, not an iteration).
+        ctx.coarse
+            .store(false, std::sync::atomic::Ordering::Relaxed);
+        let ev = ctx.evaluate(&mut state.solver, &state.sites)?;
+        state.evaluations += 1;
+        let last = state.iterations.len() - 1;
+        let mut time = state.iterations[last].time_s;
+        time += ev.time;
+        let displacement = state.iterations[last].displacement;
+        state.ev = ev;
+        state.iterations[last] = ctx.record(&state.ev, displacement, state.evaluations, time);
+        progress(&state.iterations[last], &state.sites, &state.ev);
+        state.phase_start = last;
+        if !matches!(
+            stop,
+            StopReason::IterationCap | StopReason::TimeBudget | StopReason::Cancelled
+        ) {
+            stop = run_method(&ctx, &mut state, &mut progress)?;
+        }
+    }
+    Ok(Outcome {
+        sites: state.sites,
+        iterations: state.iterations,
+        converged: stop == StopReason::Tolerance,
+        stop,
+        diagram_evaluations: state.evaluations,
+        last: state.ev,
+    })
+}
+
+/// Runs the chosen method from `state` until one of its stopping tests is met.
+fn run_method<'a>(
+    ctx: &Context<'a>,
+    state: &mut State<'a>,
+    progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
+) -> Result<StopReason, Error> {
+    Ok(match ctx.options.method {
+        Method::Lloyd => lloyd::run(ctx, state, progress)?,
+        Method::Lbfgs => lbfgs::run(ctx, state, progress)?,
         Method::LbfgsB => {
             #[cfg(not(feature = "lbfgsb"))]
             {
@@ -283,16 +354,8 @@ pub fn optimize_observed(
                 ));
             }
             #[cfg(feature = "lbfgsb")]
-            lbfgsb::run(&ctx, &mut state, &mut progress)?
+            lbfgsb::run(ctx, state, progress)?
         }
-    };
-    Ok(Outcome {
-        sites: state.sites,
-        iterations: state.iterations,
-        converged: stop == StopReason::Tolerance,
-        stop,
-        diagram_evaluations: state.evaluations,
-        last: state.ev,
     })
 }
 
@@ -329,6 +392,11 @@ fn check(mesh: &Mesh, start: &[SurfacePoint], options: &Options) -> Result<(), E
     {
         return Err(Error::InvalidOption(format!("plateau {p}")));
     }
+    if let Some(c) = options.coarse_chord
+        && !(c > 0.0 && c.is_finite())
+    {
+        return Err(Error::InvalidOption(format!("coarse_chord {c}")));
+    }
     Ok(())
 }
 
@@ -343,6 +411,8 @@ struct Context<'a> {
     area: f64,
     /// The mean cell size `sqrt(area / sites)`.
     cell_size: f64,
+    /// Whether the run is in its first phase, on coarse diagrams ([`Options::coarse_chord`]).
+    coarse: std::sync::atomic::AtomicBool,
 }
 
 impl<'a> Context<'a> {
@@ -351,19 +421,36 @@ impl<'a> Context<'a> {
         self.options.interruption(self.started)
     }
 
-    /// One evaluation (propagation, diagram, integrals) at `sites`.
+    /// Whether the run is in its coarse first phase.
+    fn is_coarse(&self) -> bool {
+        self.coarse.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// One evaluation (propagation, diagram, integrals) at `sites`, on the coarse
+    /// diagrams in the first phase.
     fn evaluate(
         &self,
         solver: &mut GeodesicSolver<'a>,
         sites: &[SurfacePoint],
     ) -> Result<Evaluation, Error> {
+        let coarse;
+        let diagram = match self.options.coarse_chord {
+            Some(c) if self.is_coarse() => {
+                coarse = gvd::Options {
+                    chord_tolerance: c,
+                    ..self.options.diagram.clone()
+                };
+                &coarse
+            }
+            _ => &self.options.diagram,
+        };
         evaluate(
             self.mesh,
             self.geometry,
             solver,
             sites,
             self.options.density.as_deref(),
-            &self.options.diagram,
+            diagram,
         )
     }
 
@@ -381,6 +468,7 @@ impl<'a> Context<'a> {
             displacement,
             evaluations,
             time_s: time,
+            coarse: self.is_coarse(),
         }
     }
 }
@@ -393,15 +481,24 @@ struct State<'a> {
     ev: Evaluation,
     evaluations: usize,
     iterations: Vec<Iteration>,
+    /// The gradient norm at the start of the run (L-BFGS's tolerance is relative to it).
+    first_gradient: f64,
+    /// Index in `iterations` of the first iteration of the current phase (the plateau test
+    /// compares energies of one phase only).
+    phase_start: usize,
 }
 
 impl State<'_> {
     /// Whether the energy fell by less than `plateau` (relative) over the last
-    /// [`PLATEAU_WINDOW`] accepted iterations; never before that many were made.
+    /// [`PLATEAU_WINDOW`] accepted iterations; never before that many were made in the
+    /// current phase.
     fn plateaued(&self, plateau: Option<f64>) -> bool {
         let (Some(eps), Some(i)) = (
             plateau,
-            self.iterations.len().checked_sub(PLATEAU_WINDOW + 1),
+            self.iterations
+                .len()
+                .checked_sub(PLATEAU_WINDOW + 1)
+                .filter(|&i| i >= self.phase_start),
         ) else {
             return false;
         };
