@@ -3,7 +3,8 @@
 //! time: `cargo run --release -p cvt-opt --example evaluate -- MESH SITES [REPEATS]`.
 //! Prints the split of each evaluation and the energy (which must not change between
 //! builds that claim to be behaviour-free). The environment variable `CHORD` sets the
-//! diagram's chord tolerance (relative to the mean edge length; default 1e-6).
+//! diagram's chord tolerance (relative to the mean edge length; default 1e-6); `CELLS`
+//! prints the diagram's stats and every cell's mass and energy on stderr.
 
 use ich::GeodesicSolver;
 use std::path::Path;
@@ -28,6 +29,12 @@ fn main() {
     for _ in 0..repeats {
         let e = cvt_opt::evaluate(&mesh, &geom, &mut solver, &sites, None, &options)
             .expect("evaluates");
+        if std::env::var("CELLS").is_ok() {
+            eprintln!("stats {:?}", e.diagram.stats);
+            for (i, c) in e.cells.iter().enumerate() {
+                eprintln!("cell {i} {:.15e} {:.15e}", c.mass, c.energy);
+            }
+        }
         println!(
             "total {:.3} s: propagation {:.3}, diagram {:.3}, integrals {:.3}; energy {:.15e}",
             e.time.total(),

@@ -2,7 +2,7 @@
 //! exact distances, read off the `ich` distance field's candidates.
 
 use crate::face::PairModel;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
+use halfedge::{FaceId, IntrinsicGeometry, Mesh};
 use ich::{Candidate, DistanceField, FaceCandidates};
 
 /// Reusable evaluator for points of one face (barycentric coordinates).
@@ -198,6 +198,7 @@ impl Eval<'_> {
     /// Every site's smallest candidate distance at parameter `t` of half-edge `h`, over
     /// both faces along the edge, by site, into `out`; returns the nearest site as
     /// [`Eval::label_edge`] does.
+    #[cfg(test)]
     pub fn sites_edge(
         &mut self,
         h: halfedge::HalfedgeId,
@@ -207,7 +208,7 @@ impl Eval<'_> {
     ) -> u32 {
         out.clear();
         for (g, s) in std::iter::once((h, t)).chain(twin.map(|g| (g, 1.0 - t))) {
-            let p = SurfacePoint::on_edge(g, s);
+            let p = halfedge::SurfacePoint::on_edge(g, s);
             self.fill(p.face, p.bary);
             for c in &self.buf {
                 let k = c.source as u32;
@@ -222,6 +223,7 @@ impl Eval<'_> {
 
     /// The nearest site at parameter `t` of half-edge `h` (tail to tip), from the
     /// candidates of both faces along the edge.
+    #[cfg(test)]
     pub fn label_edge(
         &mut self,
         h: halfedge::HalfedgeId,
@@ -230,7 +232,7 @@ impl Eval<'_> {
     ) -> u32 {
         let mut best = (f64::INFINITY, u32::MAX);
         let mut scan = |ev: &mut Self, g: halfedge::HalfedgeId, s: f64| {
-            let p = SurfacePoint::on_edge(g, s);
+            let p = halfedge::SurfacePoint::on_edge(g, s);
             ev.fill(p.face, p.bary);
             for c in &ev.buf {
                 let k = c.source as u32;
@@ -248,6 +250,7 @@ impl Eval<'_> {
 
     /// `d_a − d_b` at parameter `t` of half-edge `h`, each the smaller over both faces
     /// along the edge (infinite when a site has no candidate there).
+    #[cfg(test)]
     pub fn difference_edge(
         &mut self,
         h: halfedge::HalfedgeId,
@@ -259,7 +262,7 @@ impl Eval<'_> {
         let (mut da, mut db) = (f64::INFINITY, f64::INFINITY);
         let mut lowest = f64::INFINITY;
         let mut scan = |ev: &mut Self, g: halfedge::HalfedgeId, s: f64| {
-            let p = SurfacePoint::on_edge(g, s);
+            let p = halfedge::SurfacePoint::on_edge(g, s);
             ev.fill(p.face, p.bary);
             lowest = lowest.min(ev.last_min);
             for c in &ev.buf {
@@ -345,7 +348,103 @@ fn nearest(sites: impl IntoIterator<Item = (u32, f64)>) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use halfedge::SurfacePoint;
     use halfedge::{EdgeId, FaceId};
+    use ich::DistanceField;
+
+    /// The kept field of sites inside every `step`-th face of a fixture.
+    fn fixture_field(name: &str, step: usize) -> (Mesh, IntrinsicGeometry, DistanceField) {
+        let path = format!("{}/../../fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+        let (mesh, geometry) = halfedge::io::read_path(path).unwrap().to_mesh().unwrap();
+        let sites: Vec<SurfacePoint> = (0..mesh.n_faces())
+            .step_by(step)
+            .map(|f| SurfacePoint::new(&mesh, FaceId(f as u32), [0.2, 0.3, 0.5]).unwrap())
+            .collect();
+        let options = ich::Options {
+            keep_windows: true,
+            ..ich::Options::default()
+        };
+        let field = ich::GeodesicSolver::new(&mesh, &geometry)
+            .solve(&sites, &options)
+            .unwrap();
+        (mesh, geometry, field)
+    }
+
+    /// The bisector points of every edge from the lower envelope of its candidate paths
+    /// (`edge::switches` on `edge_paths`) against the candidates themselves at 400 points
+    /// along it: the envelope's least path is the candidates' nearest distance (to 1e-13
+    /// mean edges), the nearest site between two bisector points is the envelope's, and
+    /// at each bisector point its two sites tie as the nearest (to 1e-10 mean edges); on
+    /// the torus, the icosphere and the jittered flat grid, every edge.
+    #[test]
+    fn edge_switches_from_the_paths_agree_with_the_candidates_all_along_every_edge() {
+        for (name, step) in [
+            ("torus.obj", 11),
+            ("icosphere.obj", 7),
+            ("flat_grid_jittered.obj", 5),
+        ] {
+            let (mesh, geometry, field) = fixture_field(name, step);
+            let mut ev = Eval::new(&mesh, &geometry, &field);
+            let unit = geometry.mean_edge_length();
+            let (mut paths, mut out, mut buf) = (Vec::new(), Vec::new(), Vec::new());
+            let mut scratch = crate::edge::Scratch::default();
+            let mut total = 0;
+            for e in 0..mesh.n_edges() {
+                let h = mesh.edge_halfedge(EdgeId(e as u32));
+                let twin = mesh.twin(h);
+                let length = geometry.halfedge_length(&mesh, h);
+                field.edge_paths(&mesh, &geometry, h, &mut paths);
+                let label = |v: halfedge::VertexId| {
+                    field
+                        .nearest_source(v)
+                        .map_or(crate::UNREACHED, |k| k as u32)
+                };
+                crate::edge::switches(
+                    &paths,
+                    length,
+                    [label(mesh.tail(h)), label(mesh.tip(h))],
+                    1e-10 * unit,
+                    crate::UNREACHED,
+                    &mut scratch,
+                    &mut out,
+                );
+                total += out.len();
+                for &(s, before, after) in &out {
+                    let g = ev.difference_edge(h, twin, s, before, after);
+                    assert!(
+                        g.abs() <= 1e-10 * unit && ev.last_is_tie(1e-10 * unit),
+                        "{name} edge {e}: {before} | {after} at {s}: gap {g}"
+                    );
+                }
+                for i in 0..=400 {
+                    let t = i as f64 / 400.0;
+                    let label = ev.sites_edge(h, twin, t, &mut buf);
+                    let nearest = buf.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+                    let envelope = paths
+                        .iter()
+                        .filter(|p| p.lo <= t * length && p.hi >= t * length)
+                        .map(|p| p.distance_at(t * length))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(
+                        (envelope - nearest).abs() <= 1e-13 * unit,
+                        "{name} edge {e} at {t}: paths {envelope}, candidates {nearest}"
+                    );
+                    if out.iter().any(|w| (w.0 - t).abs() < 1e-9) {
+                        continue;
+                    }
+                    let expected = out
+                        .iter()
+                        .find(|w| w.0 > t)
+                        .map(|w| w.1)
+                        .or(out.last().map(|w| w.2));
+                    if let Some(l) = expected {
+                        assert_eq!(label, l, "{name} edge {e} at {t}: {out:?}");
+                    }
+                }
+            }
+            assert!(total > 0, "{name}: no bisector point on any edge");
+        }
+    }
 
     /// Every edge that `edge_in_one_cell` claims carries the label asked at 400 points
     /// along it, and the claim is made for some of the edges whose ends share a label but

@@ -63,6 +63,7 @@
 mod adjacency;
 mod assemble;
 mod dual;
+mod edge;
 mod eval;
 mod face;
 
@@ -85,9 +86,10 @@ pub struct Options {
     /// Largest distance between a chord of a bisector polyline and the curve, relative to
     /// the mesh's mean edge length.
     pub chord_tolerance: f64,
-    /// Points sampled inside each edge (and each internal segment) when looking for label
-    /// changes, besides its ends and any site on it; more are added between two samples
-    /// where another cell could lie unseen (at most 96 per segment).
+    /// Points sampled inside each segment a face split adds when looking for label
+    /// changes, besides its ends; more are added between two samples where another cell
+    /// could lie unseen (at most 96 per segment). (Mesh edges need none: their bisector
+    /// points come exactly from the candidate paths along them.)
     pub edge_samples: usize,
     /// How many times a face may be split at a centroid before its remaining triangles are
     /// labelled by their centroid (counted in [`Stats::approximate_triangles`]).
@@ -285,7 +287,6 @@ pub fn compute(
     let edge_len = geometry.mean_edge_length();
     let chord_tol = options.chord_tolerance * edge_len;
     let tie_tol = 1e-10 * edge_len;
-    let ftol = 1e-15 * edge_len;
     let samples = options.edge_samples + 1;
     // Rounding between a candidate's evaluation and its bound on an edge is far below this.
     let bound_margin = 1e-9 * edge_len;
@@ -319,9 +320,10 @@ pub fn compute(
         }
     }
 
-    // Bisector points on every edge next to a mixed face, along its canonical half-edge.
-    // Evaluators live per worker across items: their cached face candidates (a function
-    // of the face alone) serve the next edge or face of the same face.
+    // Bisector points on every edge next to a mixed face, along its canonical half-edge:
+    // the site changes of the lower envelope of the candidate paths along it, exactly
+    // (`edge.rs`). Evaluators live per worker across items: their cached face candidates
+    // (a function of the face alone) serve the next face of the same face.
     let evaluators = || {
         (
             Eval::new(mesh, geometry, field),
@@ -330,69 +332,48 @@ pub fn compute(
     };
     let edge_switches: Vec<Vec<(f64, u32, u32)>> = (0..mesh.n_edges())
         .into_par_iter()
-        .map_init(evaluators, |(ev, ev2), e| {
-            let e = EdgeId(e as u32);
-            let h = mesh.edge_halfedge(e);
-            let twin = mesh.twin(h);
-            let any_mixed = mixed[h.face().idx()] || twin.is_some_and(|t| mixed[t.face().idx()]);
-            if !any_mixed {
-                return Vec::new();
-            }
-            let la = vertex_cell[mesh.tail(h).idx()];
-            let lb = vertex_cell[mesh.tip(h).idx()];
-            // An edge provably inside one cell has no bisector point: its samples would
-            // all carry its ends' label.
-            if la == lb
-                && la != UNREACHED
-                && !edge_sites.contains_key(&e.0)
-                && ev.edge_in_one_cell(h, twin, la, bound_margin)
-            {
-                return Vec::new();
-            }
-            let mut label = |t: f64| -> u32 { ev.label_edge(h, twin, t) };
-            let mut ts: Vec<f64> = (1..samples).map(|i| i as f64 / samples as f64).collect();
-            if let Some(extra) = edge_sites.get(&e.0) {
-                ts.extend(extra.iter().copied());
-            }
-            ts.sort_by(f64::total_cmp);
-            ts.retain(|&t| t > 0.0 && t < 1.0);
-            ts.dedup();
-            let length = geometry.halfedge_length(mesh, h);
-            let pts = face::samples(&ts, la, lb, length, |t, out| {
-                ev2.sites_edge(h, twin, t, out)
-            });
-            let mut out = Vec::new();
-            for w in pts.windows(2) {
-                let (mut lo, mut l0) = w[0];
-                let (hi, l1) = w[1];
-                for _ in 0..64 {
-                    if l0 == l1 {
-                        break;
-                    }
-                    // False position on d_l0 − d_l1 (a few evaluations), checked by the
-                    // labels; bisection on the label when a third cell lies between.
-                    let mut found = None;
-                    let g = |ev: &mut Eval<'_>, t: f64| ev.difference_edge(h, twin, t, l0, l1);
-                    let (glo, ghi) = (g(ev2, lo), g(ev2, hi));
-                    if glo <= 0.0 && ghi >= 0.0 {
-                        let (l, hh) = face::root(|t| g(ev2, t), lo, hi, glo, ghi, 1e-16, ftol);
-                        // A true bisector point: both sites tie there as the nearest.
-                        g(ev2, 0.5 * (l + hh));
-                        if ev2.last_is_tie(tie_tol) {
-                            found = Some((l, hh, l1));
-                        }
-                    }
-                    let (l, hh, lab) = match found {
-                        Some(f) => f,
-                        None => face::bisect(&mut label, lo, hi, l0, l1),
-                    };
-                    out.push((0.5 * (l + hh), l0, lab));
-                    lo = hh;
-                    l0 = lab;
+        .map_init(
+            || {
+                (
+                    Eval::new(mesh, geometry, field),
+                    Vec::new(),
+                    edge::Scratch::default(),
+                )
+            },
+            |(ev, paths, scratch), e| {
+                let e = EdgeId(e as u32);
+                let h = mesh.edge_halfedge(e);
+                let twin = mesh.twin(h);
+                let any_mixed =
+                    mixed[h.face().idx()] || twin.is_some_and(|t| mixed[t.face().idx()]);
+                if !any_mixed {
+                    return Vec::new();
                 }
-            }
-            out
-        })
+                let la = vertex_cell[mesh.tail(h).idx()];
+                let lb = vertex_cell[mesh.tip(h).idx()];
+                // An edge provably inside one cell has no bisector point.
+                if la == lb
+                    && la != UNREACHED
+                    && !edge_sites.contains_key(&e.0)
+                    && ev.edge_in_one_cell(h, twin, la, bound_margin)
+                {
+                    return Vec::new();
+                }
+                let length = geometry.halfedge_length(mesh, h);
+                field.edge_paths(mesh, geometry, h, paths);
+                let mut out = Vec::new();
+                edge::switches(
+                    paths,
+                    length,
+                    [la, lb],
+                    tie_tol,
+                    UNREACHED,
+                    scratch,
+                    &mut out,
+                );
+                out
+            },
+        )
         .collect();
 
     // Every face, in order.

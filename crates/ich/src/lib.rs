@@ -75,7 +75,7 @@ mod window;
 
 pub use api::{AUTO_PARTS, AUTO_SPLIT_SOURCES, Error, MAX_PARTS, Options, Stats};
 pub use field::DistanceField;
-pub use query::{Candidate, FaceCandidates, FaceLog, GeodesicPath, LogQuery, PointQuery};
+pub use query::{Candidate, EdgePath, FaceCandidates, FaceLog, GeodesicPath, LogQuery, PointQuery};
 pub use solver::GeodesicSolver;
 
 /// The index that stands for no vertex, half-edge, window or source.
