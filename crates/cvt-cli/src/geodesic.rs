@@ -200,6 +200,18 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
             }
         }
     }
+    // Unreached vertices or points (no source in their component): the outputs are written
+    // and right, but not complete.
+    let unreached = distances.iter().filter(|d| !d.is_finite()).count();
+    let unanswered = answers.iter().filter(|a| a.is_none()).count();
+    if unreached > 0 || unanswered > 0 {
+        eprintln!(
+            "warning: {unreached} of {} vertices and {unanswered} of {} asked points are unreached (no source in their component): distance inf, source -1; exit code 3",
+            distances.len(),
+            answers.len()
+        );
+        return Ok(ExitCode::from(3));
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -441,6 +441,15 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
             println!("wrote       {}", p.display());
         }
     }
+    // A dual asked for and written, but not a valid triangulation (or none at all).
+    if args.dual.is_some() && !(dual.problems.is_empty() && !dual.triangles.is_empty()) {
+        eprintln!(
+            "warning: the dual written is not a valid manifold triangulation ({} triangles, {} problems; try more sites); exit code 3",
+            dual.triangles.len(),
+            dual.problems.len()
+        );
+        return Ok(ExitCode::from(3));
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -93,7 +93,12 @@ fn unreached_vertices_are_inf_with_source_minus_one() {
         "--out",
         csv.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{stderr}");
+    // Written and right, but not complete: exit code 3, with a warning.
+    assert_eq!(code, 3, "{stderr}");
+    assert!(
+        stderr.contains("3 of 6 vertices and 1 of 1 asked points are unreached"),
+        "{stderr}"
+    );
     let r: Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(r["at"][0]["distance"], Value::Null);
     assert_eq!(r["at"][0]["source"], -1);
@@ -155,7 +160,8 @@ fn messy_suzanne_is_a_clear_error_and_runs_after_explicit_repair() {
         "v:0",
         "--json",
     ]);
-    assert_eq!(code, 0, "{stderr}");
+    // Several components after repair and one source: the others unreached, exit code 3.
+    assert_eq!(code, 3, "{stderr}");
     assert!(!stderr.contains("panicked"));
     let r: Value = serde_json::from_str(&stdout).unwrap();
     let max = r["max_distance"].as_f64().unwrap();
