@@ -442,7 +442,7 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
         }
     }
     // A dual asked for and written, but not a valid triangulation (or none at all).
-    if args.dual.is_some() && !(dual.problems.is_empty() && !dual.triangles.is_empty()) {
+    if args.dual.is_some() && (!dual.problems.is_empty() || dual.triangles.is_empty()) {
         eprintln!(
             "warning: the dual written is not a valid manifold triangulation ({} triangles, {} problems; try more sites); exit code 3",
             dual.triangles.len(),
