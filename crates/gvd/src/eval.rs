@@ -452,19 +452,7 @@ mod tests {
     /// sites inside every 11th face; every edge is asked with its tail's label).
     #[test]
     fn edges_claimed_inside_one_cell_have_one_label_all_along() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/torus.obj");
-        let (mesh, geometry) = halfedge::io::read_path(path).unwrap().to_mesh().unwrap();
-        let sites: Vec<SurfacePoint> = (0..mesh.n_faces())
-            .step_by(11)
-            .map(|f| SurfacePoint::new(&mesh, FaceId(f as u32), [0.2, 0.3, 0.5]).unwrap())
-            .collect();
-        let options = ich::Options {
-            keep_windows: true,
-            ..ich::Options::default()
-        };
-        let field = ich::GeodesicSolver::new(&mesh, &geometry)
-            .solve(&sites, &options)
-            .unwrap();
+        let (mesh, geometry, field) = fixture_field("torus.obj", 11);
         let mut ev = Eval::new(&mesh, &geometry, &field);
         let margin = 1e-9 * geometry.mean_edge_length();
         let (mut claimed, mut same_label) = (0, 0);
