@@ -104,7 +104,13 @@ fn remesh_and_voronoi_at_extreme_scales_match_the_unit_run() {
     };
     let unit = remesh(&scaled_torus(dir.path(), 1.0), "unit");
     // Power-of-two scales are exact: the same run to the bit.
-    for (s, tag) in [(2f64.powi(332), "big2"), (2f64.powi(-332), "small2")] {
+    // 2^30 too: within the range a double holds with ease, but above where the
+    // computation is bit for bit scale-free, so it runs on a scaled copy as well.
+    for (s, tag) in [
+        (2f64.powi(332), "big2"),
+        (2f64.powi(30), "mid2"),
+        (2f64.powi(-332), "small2"),
+    ] {
         let r = remesh(&scaled_torus(dir.path(), s), tag);
         assert_eq!(r["energy"], unit["energy"], "{tag}");
         assert_eq!(r["quality"]["q_avg"], unit["quality"]["q_avg"], "{tag}");
