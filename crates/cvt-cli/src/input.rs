@@ -90,15 +90,9 @@ pub fn load(path: &Path, with_repair: bool) -> Loaded {
     }
 }
 
-/// Bounding-box diagonals below `2^-NORMAL_SCALE` (about 1e-18) or of `2^LARGE_SCALE` (4096)
-/// and more are computed on a copy of the mesh scaled by a power of two ([`load_valid`]).
-/// The small bound is where products of four lengths start to underflow; the large one is
-/// far lower because the computation is bit for bit scale-free below about 2^16 times the
-/// size of the test meshes but not above (a mesh scaled by 2^20 evaluates differently at the
-/// rounding level, by 2^40 it gets approximate triangles: `tests/scaling.rs` in cvt-opt).
+/// Bounding-box diagonals outside `[2^-NORMAL_SCALE, 2^NORMAL_SCALE]` (about 1e-18 to 1e18)
+/// are computed on a copy of the mesh scaled by a power of two ([`load_valid`]).
 const NORMAL_SCALE: i32 = 60;
-/// See [`NORMAL_SCALE`].
-const LARGE_SCALE: i32 = 12;
 
 /// A valid mesh for the commands that compute on it: the soup as read (positions in the
 /// file's units), the mesh, and its geometry in units of `unit` (see [`load_valid`]).
@@ -125,10 +119,9 @@ impl Valid {
 ///
 /// The metric is scale-free, but a product of four lengths (an area by Heron's formula,
 /// a CVT energy) overflows or underflows a double for edges beyond about 1e±75. So a mesh
-/// whose bounding-box diagonal lies outside `[2^-60, 2^12)` gets its geometry from a copy
+/// whose bounding-box diagonal lies outside `[2^-60, 2^60]` gets its geometry from a copy
 /// scaled by the power of two that brings the diagonal into `[1, 2)`: exact (only the
-/// exponents move), so every result is the unit-scale one, and `unit` scales lengths back
-/// (see [`NORMAL_SCALE`] for the large bound).
+/// exponents move), so every result is the unit-scale one, and `unit` scales lengths back.
 pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
     let loaded = load(path, with_repair);
     let lines = loaded.error_lines();
@@ -136,7 +129,7 @@ pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
     match (loaded.soup, loaded.mesh) {
         (Some(soup), Some((mesh, geometry))) => {
             let exponent = bbox.map_or(0, |(lo, hi)| diagonal_exponent(&lo, &hi));
-            if (-NORMAL_SCALE..LARGE_SCALE).contains(&exponent) {
+            if exponent.abs() <= NORMAL_SCALE {
                 return Ok(Valid {
                     soup,
                     mesh,

@@ -104,8 +104,7 @@ fn remesh_and_voronoi_at_extreme_scales_match_the_unit_run() {
     };
     let unit = remesh(&scaled_torus(dir.path(), 1.0), "unit");
     // Power-of-two scales are exact: the same run to the bit.
-    // 2^30 too: within the range a double holds with ease, but above where the
-    // computation is bit for bit scale-free, so it runs on a scaled copy as well.
+    // 2^30 too: computed at that scale, not on a scaled copy.
     for (s, tag) in [
         (2f64.powi(332), "big2"),
         (2f64.powi(30), "mid2"),

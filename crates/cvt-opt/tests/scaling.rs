@@ -4,12 +4,10 @@
 //! energy times 16^k, the same dual. Any absolute constant hidden in a tolerance of the
 //! propagation, the diagram or the integrals breaks this.
 //!
-//! It holds from 2^-100 to 2^16 on these meshes, and not above: scaled by 2^20 the energy
-//! differs at the rounding level, by 2^24 the diagram, and by 2^40 the face solver needs
-//! splits and labels two triangles by centroid — something in the diagram or the
-//! integrals compares a rounding-size quantity with an absolute constant (not found yet).
-//! `icvt` therefore computes every mesh whose bounding-box diagonal is 4096 or more on a
-//! copy scaled down by a power of two.
+//! This test found one: the edge envelope's test for a vanishing leading coefficient of its
+//! quadratic compared coefficients of different degrees in the lengths, so meshes larger
+//! than about 2^20 times these took another branch (and at 2^40 the face solver needed
+//! splits and labelled two triangles by centroid).
 
 use cvt_opt::evaluate;
 use halfedge::{IntrinsicGeometry, SurfacePoint, VertexId};
@@ -28,7 +26,7 @@ fn an_evaluation_of_a_mesh_scaled_by_a_power_of_two_is_the_unit_evaluation_scale
             evaluate(&mesh, &geom, &mut solver, &sites, None, &diagram).unwrap()
         };
         let unit_dual = unit.last_dual();
-        for k in [-100i32, -40, -7, 3, 16] {
+        for k in [-100i32, -40, -7, 3, 20, 40, 100] {
             let s = 2f64.powi(k);
             let scaled: Vec<_> = pos.iter().map(|p| *p * s).collect();
             let g = IntrinsicGeometry::from_positions(&mesh, &scaled).unwrap();

@@ -275,8 +275,10 @@ fn roots(c: &EdgePath, j: &EdgePath, tol: f64) -> [f64; 2] {
     let qa = a1 * a1 - d2;
     let qb = 2.0 * a1 * b0 + 2.0 * d2 * c.p;
     let qc = b0 * b0 - d2 * (c.p * c.p + c.q * c.q);
-    let scale = qa.abs().max(qb.abs()).max(qc.abs());
-    if !(scale > 0.0) {
+    // The size of the leading coefficient's two terms (both lengths squared: comparing
+    // coefficients of different degrees would make the test depend on the mesh's scale).
+    let lead = a1 * a1 + d2;
+    if !(lead > 0.0) {
         return roots;
     }
     if delta == 0.0 {
@@ -285,7 +287,7 @@ fn roots(c: &EdgePath, j: &EdgePath, tol: f64) -> [f64; 2] {
         if a1 != 0.0 {
             roots[0] = -a0 / a1;
         }
-    } else if qa.abs() <= 1e-14 * scale {
+    } else if qa.abs() <= 1e-14 * lead {
         if qb != 0.0 {
             roots[0] = -qc / qb;
         }
