@@ -158,6 +158,8 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
         crate::render::preview(p, &scene, &view)?;
     }
 
+    // Vertices no source reaches (none in their component).
+    let unreached = distances.iter().filter(|d| !d.is_finite()).count();
     let max_distance = distances
         .iter()
         .copied()
@@ -175,7 +177,7 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
             "vertices": mesh.n_vertices(),
             "sources": sources.len(),
             "max_distance": max_distance,
-            "unreached_vertices": distances.iter().filter(|d| !d.is_finite()).count(),
+            "unreached_vertices": unreached,
             "time_s": time_s,
             "windows": field.stats.windows_created,
             "at": at_json,
@@ -202,7 +204,6 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
     }
     // Unreached vertices or points (no source in their component): the outputs are written
     // and right, but not complete.
-    let unreached = distances.iter().filter(|d| !d.is_finite()).count();
     let unanswered = answers.iter().filter(|a| a.is_none()).count();
     if unreached > 0 || unanswered > 0 {
         eprintln!(

@@ -603,7 +603,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     }
     Ok(if out.stop == cvt_opt::StopReason::Cancelled {
         ExitCode::from(130)
-    } else if dual.problems.is_empty() && !dual.triangles.is_empty() {
+    } else if crate::voronoi::is_triangulation(&dual) {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(3)

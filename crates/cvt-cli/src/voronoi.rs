@@ -442,7 +442,7 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
         }
     }
     // A dual asked for and written, but not a valid triangulation (or none at all).
-    if args.dual.is_some() && (!dual.problems.is_empty() || dual.triangles.is_empty()) {
+    if args.dual.is_some() && !is_triangulation(&dual) {
         eprintln!(
             "warning: the dual written is not a valid manifold triangulation ({} triangles, {} problems; try more sites); exit code 3",
             dual.triangles.len(),
@@ -451,6 +451,12 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Whether a dual is what `--dual` and `icvt remesh` promise: triangles, and no problem
+/// (every cell a disk, every edge and vertex manifold).
+pub(crate) fn is_triangulation(dual: &gvd::Dual) -> bool {
+    dual.problems.is_empty() && !dual.triangles.is_empty()
 }
 
 #[cfg(test)]

@@ -21,9 +21,9 @@ pub(crate) struct Scratch {
 /// along an edge of length `length`, `s` the arc length over `length` (in `[0, 1]`), in
 /// order, from the tail vertex's label `first` to the tip's `last` (a change at an end where
 /// the vertex's label ties with the envelope's). Stretches no path reaches carry the label
-/// `unreached`. Pieces of one site whose
-/// parameters agree within `tol` are one function; a crossing counts where the two pieces
-/// are their sites' least and equal to rounding (1e-13 relative).
+/// `unreached`. Pieces of one site whose parameters agree within `tol` are one function; a
+/// crossing counts where the two pieces are their sites' least and equal to rounding
+/// (1e-13 relative).
 ///
 /// Pieces that cannot reach the envelope are dropped first: a piece's least value on its
 /// stretch (`σ` plus the distance from its point to the stretch) above an upper bound of
@@ -79,27 +79,19 @@ pub(crate) fn switches(
             .partial_cmp(&(b.source, b.sigma, b.p, b.q, b.lo))
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    let mut n = 0;
-    for k in 0..pieces.len() {
-        let p = pieces[k];
-        if n > 0 {
-            let m = &mut pieces[n - 1];
-            if m.source == p.source
-                && (m.sigma - p.sigma).abs() <= tol
-                && (m.p - p.p).abs() <= tol
-                && (m.q - p.q).abs() <= tol
-                && p.lo <= m.hi + tol
-                && m.lo <= p.hi + tol
-            {
-                m.lo = m.lo.min(p.lo);
-                m.hi = m.hi.max(p.hi);
-                continue;
-            }
+    pieces.dedup_by(|p, m| {
+        let same = m.source == p.source
+            && (m.sigma - p.sigma).abs() <= tol
+            && (m.p - p.p).abs() <= tol
+            && (m.q - p.q).abs() <= tol
+            && p.lo <= m.hi + tol
+            && m.lo <= p.hi + tol;
+        if same {
+            m.lo = m.lo.min(p.lo);
+            m.hi = m.hi.max(p.hi);
         }
-        pieces[n] = p;
-        n += 1;
-    }
-    pieces.truncate(n);
+        same
+    });
     let pieces = &pieces[..];
     breaks.clear();
     breaks.extend([0.0, length]);

@@ -306,13 +306,13 @@ pub fn compute(
         .collect();
 
     // Sites on edges and inside faces.
-    let mut edge_sites: HashMap<u32, Vec<f64>> = HashMap::default();
+    let mut edge_sites: rustc_hash::FxHashSet<u32> = Default::default();
     let mut face_sites: HashMap<u32, Vec<(u32, [f64; 3])>> = HashMap::default();
     for (k, s) in sites.iter().enumerate() {
         match s.location(mesh) {
             Location::Edge(..) => {
-                if let Some((e, t)) = edge_key(mesh, s) {
-                    edge_sites.entry(e.0).or_default().push(t);
+                if let Some((e, _)) = edge_key(mesh, s) {
+                    edge_sites.insert(e.0);
                 }
             }
             Location::Face(f, b) => face_sites.entry(f.0).or_default().push((k as u32, b)),
@@ -323,23 +323,12 @@ pub fn compute(
     // Bisector points on every edge next to a mixed face, along its canonical half-edge:
     // the site changes of the lower envelope of the candidate paths along it, exactly
     // (`edge.rs`). Evaluators live per worker across items: their cached face candidates
-    // (a function of the face alone) serve the next face of the same face.
-    let evaluators = || {
-        (
-            Eval::new(mesh, geometry, field),
-            Eval::new(mesh, geometry, field),
-        )
-    };
+    // (a function of the face alone) serve the next edge or face of the same face.
+    let evaluator = || Eval::new(mesh, geometry, field);
     let edge_switches: Vec<Vec<(f64, u32, u32)>> = (0..mesh.n_edges())
         .into_par_iter()
         .map_init(
-            || {
-                (
-                    Eval::new(mesh, geometry, field),
-                    Vec::new(),
-                    edge::Scratch::default(),
-                )
-            },
+            || (evaluator(), Vec::new(), edge::Scratch::default()),
             |(ev, paths, scratch), e| {
                 let e = EdgeId(e as u32);
                 let h = mesh.edge_halfedge(e);
@@ -354,7 +343,7 @@ pub fn compute(
                 // An edge provably inside one cell has no bisector point.
                 if la == lb
                     && la != UNREACHED
-                    && !edge_sites.contains_key(&e.0)
+                    && !edge_sites.contains(&e.0)
                     && ev.edge_in_one_cell(h, twin, la, bound_margin)
                 {
                     return Vec::new();
@@ -379,7 +368,7 @@ pub fn compute(
     // Every face, in order.
     let outs: Vec<FaceOut> = (0..mesh.n_faces())
         .into_par_iter()
-        .map_init(evaluators, |(ev, _), fi| {
+        .map_init(evaluator, |ev, fi| {
             let f = FaceId(fi as u32);
             let corners_v = mesh.face_vertices(f);
             let mut corners = [Pt {

@@ -269,6 +269,26 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     crate::window::norm2d(r[0] - t * d[0], r[1] - t * d[1])
 }
 
+/// The frame of each of a face layout's three edges: origin (corner `i`) and unit x axis
+/// (towards corner `i + 1`), the frames the kept windows are stored in.
+fn edge_frames(c: &[[f64; 2]; 3]) -> [([f64; 2], [f64; 2]); 3] {
+    std::array::from_fn(|i| {
+        let (a, b) = (c[i], c[(i + 1) % 3]);
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len = crate::window::norm2d(d[0], d[1]);
+        (a, [d[0] / len, d[1] / len])
+    })
+}
+
+/// A window's unfolded source in the face layout, from the frame of the edge it enters
+/// through.
+fn unfolded_source((a, u): ([f64; 2], [f64; 2]), w: &Window) -> [f64; 2] {
+    [
+        a[0] + w.sx * u[0] - w.sy * u[1],
+        a[1] + w.sx * u[1] + w.sy * u[0],
+    ]
+}
+
 fn normalized(d: [f64; 2]) -> [f64; 2] {
     let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
     if n > 0.0 {
@@ -365,13 +385,7 @@ impl DistanceField {
         let mut frames = [([0.0; 2], [0.0; 2]); 3];
         let mut windows = Vec::new();
         if self.kept {
-            // The frame of each of the face's three edges: origin and unit x axis.
-            frames = std::array::from_fn(|i| {
-                let (a, b) = (c[i], c[(i + 1) % 3]);
-                let d = [b[0] - a[0], b[1] - a[1]];
-                let len = crate::window::norm2d(d[0], d[1]);
-                (a, [d[0] / len, d[1] / len])
-            });
+            frames = edge_frames(&c);
             for &wi in self.windows_of(f) {
                 let w: &Window = &self.windows[wi as usize];
                 if only.is_some_and(|o| o != w.source) {
@@ -379,11 +393,7 @@ impl DistanceField {
                     continue;
                 }
                 let corner = HalfedgeId(w.he).corner();
-                let (a, u) = frames[corner];
-                let s = [
-                    a[0] + w.sx * u[0] - w.sy * u[1],
-                    a[1] + w.sx * u[1] + w.sy * u[0],
-                ];
+                let s = unfolded_source(frames[corner], w);
                 windows.push((wi, corner as u8, s));
             }
         }
@@ -541,21 +551,11 @@ impl DistanceField {
             fc.corners[i] = (self.dist(v.0), self.src(v.0));
         }
         if self.kept {
-            // The frame of each of the face's three edges: origin and unit x axis.
-            fc.frames = std::array::from_fn(|i| {
-                let (a, b) = (c[i], c[(i + 1) % 3]);
-                let d = [b[0] - a[0], b[1] - a[1]];
-                let len = crate::window::norm2d(d[0], d[1]);
-                (a, [d[0] / len, d[1] / len])
-            });
+            fc.frames = edge_frames(&c);
             for &wi in self.windows_of(f) {
                 let w = self.windows[wi as usize];
                 let corner = HalfedgeId(w.he).corner();
-                let (a, u) = fc.frames[corner];
-                let s = [
-                    a[0] + w.sx * u[0] - w.sy * u[1],
-                    a[1] + w.sx * u[1] + w.sy * u[0],
-                ];
+                let s = unfolded_source(fc.frames[corner], &w);
                 let slack = w.slack();
                 fc.windows
                     .push((corner as u8, w, s, [w.b0 - slack, w.b1 + slack]));
@@ -649,12 +649,7 @@ impl DistanceField {
         if !self.kept {
             return;
         }
-        let frames: [([f64; 2], [f64; 2]); 3] = std::array::from_fn(|j| {
-            let (p0, p1) = (c[j], c[(j + 1) % 3]);
-            let e = [p1[0] - p0[0], p1[1] - p0[1]];
-            let l = crate::window::norm2d(e[0], e[1]);
-            (p0, [e[0] / l, e[1] / l])
-        });
+        let frames = edge_frames(&c);
         for &wi in self.windows_of(f) {
             let w = &self.windows[wi as usize];
             if w.source == NONE || !w.sigma.is_finite() {
@@ -696,10 +691,7 @@ impl DistanceField {
             if !(lo <= hi) {
                 continue;
             }
-            let s = [
-                o[0] + w.sx * uj[0] - w.sy * uj[1],
-                o[1] + w.sx * uj[1] + w.sy * uj[0],
-            ];
+            let s = unfolded_source((o, uj), w);
             let (p, q) = local(s);
             out.push(EdgePath {
                 source: w.source as usize,

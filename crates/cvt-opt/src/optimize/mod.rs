@@ -79,16 +79,16 @@ pub struct Options {
     /// Chord tolerance of the diagrams of the run's first phase, relative to the mean edge
     /// length as [`gvd::Options::chord_tolerance`]. Those diagrams have the same exact
     /// distances, bisector points on edges and branch points; only the polylines between
-    /// them are coarser, which makes them about half as costly. The run iterates on them
+    /// them are coarser, which makes them 0.5–0.75× as costly. The run iterates on them
     /// until a stopping test ([`Options::tolerance`], [`Options::plateau`], or a line-search
     /// stall) is met, re-evaluates the sites with [`Options::diagram`] (one more
     /// evaluation, whose record replaces the last iteration's, and the observer is called
     /// again for it; [`Iteration::coarse`] is false from there on) and goes on until a
     /// stopping test is met again, so that it always ends on the exact energy. When the run
     /// ends in the first phase by the cap, the time budget or cancellation, the sites are
-    /// still re-evaluated, so [`Outcome::last`] and the last iteration are exact. `None`, or a value no larger than
-    /// the diagram's own, for a single phase. Default [`DEFAULT_COARSE_CHORD`]. Lloyd and
-    /// L-BFGS only; L-BFGS-B runs a single phase.
+    /// still re-evaluated, so [`Outcome::last`] and the last iteration are exact. `None`,
+    /// or a value no larger than the diagram's own, for a single phase. Default
+    /// [`DEFAULT_COARSE_CHORD`]. Lloyd and L-BFGS only; L-BFGS-B runs a single phase.
     pub coarse_chord: Option<f64>,
 }
 
@@ -134,8 +134,8 @@ pub const PLATEAU_WINDOW: usize = 5;
 pub const DEFAULT_PLATEAU: f64 = 1e-4;
 
 /// The default [`Options::coarse_chord`]: measured on the spring, bunny, kitten and
-/// fertility (docs/BENCHMARKS.md, "Coarse first phase"), where it makes a whole run about
-/// 1.5× faster and ends at the same quality.
+/// fertility (docs/BENCHMARKS.md, "Coarse first phase"), where it makes a whole run
+/// 1.1–1.6× faster and ends at the same quality.
 pub const DEFAULT_COARSE_CHORD: f64 = 1e-3;
 
 /// Why [`optimize`] stopped.
