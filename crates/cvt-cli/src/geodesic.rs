@@ -182,9 +182,9 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
             "windows": field.stats.windows_created,
             "at": at_json,
         });
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!(
+        outln!(
             "{} vertices, {} sources, max distance {}, {:.3} s",
             mesh.n_vertices(),
             sources.len(),
@@ -193,12 +193,12 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
         );
         for (spec, a) in args.at.iter().zip(&answers) {
             match a {
-                Some(q) => println!(
+                Some(q) => outln!(
                     "at {spec}: distance {} (source {})",
                     readable(q.distance),
                     q.source
                 ),
-                None => println!("at {spec}: unreached"),
+                None => outln!("at {spec}: unreached"),
             }
         }
     }

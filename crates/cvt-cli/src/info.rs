@@ -25,7 +25,7 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let loaded = load(&args.mesh, args.repair);
     let report = report_json(&args.mesh, &loaded);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_text(&report);
     }
@@ -124,56 +124,59 @@ fn print_text(r: &Value) {
         Value::Null => "-".to_string(),
         v => v.to_string(),
     };
-    println!("file                  {}", r["file"].as_str().unwrap_or(""));
-    println!(
+    outln!("file                  {}", r["file"].as_str().unwrap_or(""));
+    outln!(
         "vertices              {} (referenced {})",
         s("vertices"),
         s("referenced_vertices")
     );
-    println!("faces                 {}", s("faces"));
-    println!(
+    outln!("faces                 {}", s("faces"));
+    outln!(
         "edges                 {} (boundary {})",
         s("edges"),
         s("boundary_edges")
     );
-    println!("components            {}", s("components"));
-    println!("boundary loops        {}", s("boundary_loops"));
-    println!("euler characteristic  {}", s("euler_characteristic"));
-    println!("genus                 {}", s("genus"));
-    println!("manifold              {}", s("manifold"));
+    outln!("components            {}", s("components"));
+    outln!("boundary loops        {}", s("boundary_loops"));
+    outln!("euler characteristic  {}", s("euler_characteristic"));
+    outln!("genus                 {}", s("genus"));
+    outln!("manifold              {}", s("manifold"));
     if let Some(d) = r["dimension"].as_u64().filter(|&d| d != 3) {
-        println!("dimension             {d}");
+        outln!("dimension             {d}");
     }
     if let Value::Object(b) = &r["bbox"] {
-        println!("bbox min              {}", b["min"]);
-        println!("bbox max              {}", b["max"]);
-        println!("bbox diagonal         {}", b["diagonal"]);
+        outln!("bbox min              {}", b["min"]);
+        outln!("bbox max              {}", b["max"]);
+        outln!("bbox diagonal         {}", b["diagonal"]);
     }
     if let Value::Object(l) = &r["edge_length"] {
-        println!(
+        outln!(
             "edge length           min {} median {} mean {} max {}",
-            l["min"], l["median"], l["mean"], l["max"]
+            l["min"],
+            l["median"],
+            l["mean"],
+            l["max"]
         );
     }
     if let Some(a) = r["area"].as_f64() {
-        println!("area                  {a}");
+        outln!("area                  {a}");
     }
     if let Some(n) = r["triangulated_polygons"].as_u64().filter(|&n| n > 0) {
-        println!("triangulated polygons {n} (fan from the first corner)");
+        outln!("triangulated polygons {n} (fan from the first corner)");
     }
     if let Value::Object(rep) = &r["repair"] {
-        println!("repair                {} changes", rep["changes"]);
+        outln!("repair                {} changes", rep["changes"]);
         for c in rep["list"].as_array().into_iter().flatten() {
-            println!("  {}", c.as_str().unwrap_or(""));
+            outln!("  {}", c.as_str().unwrap_or(""));
         }
     }
     let problems = r["problems"].as_array().cloned().unwrap_or_default();
     if problems.is_empty() {
-        println!("problems              none");
+        outln!("problems              none");
     } else {
-        println!("problems");
+        outln!("problems");
         for p in problems {
-            println!(
+            outln!(
                 "  {:7} {}",
                 p["severity"].as_str().unwrap_or(""),
                 p["message"].as_str().unwrap_or("")

@@ -2,6 +2,9 @@
 //! triangle meshes. This binary is the only place the stages are glued together; each
 //! stage is a library crate usable on its own.
 
+#[macro_use]
+mod output;
+
 mod geodesic;
 mod info;
 mod input;
@@ -66,6 +69,7 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        Err(e) if output::is_broken_pipe(&e) => ExitCode::from(output::BROKEN_PIPE),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)

@@ -31,27 +31,27 @@ pub fn run(args: &QualityArgs) -> anyhow::Result<ExitCode> {
             "vertices": soup.n_vertices(),
             "faces": soup.faces.len(),
         });
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!("file                  {}", args.mesh.display());
-        println!(
+        outln!("file                  {}", args.mesh.display());
+        outln!(
             "vertices              {} (faces {})",
             soup.n_vertices(),
             soup.faces.len()
         );
-        println!("triangles             {}", q.triangles);
-        println!("Q min                 {:.6}", q.q_min);
-        println!("Q avg                 {:.6}", q.q_avg);
-        println!("min angle             {:.4} deg", q.angle_min_deg);
-        println!(
+        outln!("triangles             {}", q.triangles);
+        outln!("Q min                 {:.6}", q.q_min);
+        outln!("Q avg                 {:.6}", q.q_avg);
+        outln!("min angle             {:.4} deg", q.angle_min_deg);
+        outln!(
             "avg min angle         {:.4} deg (mean of each triangle's smallest angle)",
             q.angle_avg_deg
         );
-        println!(
+        outln!(
             "min angle < 30 deg    {:.2}% of triangles",
             q.pct_angle_below_30
         );
-        println!(
+        outln!(
             "irregular vertices    {} (interior, valence != 6)",
             q.irregular_vertices
         );

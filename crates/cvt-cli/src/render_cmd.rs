@@ -82,7 +82,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         scene.add_wireframe(&positions, &faces, [40, 40, 40], 0.6);
     }
     render::preview(&args.out, &scene, &view)?;
-    println!(
+    outln!(
         "wrote {} ({}x{}, {} views, {what})",
         args.out.display(),
         view.width,

@@ -371,33 +371,33 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
             "branch_points": diagram.branch_points.len(),
             "colors": written.colors,
         });
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         let list = |v: &[u32]| {
             let shown: Vec<String> = v.iter().take(10).map(u32::to_string).collect();
             let more = if v.len() > 10 { ", ..." } else { "" };
             format!("{}{more}", shown.join(", "))
         };
-        println!(
+        outln!(
             "{}: {} sites on {} vertices, {} faces",
             args.mesh.display(),
             sites.len(),
             mesh.n_vertices(),
             mesh.n_faces()
         );
-        println!(
+        outln!(
             "cells       area min {area_min:.6e}, max {area_max:.6e}, sum {area_sum:.6e} \
              (mesh {:.6e})",
             mesh_area
         );
         if !empty.is_empty() {
-            println!("empty cells {} ({})", empty.len(), list(&empty));
+            outln!("empty cells {} ({})", empty.len(), list(&empty));
         }
         if !non_disk.is_empty() {
-            println!("not disks   {} ({})", non_disk.len(), list(&non_disk));
+            outln!("not disks   {} ({})", non_disk.len(), list(&non_disk));
         }
         if !diagram.coincident_sites.is_empty() {
-            println!(
+            outln!(
                 "coincident  {} pairs of sites",
                 diagram.coincident_sites.len()
             );
@@ -408,19 +408,19 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
             (true, true, None) => "manifold".to_string(),
             (false, ..) => "NOT a manifold".to_string(),
         };
-        println!(
+        outln!(
             "dual        {} vertices, {} triangles, {} edges: {shape}",
             dual.vertices,
             dual.triangles.len(),
             dual.edges
         );
         if !dual.problems.is_empty() {
-            println!("problems    {}:", dual.problems.len());
+            outln!("problems    {}:", dual.problems.len());
             for p in problem_details.iter().take(5) {
-                println!("  {p}");
+                outln!("  {p}");
             }
         }
-        println!(
+        outln!(
             "time        {time_s:.3} s (propagation {propagation_s:.3} s, diagram {:.3} s; \
              {} mixed faces, {} splits, {} approximate triangles)",
             time_s - propagation_s,
@@ -428,17 +428,17 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
             diagram.stats.splits,
             diagram.stats.approximate_triangles
         );
-        println!(
+        outln!(
             "wrote       {} ({} pieces, {} colours)",
             args.out.display(),
             written.pieces,
             written.colors
         );
         if let Some(d) = &args.dual {
-            println!("wrote       {}", d.display());
+            outln!("wrote       {}", d.display());
         }
         if let Some(p) = &args.preview {
-            println!("wrote       {}", p.display());
+            outln!("wrote       {}", p.display());
         }
     }
     // A dual asked for and written, but not a valid triangulation (or none at all).
