@@ -10,6 +10,7 @@ mod crosscheck;
 mod fixtures;
 mod gallery;
 mod meshes;
+mod surface_distance;
 mod tidy;
 
 const HELP: &str = "\
@@ -26,12 +27,19 @@ Commands:
       given by --meshes, default <workspace>/../shared/meshes; the genus3 fixture when it is
       missing), the spring's remesh close-up, a geodesic distance map and the L-BFGS vs
       Lloyd convergence plot. Each icvt command is printed as it runs.
-  bench [--meshes DIR] [--iters N] [--quick]
+  bench [--meshes DIR] [--bench-meshes DIR] [--peer vorpalite=PATH] [--runs N] [--iters K]
+        [--only NAME@SITES,...] [--quick]
       Build the release icvt binary and measure the whole pipeline on the shared meshes
-      (default DIR <workspace>/../shared/meshes): single-source geodesics on horse and
-      turbineblade, and `icvt remesh` (N iterations, default 35) on the vorpalite table's
-      meshes and site counts; prints the Markdown tables of docs/BENCHMARKS.md. --quick: two
-      small remesh cases only.
+      (default DIR <workspace>/../shared/meshes; the subdivided rows from --bench-meshes,
+      default <workspace>/target/bench-meshes, skipped when absent): single-source geodesics
+      on horse and turbineblade, and `icvt remesh` with its defaults (--iters K: exactly K
+      iterations) on the vorpalite table's meshes and site counts plus fertility_l2@1500,
+      horse_l1@1500 and horse_l2@5000. --peer vorpalite=PATH: a vorpalite binary you built,
+      run isotropic (pts=N remesh:anisotropy=0) alternating with icvt, N runs each (default
+      3), fastest kept; both outputs get the same quality, genus, Hausdorff distance and area
+      measures, and the ratio and the criteria checks are printed. --only: just these rows.
+      --quick: bunny@500 and kitten@500, one run. Prints the Markdown tables of
+      docs/BENCHMARKS.md.
   meshes [--shared DIR] [--out DIR] [--only NAME...]
       Write large benchmark meshes derived from the shared meshes (DIR given by --shared,
       default <workspace>/../shared/meshes) by Loop subdivision into the --out DIR (default
@@ -100,7 +108,11 @@ fn run(args: &[String]) -> Result<()> {
 fn bench_cmd(args: &[String]) -> Result<()> {
     let mut options = bench::BenchOptions {
         meshes: None,
-        iters: 35,
+        bench_meshes: None,
+        peer: None,
+        runs: 3,
+        iters: None,
+        only: Vec::new(),
         quick: false,
     };
     let mut it = args.iter();
@@ -110,9 +122,25 @@ fn bench_cmd(args: &[String]) -> Result<()> {
                 Some(dir) => options.meshes = Some(PathBuf::from(dir)),
                 None => bail!("--meshes needs a directory"),
             },
+            "--bench-meshes" => match it.next() {
+                Some(dir) => options.bench_meshes = Some(PathBuf::from(dir)),
+                None => bail!("--bench-meshes needs a directory"),
+            },
+            "--peer" => match it.next().and_then(|p| p.strip_prefix("vorpalite=")) {
+                Some(path) if !path.is_empty() => options.peer = Some(PathBuf::from(path)),
+                _ => bail!("--peer needs vorpalite=PATH (the only peer the bench drives)"),
+            },
+            "--runs" => match it.next().map(|n| n.parse::<usize>()) {
+                Some(Ok(n)) if n > 0 => options.runs = n,
+                _ => bail!("--runs needs a positive number"),
+            },
             "--iters" => match it.next().map(|n| n.parse::<usize>()) {
-                Some(Ok(n)) if n > 0 => options.iters = n,
+                Some(Ok(n)) if n > 0 => options.iters = Some(n),
                 _ => bail!("--iters needs a positive number"),
+            },
+            "--only" => match it.next() {
+                Some(spec) => options.only = bench::parse_only(spec)?,
+                None => bail!("--only needs NAME@SITES[,NAME@SITES...]"),
             },
             "--quick" => options.quick = true,
             "--help" | "-h" => {
