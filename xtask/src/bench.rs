@@ -90,6 +90,9 @@ struct Measured {
     vertices: u64,
     genus: Option<i64>,
     quality: Value,
+    /// Why the output is not a valid manifold triangulation (`None` when it is): icvt's
+    /// `quality` and `info` refuse such a file, so its quality is then icvt's report's.
+    invalid: Option<String>,
     hausdorff_pct: f64,
     area_err_pct: f64,
     /// icvt's report (`None` for the peer).
@@ -158,6 +161,7 @@ fn run_in(
     );
     println!("|---|---:|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---|");
     let mut pairs = Vec::new();
+    let mut failed = Vec::new();
     for (name, n) in &rows {
         let mesh = [meshes, bench_meshes]
             .iter()
@@ -171,8 +175,15 @@ fn run_in(
             );
             continue;
         };
-        let (ours, peer) = measure_row(options, icvt, &mesh, name, *n, runs, tmp)
-            .with_context(|| format!("row {name}@{n}"))?;
+        // A row that cannot be measured is reported and the bench goes on.
+        let (ours, peer) = match measure_row(options, icvt, &mesh, name, *n, runs, tmp) {
+            Ok(m) => m,
+            Err(e) => {
+                println!("| {name} | {n} | not measured: {} |", first_line(&e));
+                failed.push(format!("{name}@{n}: not measured: {e:#}"));
+                continue;
+            }
+        };
         pairs.push(Row {
             name: name.clone(),
             sites: *n,
@@ -182,6 +193,13 @@ fn run_in(
     }
     if options.peer.is_some() {
         print_checks(&pairs);
+    }
+    if !failed.is_empty() {
+        println!("\nrows not measured ({}):", failed.len());
+        for line in &failed {
+            println!("- {line}");
+        }
+        bail!("{} row(s) could not be measured", failed.len());
     }
     Ok(())
 }
@@ -314,6 +332,14 @@ fn info_genus(icvt: &Path, mesh: &Path) -> Result<Option<i64>> {
     Ok(json_of(icvt, &["info"], mesh)?["genus"].as_i64())
 }
 
+/// The first line of an error's innermost cause, for a table cell.
+fn first_line(e: &anyhow::Error) -> String {
+    let text = e.to_string();
+    let cause = e.root_cause().to_string();
+    let line = if cause.trim().is_empty() { text } else { cause };
+    line.lines().next().unwrap_or("").replace('|', "/")
+}
+
 fn measure_output(
     icvt: &Path,
     input: &Surface,
@@ -321,7 +347,26 @@ fn measure_output(
     (wall, peak_mb): (f64, f64),
     report: Option<Value>,
 ) -> Result<Measured> {
-    let q = json_of(icvt, &["quality"], out)?;
+    // An invalid output (say a non-manifold dual, icvt's exit code 3) is still measured:
+    // its distances and area from the soup, its quality from icvt's own report if any.
+    let (quality, genus, invalid) = match json_of(icvt, &["quality"], out) {
+        Ok(q) => (q["quality"].clone(), info_genus(icvt, out)?, None),
+        Err(e) => {
+            let why = match report.as_ref().map(|r| &r["output"]) {
+                Some(o) => format!(
+                    "not a valid manifold: {} problem(s), non-disk cells {}, empty cells {}",
+                    o["problems"],
+                    o["non_disk_cells"].as_array().map_or(0, |a| a.len()),
+                    o["empty_cells"].as_array().map_or(0, |a| a.len())
+                ),
+                None => format!("refused by icvt quality: {}", first_line(&e)),
+            };
+            let q = report
+                .as_ref()
+                .map_or(Value::Null, |r| r["quality"].clone());
+            (q, None, Some(why))
+        }
+    };
     let soup =
         halfedge::io::read_path(out).with_context(|| format!("reading {}", out.display()))?;
     let surface = Surface::new(&soup)?;
@@ -330,8 +375,9 @@ fn measure_output(
         wall,
         peak_mb,
         vertices: soup.n_vertices() as u64,
-        genus: info_genus(icvt, out)?,
-        quality: q["quality"].clone(),
+        genus,
+        quality,
+        invalid,
         hausdorff_pct: 100.0 * hausdorff(input, &surface) / diag,
         area_err_pct: 100.0 * (surface.area() - input.area()) / input.area(),
         report,
@@ -381,6 +427,9 @@ fn print_line(
         m.hausdorff_pct,
         m.area_err_pct,
     );
+    if let Some(why) = &m.invalid {
+        println!("|  |  | ↳ {tool} output {why} |");
+    }
 }
 
 /// Prints the whole-run criteria of docs/BENCHMARKS.md, row by row against the peer.
@@ -412,6 +461,9 @@ fn print_checks(rows: &[Row]) {
         );
         if aa < ab - 2.0 {
             fail(format!("smallest angle {aa:.1}° < peer's {ab:.1}° − 2°"));
+        }
+        if let Some(why) = &ours.invalid {
+            fail(format!("output {why}"));
         }
         if ours.vertices != *n as u64 {
             fail(format!("{} vertices for {n} sites", ours.vertices));
