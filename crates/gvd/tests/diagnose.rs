@@ -10,7 +10,13 @@
 //! - the piece's share of the face area (slivers from centroid splits and the depth-limit
 //!   fan are thin), its excess in mean edges and the site actually nearest.
 //!
-//! Then the dual's problems by kind, and cells whose pieces are not connected.
+//! Then the dual's problems by kind, cells whose pieces are not connected, and, for each
+//! dual edge used by more than two triangles, its branch points with the excess of the
+//! nearest sites there (all of a branch point's sites at ~0 and the others above: a true
+//! Voronoi vertex, so the fold is the metric's, not the diagram's).
+//!
+//! `GVD_DIAG_SITES_FILE=FILE` takes the sites from a CSV as `icvt remesh --sites-out` writes
+//! it, e.g. those of a remesh whose dual was not a manifold.
 //!
 //! ```text
 //! GVD_DIAG_MESH=dragon GVD_DIAG_TOL=1e-6 cargo test --release -p gvd --test diagnose \
@@ -55,9 +61,12 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
                 .unwrap_or(0x5eed);
             (n, seed)
         });
-    let sites = match uniform {
-        None => face_points_as_drawn(&mesh, 500, 99),
-        Some((n, seed)) => uniform_by_area(&mesh, &geom, n, seed),
+    // GVD_DIAG_SITES_FILE: `icvt remesh --sites-out`'s CSV (face,b0,b1,b2), e.g. the
+    // sites of a remesh whose dual was not a manifold.
+    let sites = match (std::env::var("GVD_DIAG_SITES_FILE").ok(), uniform) {
+        (Some(file), _) => read_sites(&file),
+        (None, None) => face_points_as_drawn(&mesh, 500, 99),
+        (None, Some((n, seed))) => uniform_by_area(&mesh, &geom, n, seed),
     };
     let field = kept_field(&mesh, &geom, &sites);
     let d = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
@@ -178,6 +187,39 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
             .entry(k.split([' ', '{']).next().unwrap_or_default().to_string())
             .or_default() += 1;
     }
+    // Each non-manifold dual edge's branch points: is each a true Voronoi vertex (its
+    // sites tied, nearest of all) or a defect of the diagram?
+    let mut at_branch = Vec::new();
+    for pr in &dual.problems {
+        let gvd::DualProblem::NonManifoldEdge { sites: [a, b], .. } = pr else {
+            continue;
+        };
+        println!("non-manifold dual edge {a}-{b}:");
+        for bp in &d.branch_points {
+            if !(bp.sites.contains(a) && bp.sites.contains(b)) {
+                continue;
+            }
+            let q = &d.points[bp.point as usize];
+            field.candidates(&mesh, &geom, q, &mut at_branch);
+            let mut ds: Vec<(usize, f64)> =
+                at_branch.iter().map(|c| (c.source, c.distance)).collect();
+            ds.sort_by(|x, y| x.1.total_cmp(&y.1));
+            let near: Vec<String> = ds
+                .iter()
+                .take(5)
+                .map(|(s, dist)| format!("{s}: {:.3e}", (dist - ds[0].1) / edge))
+                .collect();
+            println!(
+                "  branch point {} sites {:?} exact {} face {} bary {:.4?}; nearest, excess in edges: {}",
+                bp.point,
+                bp.sites,
+                bp.exact,
+                q.face.0,
+                q.bary,
+                near.join(", ")
+            );
+        }
+    }
     let mut split_cells = Vec::new();
     for (ci, c) in d.cells.iter().enumerate() {
         let mut parent: Vec<usize> = (0..c.pieces.len()).collect();
@@ -219,4 +261,21 @@ fn misplaced_pieces_of_one_shared_mesh_with_their_faces_labels() {
         "dual problems {kinds:?}; cells in several pieces {split_cells:?}; non-disk cells \
          (site, chi, loops) {non_disk:?}"
     );
+}
+
+/// Reads a CSV of sites as `icvt remesh --sites-out` writes it: a `face,b0,b1,b2` header,
+/// then one site a line.
+fn read_sites(path: &str) -> Vec<SurfacePoint> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    text.lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap()).collect();
+            SurfacePoint {
+                face: FaceId(v[0] as u32),
+                bary: [v[1], v[2], v[3]],
+            }
+        })
+        .collect()
 }
