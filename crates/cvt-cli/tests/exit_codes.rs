@@ -168,21 +168,23 @@ fn quality_and_render_exit_0_for_a_result_and_1_for_an_unusable_file() {
 
 #[test]
 fn a_reader_closing_standard_output_early_ends_the_command_quietly_with_141() {
-    // `icvt info --json | head -1`: the reader is gone before icvt writes its report.
+    // `icvt info --json | head -1`: the reader is gone before icvt writes its report. The
+    // pipe's read end is closed before icvt starts, so that a fast command cannot write
+    // into the pipe's buffer first (which succeeds, and exits 0).
     for args in [
         vec!["info", "--json"],
         vec!["quality", "--json"],
         vec!["geodesic", "--source", "v:0", "--json"],
     ] {
-        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_icvt"));
-        cmd.args(&args).arg(fixture("torus.obj"));
-        let mut child = cmd
-            .stdout(std::process::Stdio::piped())
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_icvt"))
+            .args(&args)
+            .arg(fixture("torus.obj"))
+            .stdout(writer)
             .stderr(std::process::Stdio::piped())
-            .spawn()
+            .output()
             .unwrap();
-        drop(child.stdout.take());
-        let out = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
         assert_eq!(out.status.code(), Some(141), "{args:?}: {stderr}");
