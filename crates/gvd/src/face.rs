@@ -49,8 +49,8 @@ pub(crate) struct Switch {
 const MAX_EXTRA_SAMPLES: usize = 96;
 
 /// A point of a curve being refined, in the face layout, with the curve's unit tangent
-/// there if known.
-type End = ([f64; 2], Option<[f64; 2]>);
+/// there and the two sites' winning paths there ([`PairModel`]), if known.
+type End = ([f64; 2], Option<[f64; 2]>, Option<PairModel>);
 
 /// `(d_a − d_b, d_a − d_c)` at a point and its Jacobian (rows: the two differences).
 type Residual = ([f64; 2], [[f64; 2]; 2]);
@@ -826,7 +826,12 @@ impl FaceCtx<'_, '_> {
         let f = self.f;
         let end = |ctx: &mut Self, x: Pt| {
             ctx.ev.difference(f, x.bary, a, b);
-            (ctx.to2d(x.bary), ctx.ev.last_tangent(a, b))
+            let y = ctx.to2d(x.bary);
+            (
+                y,
+                ctx.ev.last_tangent(a, b),
+                ctx.ev.last_pair_model(a, b, y),
+            )
         };
         let (p2, q2) = (end(self, p), end(self, q));
         self.refine(p2, q2, a, b, tri, 0, &mut out).then_some(out)
@@ -837,8 +842,8 @@ impl FaceCtx<'_, '_> {
     #[allow(clippy::too_many_arguments)]
     fn refine(
         &mut self,
-        (p, tp): End,
-        (q, tq): End,
+        (p, tp, mp): End,
+        (q, tq, mq): End,
         a: u32,
         b: u32,
         tri: &[Pt; 3],
@@ -894,7 +899,9 @@ impl FaceCtx<'_, '_> {
                 break;
             }
             last = Some(range);
-            found = self.normal_root(m, n, len, range, a, b);
+            // The chord's ends' winning paths are tried first within a chord's length.
+            let models = if reach == 1.0 { [mp, mq] } else { [None, None] };
+            found = self.normal_root(m, n, len, range, a, b, models);
             if found.is_some() {
                 break;
             }
@@ -906,6 +913,7 @@ impl FaceCtx<'_, '_> {
         let s = 0.5 * (lo + hi);
         let x = at(s);
         let tx = self.ev.last_tangent(a, b);
+        let mx = self.ev.last_pair_model(a, b, x);
         if s.abs() <= self.chord_tol {
             // The curve passes within tolerance of the chord's midpoint. A curve that
             // crosses its chord there, or bends away from it nearer an end (at a kink where
@@ -925,7 +933,7 @@ impl FaceCtx<'_, '_> {
                 return true;
             }
         }
-        if !self.refine((p, tp), (x, tx), a, b, tri, depth + 1, out) {
+        if !self.refine((p, tp, mp), (x, tx, mx), a, b, tri, depth + 1, out) {
             return false;
         }
         let bary = self.to_bary(x);
@@ -933,7 +941,7 @@ impl FaceCtx<'_, '_> {
             bary,
             key: self.face_key(bary),
         });
-        self.refine((x, tx), (q, tq), a, b, tri, depth + 1, out)
+        self.refine((x, tx, mx), (q, tq, mq), a, b, tri, depth + 1, out)
     }
 
     /// The `a | b` bisector point on the line `m + s·n` for `s` in `range` (which holds
@@ -944,8 +952,13 @@ impl FaceCtx<'_, '_> {
     /// sharp kink it can be the nearer one). First false position on `d_a − d_b` from `m`
     /// to the end of opposite sign, its root counting only if a and b tie there as the
     /// nearest sites (a candidate pruned away can fake a sign change); else the `a | b`
-    /// label changes among 16 samples, nearest `m` first, bisected. Returns the final
-    /// bracket on `s`, with the last evaluation at its middle.
+    /// label changes among 16 samples, nearest `m` first, bisected. Before all that, the
+    /// tie of the paths that win at the chord's ends (`models`, closed form), where the
+    /// line crosses it once in `range`, is the root when one evaluation there finds the
+    /// same conditions met (`d_a − d_b` within the root tolerance of zero, a true tie as
+    /// the nearest sites, the crossing in the chord's direction): along a bisector the
+    /// winning paths seldom change, so one evaluation usually does instead of four or
+    /// more. Returns the final bracket on `s`, with the last evaluation at its middle.
     #[allow(clippy::too_many_arguments)]
     fn normal_root(
         &mut self,
@@ -955,6 +968,7 @@ impl FaceCtx<'_, '_> {
         range: (f64, f64),
         a: u32,
         b: u32,
+        models: [Option<PairModel>; 2],
     ) -> Option<(f64, f64)> {
         let (s0, s1) = range;
         let at = |s: f64| [m[0] + n[0] * s, m[1] + n[1] * s];
@@ -971,6 +985,19 @@ impl FaceCtx<'_, '_> {
                 .last_tangent(a, b)
                 .is_none_or(|t| t[0] * along[0] + t[1] * along[1] > 0.0)
         };
+        let ftol = 1e-5 * self.tie_tol;
+        for (i, model) in models.iter().enumerate() {
+            let Some(model) = model else { continue };
+            if i == 1 && models[0].is_some_and(|m0| m0 == *model) {
+                continue;
+            }
+            if let Some(sm) = model.root_on_line(m, n, s0, s1) {
+                let gs = g(self, sm);
+                if gs.abs() <= ftol && self.ev.last_is_tie(self.tie_tol) && forward(self) {
+                    return Some((sm, sm));
+                }
+            }
+        }
         let g0 = g(self, s0);
         let g1 = g(self, s1);
         let gm = g(self, 0.0);
@@ -988,7 +1015,6 @@ impl FaceCtx<'_, '_> {
             };
             if let Some((mut lo, mut hi, mut glo, mut ghi)) = bracket {
                 let xtol = 1e-15 * len;
-                let ftol = 1e-5 * self.tie_tol;
                 // The two sites' paths that win at m, as exact distance functions along the
                 // normal: where they tie is the root when the same paths win there, which
                 // one evaluation checks; otherwise it still narrows the bracket.
@@ -1469,7 +1495,7 @@ fn damped_step(
 }
 
 /// Two sites' distances near a point as the paths that win there: `σ + |y − c|` each.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct PairModel {
     pub a: ([f64; 2], f64),
     pub b: ([f64; 2], f64),
