@@ -289,10 +289,12 @@ impl Eval<'_> {
 
     /// Whether site `l`, nearest at both ends of half-edge `h`'s edge, is provably the
     /// strictly nearest by the candidates all along it ([`Eval::label_edge`] is `l`
-    /// everywhere): the candidate distance of `l` is at most `(d_tail + d_tip + length) / 2`
-    /// there (its paths through the two ends), and every other site's lower bound on the
-    /// edge in both faces ([`FaceCandidates::side_lower_bounds`]) exceeds that by more than
-    /// `margin`.
+    /// everywhere): the candidate distance of `l` is at most the tent `min(d_tail + t,
+    /// d_tip + length − t)` there (its paths through the two ends), and every other site's
+    /// paths exceed it by more than `margin`. A path's distance `σ + |c − x(t)|` is convex
+    /// in `t` and the tent concave, so their difference is smallest where the tent peaks:
+    /// one value per path there ([`FaceCandidates::side_values_at`], in both faces, light
+    /// cones ignored) decides.
     pub fn edge_in_one_cell(
         &mut self,
         h: halfedge::HalfedgeId,
@@ -307,10 +309,13 @@ impl Eval<'_> {
             return false;
         }
         let length = self.geometry.halfedge_length(self.mesh, h);
-        let upper = 0.5 * (self.field.distance(u) + self.field.distance(v) + length);
-        if !upper.is_finite() {
+        let (du, dv) = (self.field.distance(u), self.field.distance(v));
+        let upper = 0.5 * (du + dv + length);
+        if !(upper.is_finite() && length > 0.0) {
             return false;
         }
+        // The tent's peak, as a fraction of the edge from its tail.
+        let peak = (0.5 * (dv + length - du) / length).clamp(0.0, 1.0);
         let mut bounds = std::mem::take(&mut self.bounds);
         let mut clear = true;
         for g in std::iter::once(h).chain(twin) {
@@ -319,7 +324,8 @@ impl Eval<'_> {
                 break;
             }
             if let Some(c) = &self.cache[0] {
-                c.side_lower_bounds(g.corner(), &mut bounds);
+                let at = if g == h { peak } else { 1.0 - peak };
+                c.side_values_at(g.corner(), at, &mut bounds);
             }
             if bounds
                 .iter()

@@ -152,14 +152,20 @@ impl FaceCandidates {
         }
     }
 
-    /// Per source, a lower bound of its candidate distance ([`FaceCandidates::candidates`])
-    /// on the face's side from corner `side` to corner `side + 1`: the least `σ + |c − side|`
-    /// over its paths into the face (the sources in it, the corners it is nearest to, its
-    /// windows), light cones ignored. By source, into `out` (cleared first).
-    pub fn side_lower_bounds(&self, side: usize, out: &mut Vec<(usize, f64)>) {
+    /// Per source, the least of its paths' distance functions into the face (the sources
+    /// in it, the corners it is nearest to, its windows: `σ + |c − x|`, light cones ignored)
+    /// at the point `x` at fraction `at` of the face's side from corner `side` to corner
+    /// `side + 1`. By source, into `out` (cleared first).
+    ///
+    /// Each path's function is convex along the side, so its excess over any concave
+    /// function there is smallest where that one peaks: compared at the peak of an upper
+    /// bound of the nearest distance (a tent from the side's two ends), these values prove
+    /// a source nearest nowhere on the side.
+    pub fn side_values_at(&self, side: usize, at: f64, out: &mut Vec<(usize, f64)>) {
         out.clear();
         let c = &self.layout;
         let (a, b) = (c[side % 3], c[(side + 1) % 3]);
+        let x = [a[0] + at * (b[0] - a[0]), a[1] + at * (b[1] - a[1])];
         let mut offer = |k: u32, d: f64| {
             if k == NONE || !d.is_finite() {
                 return;
@@ -169,14 +175,15 @@ impl FaceCandidates {
                 None => out.push((k as usize, d)),
             }
         };
+        let dist = |s: [f64; 2]| crate::window::norm2d(x[0] - s[0], x[1] - s[1]);
         for &(k, s) in &self.sources {
-            offer(k, segment_distance(s, a, b));
+            offer(k, dist(s));
         }
         for (i, &(dv, k)) in self.corners.iter().enumerate() {
-            offer(k, dv + segment_distance(c[i], a, b));
+            offer(k, dv + dist(c[i]));
         }
         for (_, w, s, _) in &self.windows {
-            offer(w.source, w.sigma + segment_distance(*s, a, b));
+            offer(w.source, w.sigma + dist(*s));
         }
         out.sort_unstable_by_key(|e| e.0);
     }
@@ -254,19 +261,6 @@ pub(crate) fn point_in_layout(c: &[[f64; 2]; 3], b: [f64; 3]) -> [f64; 2] {
         b[0] * c[0][0] + b[1] * c[1][0] + b[2] * c[2][0],
         b[0] * c[0][1] + b[1] * c[1][1] + b[2] * c[2][1],
     ]
-}
-
-/// Distance from `p` to the segment `a b`.
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let r = [p[0] - a[0], p[1] - a[1]];
-    let len2 = d[0] * d[0] + d[1] * d[1];
-    let t = if len2 > 0.0 {
-        ((r[0] * d[0] + r[1] * d[1]) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    crate::window::norm2d(r[0] - t * d[0], r[1] - t * d[1])
 }
 
 /// The frame of each of a face layout's three edges: origin (corner `i`) and unit x axis
