@@ -15,6 +15,8 @@ pub(crate) struct Scratch {
     events: Vec<(f64, usize, usize)>,
     active: Vec<usize>,
     sites: Vec<usize>,
+    /// Per site of a cut: its least piece's (distance, slope) at the cut's start.
+    values: Vec<((f64, f64), usize)>,
 }
 
 /// Appends to `out` the site changes `(s, before, after)` of the lower envelope of `paths`
@@ -53,6 +55,7 @@ pub(crate) fn switches(
         events,
         active,
         sites,
+        values,
     } = scratch;
     // An upper bound of the envelope: the least whole-edge piece at each end, continued
     // 1-Lipschitz towards the other.
@@ -174,18 +177,22 @@ pub(crate) fn switches(
         // The least site just after t0: least distance, then the one falling fastest, each
         // to rounding; among sites tied on both the current label (no change where two
         // cells run along the edge together), then the smaller index.
-        let values = sites.iter().map(|&k| (site_min(k, t0), k));
-        let Some(low) = values.clone().map(|(v, _)| v.0).min_by(f64::total_cmp) else {
+        values.clear();
+        values.extend(sites.iter().map(|&k| (site_min(k, t0), k)));
+        let Some(low) = values.iter().map(|(v, _)| v.0).min_by(f64::total_cmp) else {
             change(&mut label, t0, unreached, out);
             continue;
         };
         let eps = 1e-13 * (low.abs() + length);
         let fall = values
-            .clone()
+            .iter()
             .filter(|(v, _)| v.0 <= low + eps)
             .map(|(v, _)| v.1)
             .fold(f64::INFINITY, f64::min);
-        let tied = values.filter(|(v, _)| v.0 <= low + eps && v.1 <= fall + 1e-9);
+        let tied = values
+            .iter()
+            .copied()
+            .filter(|(v, _)| v.0 <= low + eps && v.1 <= fall + 1e-9);
         let mut cur = usize::MAX;
         for (_, k) in tied {
             if label == Some(k as u32) {
