@@ -38,6 +38,13 @@ struct Local {
     areas: Vec<f64>,
     /// The cell of the largest piece.
     cell: u32,
+    /// The area of a face that is one piece ([`FaceOut::whole`]).
+    whole_area: f64,
+}
+
+/// The barycentric coordinates of corner `v` of a face with corners `corners`.
+fn unit_bary(corners: [halfedge::VertexId; 3], v: halfedge::VertexId) -> [f64; 3] {
+    corners.map(|u| if u == v { 1.0 } else { 0.0 })
 }
 
 /// Mark of a shared point not numbered yet.
@@ -72,7 +79,10 @@ pub(crate) fn assemble(
     // A shared key out of the arrays' range (none is expected) by hash.
     let mut other: HashMap<Key, u32> = HashMap::default();
 
-    let n_pieces: usize = outs.iter().map(|o| o.pieces.len()).sum();
+    let n_pieces: usize = outs
+        .iter()
+        .map(|o| o.pieces.len() + usize::from(o.whole.is_some()))
+        .sum();
     let mut points: Vec<SurfacePoint> = Vec::new();
     let mut pieces = Vec::with_capacity(n_pieces);
     let mut branch_points = Vec::new();
@@ -84,6 +94,30 @@ pub(crate) fn assemble(
         let f = FaceId(fi as u32);
         stats.splits += out.splits;
         stats.approximate_triangles += out.approximate;
+        if let Some(cell) = out.whole {
+            // The face's corners, numbered as a piece's corners would be.
+            let corners = mesh.face_vertices(f);
+            let pts = corners.map(|v| {
+                let id = &mut vertex_id[v.idx()];
+                if *id == UNSET {
+                    *id = points.len() as u32;
+                    points.push(SurfacePoint {
+                        face: f,
+                        bary: unit_bary(corners, v),
+                    });
+                }
+                *id
+            });
+            pieces.push(Piece {
+                face: f,
+                bary: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                points: pts,
+                cell,
+                area: loc.whole_area,
+            });
+            face_cell[fi] = cell;
+            continue;
+        }
         global.clear();
         for p in &loc.points {
             let slot = match p.key {
@@ -168,6 +202,15 @@ fn local(
     out: &FaceOut,
     seen: &mut HashMap<Key, u32>,
 ) -> Local {
+    let c = geometry.face_layout(mesh, f);
+    if out.whole.is_some() {
+        let [a, b, cc] = c;
+        return Local {
+            whole_area: 0.5
+                * ((b[0] - a[0]) * (cc[1] - a[1]) - (b[1] - a[1]) * (cc[0] - a[0])).abs(),
+            ..Local::default()
+        };
+    }
     seen.clear();
     let n_uses = 3 * out.pieces.len()
         + out.branches.len()
@@ -185,7 +228,6 @@ fn local(
         });
         loc.uses.push(id);
     };
-    let c = geometry.face_layout(mesh, f);
     let at = |b: [f64; 3]| {
         [
             b[0] * c[0][0] + b[1] * c[1][0] + b[2] * c[2][0],

@@ -206,6 +206,9 @@ pub(crate) struct RawCurve {
 /// Everything one face contributes.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct FaceOut {
+    /// The cell that holds the whole face, as one piece with the face's corners, when no
+    /// bisector enters it (then `pieces` is empty: most faces allocate nothing).
+    pub whole: Option<u32>,
     pub pieces: Vec<RawPiece>,
     pub branches: Vec<RawBranch>,
     pub curves: Vec<RawCurve>,

@@ -375,7 +375,21 @@ pub fn compute(
                 bary: [0.0; 3],
                 key: Key::Vertex(0),
             }; 3];
-            let mut labels = [UNREACHED; 3];
+            let labels = corners_v.map(|v| vertex_cell[v.idx()]);
+            // No bisector point on the sides, one label at the corners and no site inside:
+            // the whole face is one piece of that cell.
+            let no_switch =
+                (0..3).all(|k| edge_switches[mesh.edge(f.halfedge(k)).idx()].is_empty());
+            if no_switch
+                && labels[0] != UNREACHED
+                && labels.iter().all(|&l| l == labels[0])
+                && !face_sites.contains_key(&f.0)
+            {
+                return FaceOut {
+                    whole: Some(labels[0]),
+                    ..FaceOut::default()
+                };
+            }
             for k in 0..3 {
                 let mut b = [0.0; 3];
                 b[k] = 1.0;
@@ -383,7 +397,6 @@ pub fn compute(
                     bary: b,
                     key: Key::Vertex(corners_v[k].0),
                 };
-                labels[k] = vertex_cell[corners_v[k].idx()];
             }
             let edges: [Vec<Switch>; 3] = std::array::from_fn(|k| {
                 let h = f.halfedge(k);
