@@ -51,7 +51,14 @@ impl<'a> Eval<'a> {
             if cached(&self.cache[1]) {
                 self.cache.swap(0, 1);
             } else if face.idx() < self.mesh.n_faces() {
-                self.cache[1] = Some(self.field.face_candidates(self.mesh, self.geometry, face));
+                match &mut self.cache[1] {
+                    Some(c) => self
+                        .field
+                        .face_candidates_into(self.mesh, self.geometry, face, c),
+                    slot => {
+                        *slot = Some(self.field.face_candidates(self.mesh, self.geometry, face))
+                    }
+                }
                 self.cache.swap(0, 1);
             } else {
                 return false;

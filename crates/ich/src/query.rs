@@ -529,8 +529,27 @@ impl DistanceField {
             corners: [(f64::INFINITY, NONE); 3],
             windows: Vec::new(),
         };
+        self.face_candidates_into(mesh, geometry, f, &mut fc);
+        fc
+    }
+
+    /// [`DistanceField::face_candidates`] written over `fc`, reusing its buffers (for a
+    /// caller that moves from face to face).
+    pub fn face_candidates_into(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        f: FaceId,
+        fc: &mut FaceCandidates,
+    ) {
+        fc.face = f;
+        fc.layout = [[0.0; 2]; 3];
+        fc.frames = [([0.0; 2], [0.0; 2]); 3];
+        fc.sources.clear();
+        fc.corners = [(f64::INFINITY, NONE); 3];
+        fc.windows.clear();
         if f.idx() >= mesh.n_faces() {
-            return fc;
+            return;
         }
         let c = geometry.face_layout(mesh, f);
         fc.layout = c;
@@ -555,7 +574,6 @@ impl DistanceField {
                     .push((corner as u8, w, s, [w.b0 - slack, w.b1 + slack]));
             }
         }
-        fc
     }
 
     /// Every candidate path of [`DistanceField::candidates`] at the points of half-edge
