@@ -166,7 +166,10 @@ pub(crate) fn switches(
             for &k in active.iter() {
                 let p = &pieces[k];
                 if p.source == site {
-                    let v = (p.distance_at(x), slope(p, x));
+                    // `distance_at` and `slope` with one square root.
+                    let d = x - p.p;
+                    let r = (d * d + p.q * p.q).sqrt();
+                    let v = (p.sigma + r, if r > 0.0 { d / r } else { 0.0 });
                     if v.0 < best.0 || (v.0 == best.0 && v.1 < best.1) {
                         best = v;
                     }
