@@ -168,7 +168,13 @@ fn moments(
             continue;
         }
         if view.as_ref().is_none_or(|v| v.face() != piece.face) {
-            view = field.face_log(mesh, geometry, piece.face, i);
+            // The previous face's view moves over, keeping its buffers.
+            let moved = view
+                .as_mut()
+                .is_some_and(|v| v.move_to(mesh, geometry, piece.face));
+            if !moved {
+                view = field.face_log(mesh, geometry, piece.face, i);
+            }
         }
         let Some(view) = view.as_ref() else {
             continue;

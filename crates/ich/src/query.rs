@@ -329,6 +329,18 @@ impl FaceLog<'_> {
         self.view.face
     }
 
+    /// Moves the view to face `f` (same source), reusing its buffers: the same as a new
+    /// [`DistanceField::face_log`] there. `false`, leaving the view as it was, for a face
+    /// out of range.
+    pub fn move_to(&mut self, mesh: &Mesh, geometry: &IntrinsicGeometry, f: FaceId) -> bool {
+        if f.idx() >= mesh.n_faces() {
+            return false;
+        }
+        self.field
+            .face_view_into(mesh, geometry, f, Some(self.source), &mut self.view);
+        true
+    }
+
     /// [`DistanceField::log_from`] of this source at the point of barycentric coordinates
     /// `bary` of the face: the same answer, bit for bit.
     pub fn log(
@@ -362,24 +374,47 @@ impl DistanceField {
         f: FaceId,
         only: Option<u32>,
     ) -> FaceView {
+        let mut view = FaceView {
+            face: f,
+            layout: [[0.0; 2]; 3],
+            sources: Vec::new(),
+            corners: [(0.0, 0, 0); 3],
+            frames: [([0.0; 2], [0.0; 2]); 3],
+            windows: Vec::new(),
+        };
+        self.face_view_into(mesh, geometry, f, only, &mut view);
+        view
+    }
+
+    /// [`DistanceField::face_view`] written over `view`, reusing its buffers.
+    fn face_view_into(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        f: FaceId,
+        only: Option<u32>,
+        view: &mut FaceView,
+    ) {
         let c = geometry.face_layout(mesh, f);
-        let mut sources = Vec::new();
+        view.face = f;
+        view.layout = c;
+        view.sources.clear();
         if let Some(ks) = self.face_sources.get(&f.0) {
             for &k in ks {
                 if let Some(b) = bary_in_face(mesh, &self.sources[k as usize], f) {
-                    sources.push((k, point_in_layout(&c, b)));
+                    view.sources.push((k, point_in_layout(&c, b)));
                 }
             }
         }
         let vertices = mesh.face_vertices(f);
-        let corners = std::array::from_fn(|i| {
+        view.corners = std::array::from_fn(|i| {
             let v = vertices[i].0;
             (self.dist(v), self.src(v), v)
         });
-        let mut frames = [([0.0; 2], [0.0; 2]); 3];
-        let mut windows = Vec::new();
+        view.frames = [([0.0; 2], [0.0; 2]); 3];
+        view.windows.clear();
         if self.kept {
-            frames = edge_frames(&c);
+            view.frames = edge_frames(&c);
             for &wi in self.windows_of(f) {
                 let w: &Window = &self.windows[wi as usize];
                 if only.is_some_and(|o| o != w.source) {
@@ -387,17 +422,9 @@ impl DistanceField {
                     continue;
                 }
                 let corner = HalfedgeId(w.he).corner();
-                let s = unfolded_source(frames[corner], w);
-                windows.push((wi, corner as u8, s));
+                let s = unfolded_source(view.frames[corner], w);
+                view.windows.push((wi, corner as u8, s));
             }
-        }
-        FaceView {
-            face: f,
-            layout: c,
-            sources,
-            corners,
-            frames,
-            windows,
         }
     }
 
