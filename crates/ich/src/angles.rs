@@ -100,49 +100,70 @@ impl Ctx<'_> {
         face_to_source(self.mesh, self.geometry, &self.sources[k], g)
     }
 
-    /// Rotation data for every window, parents first.
+    /// Rotation data for every window, parents first: per window its rotation to its
+    /// root's frame and its root. Each window's own turn (an `atan2`) is computed in
+    /// parallel; the sums along parent chains then run in index order (parents come
+    /// first), so the result does not depend on the thread count.
     fn windows(&self) -> (Vec<f64>, Vec<u32>) {
+        use rayon::prelude::*;
         let n = self.windows.len();
+        // A root's rotation, or a child's turn from its parent.
+        let turn: Vec<f64> = self
+            .windows
+            .par_iter()
+            .with_min_len(4096)
+            .map(|w| self.window_turn(w))
+            .collect();
         let mut rel = vec![0.0; n];
         let mut root = vec![NONE; n];
         for (wi, w) in self.windows.iter().enumerate() {
-            let g = HalfedgeId(w.he);
             if w.parent == NONE {
                 root[wi] = wi as u32;
-                if self.source_vertex_root(w).is_some() {
-                    // Emitted by the source vertex v on the edge opposite it: v = S. The
-                    // frame's x axis points at tip(h0) where h0 = prev(twin(g)) leaves v.
-                    let len = self.geometry.halfedge_length(self.mesh, g);
-                    let to_tip = (-w.sy).atan2(len - w.sx);
-                    // `window_angle` adds the corner's start and the vertex scale.
-                    rel[wi] = -to_tip;
-                } else if w.pseudo == NONE {
-                    // Seeded in the face across g from a face or edge source: the frame's
-                    // origin is tail(g) = tip(h), its x axis points at tail(h).
-                    if let Some(h) = self.mesh.twin(g) {
-                        let c = self.geometry.face_layout(self.mesh, h.face());
-                        let i = h.corner();
-                        let (a, b) = (c[i], c[(i + 1) % 3]);
-                        rel[wi] = (a[1] - b[1]).atan2(a[0] - b[0])
-                            + self.face_to_source(w.source as usize, h.face());
-                    }
-                }
-                continue;
-            }
-            let p = w.parent as usize;
-            let pw = &self.windows[p];
-            let ph = HalfedgeId(pw.he);
-            let Frame { c, len, .. } = self.frames[ph.idx()];
-            // The child's edge runs a -> c (twin of prev) or c -> b (twin of next).
-            let phi = if self.mesh.twin(ph.prev()) == Some(g) {
-                c[1].atan2(c[0])
+                rel[wi] = turn[wi];
             } else {
-                (-c[1]).atan2(len - c[0])
-            };
-            rel[wi] = rel[p] + phi;
-            root[wi] = root[p];
+                let p = w.parent as usize;
+                rel[wi] = rel[p] + turn[wi];
+                root[wi] = root[p];
+            }
         }
         (rel, root)
+    }
+
+    /// For a root window, its rotation to the source's frame; for a child, the turn from
+    /// its parent's frame to its own.
+    fn window_turn(&self, w: &Window) -> f64 {
+        let g = HalfedgeId(w.he);
+        if w.parent == NONE {
+            if self.source_vertex_root(w).is_some() {
+                // Emitted by the source vertex v on the edge opposite it: v = S. The
+                // frame's x axis points at tip(h0) where h0 = prev(twin(g)) leaves v.
+                let len = self.geometry.halfedge_length(self.mesh, g);
+                let to_tip = (-w.sy).atan2(len - w.sx);
+                // `window_angle` adds the corner's start and the vertex scale.
+                return -to_tip;
+            }
+            if w.pseudo == NONE {
+                // Seeded in the face across g from a face or edge source: the frame's
+                // origin is tail(g) = tip(h), its x axis points at tail(h).
+                if let Some(h) = self.mesh.twin(g) {
+                    let c = self.geometry.face_layout(self.mesh, h.face());
+                    let i = h.corner();
+                    let (a, b) = (c[i], c[(i + 1) % 3]);
+                    return (a[1] - b[1]).atan2(a[0] - b[0])
+                        + self.face_to_source(w.source as usize, h.face());
+                }
+            }
+            return 0.0;
+        }
+        let pw = &self.windows[w.parent as usize];
+        let ph = HalfedgeId(pw.he);
+        let Frame { c, len, .. } = self.frames[ph.idx()];
+        // The child's edge runs a -> c (twin of prev) or c -> b (twin of next).
+        if self.mesh.twin(ph.prev()) == Some(g) {
+            c[1].atan2(c[0])
+        } else {
+            (-c[1]).atan2(len - c[0])
+        }
     }
 }
 
