@@ -55,8 +55,9 @@ pub struct Options {
     /// Into how many parts a run is split, each propagated as a task of rayon's pool
     /// (see [`GeodesicSolver::solve`]): 0 (the default) splits into [`AUTO_PARTS`] from
     /// [`AUTO_SPLIT_SOURCES`] sources on when there is no `max_distance` (a split run
-    /// costs O(n), a radius-limited one O(reached)) and no windows are kept (merging the
-    /// parts' windows copies them: about 1.65× the memory of one run), 1 runs unsplit; at
+    /// costs O(n), a radius-limited one O(reached)), from [`AUTO_SPLIT_KEPT_SOURCES`] on
+    /// when windows are kept (each part's windows reach past its region, which costs
+    /// memory when the regions are few and large), 1 runs unsplit; at
     /// most one part per source and [`MAX_PARTS`] in all (each part holds its own O(n)
     /// arrays). A run that stops at targets is never split. Exact either way; the result
     /// depends on the number of parts, never on the number of threads.
@@ -68,6 +69,12 @@ pub struct Options {
 /// Parts that [`Options::parts`] = 0 splits a run into: measured best on two cores
 /// (docs/BENCHMARKS.md); more parts on more cores are for the caller to ask.
 pub const AUTO_PARTS: usize = 2;
+
+/// Sources from which [`Options::parts`] = 0 splits a run that keeps windows. Measured
+/// (docs/BENCHMARKS.md, the CVT evaluation with two parts against one): peak memory
+/// +47% at 50 sources and +15% at 500 on turbineblade, +4% at 1500 on horse, +9% at
+/// 5000 on horse L2, for a propagation 0.58–0.78× as long.
+pub const AUTO_SPLIT_KEPT_SOURCES: usize = 256;
 
 /// Most parts a run is split into, whatever [`Options::parts`] asks.
 pub const MAX_PARTS: usize = 32;

@@ -173,8 +173,13 @@ impl DistanceField {
             .map(|(p, &o)| (&p.angles, &p.windows[..], o))
             .collect();
         field.angles = angles::Angles::merge(&angle_parts, &winner);
-        let mut windows = Vec::with_capacity(total as usize);
-        for (i, p) in parts.into_iter().enumerate() {
+        // The first part's windows stay where they are (their indices do not move); the
+        // others are appended one part at a time, each freed once moved, so the peak is the
+        // total plus one part, not twice the total.
+        let mut parts = parts.into_iter().enumerate();
+        let mut windows = parts.next().map(|(_, p)| p.windows).unwrap_or_default();
+        windows.reserve_exact(total as usize - windows.len());
+        for (i, p) in parts {
             windows.extend(p.windows.into_iter().map(|mut w| {
                 w.parent = shift(i, w.parent);
                 w

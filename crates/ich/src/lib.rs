@@ -32,8 +32,8 @@
 //! small.
 //!
 //! Parallelism: a run with many sources is split ([`Options::parts`]; two parts by
-//! default from [`AUTO_SPLIT_SOURCES`] sources on, without a radius limit or kept
-//! windows): the sources are grouped into bands across the surface, each group
+//! default from [`AUTO_SPLIT_SOURCES`] sources on, or [`AUTO_SPLIT_KEPT_SOURCES`] with
+//! kept windows, without a radius limit): the sources are grouped into bands across the surface, each group
 //! propagates as one rayon task, every vertex starting from an edge-path upper bound of
 //! its distance to all sources (a real path length, so the filter stays exact and a
 //! group's windows stop where another group's sources are nearer), and each vertex takes
@@ -73,7 +73,9 @@ mod solver;
 mod split;
 mod window;
 
-pub use api::{AUTO_PARTS, AUTO_SPLIT_SOURCES, Error, MAX_PARTS, Options, Stats};
+pub use api::{
+    AUTO_PARTS, AUTO_SPLIT_KEPT_SOURCES, AUTO_SPLIT_SOURCES, Error, MAX_PARTS, Options, Stats,
+};
 pub use field::DistanceField;
 pub use query::{Candidate, EdgePath, FaceCandidates, FaceLog, GeodesicPath, LogQuery, PointQuery};
 pub use solver::GeodesicSolver;

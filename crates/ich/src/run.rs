@@ -261,6 +261,49 @@ impl Run<'_, '_> {
         b.ties.push((via, win, prev));
     }
 
+    /// Drops from the kept windows those that are nowhere within a margin of the final
+    /// distances in the face they light, so that no query reads them.
+    ///
+    /// A window on a half-edge of length `L` from `a` to `b` (final vertex distances `d_a`,
+    /// `d_b`) gives the edge point at arc length `t` the distance `w(t) = σ + |t − s|`
+    /// (`s` its unfolded source), and every point `x` it lights through that point
+    /// `w(t) + |x − e(t)|`; the nearest distance is at most `tent(t) + |x − e(t)|` with
+    /// `tent(t) = min(d_a + t, d_b + L − t)`, the paths through the edge's ends. So a window
+    /// with `w > tent + margin` all over its interval loses by more than the margin at every
+    /// point it lights. `w − tent` is convex (`w` is convex, the tent concave), and on the
+    /// interval smallest at the tent's peak clamped into it: one evaluation decides. The
+    /// margin, 1e-9 mean edge lengths, is far above the rounding of the distances, so a
+    /// window that a nearest answer or a tie to rounding reads is kept; the others'
+    /// candidates were upper bounds away from their cells anyway.
+    fn drop_dominated(&mut self) {
+        use rayon::prelude::*;
+        let mesh = self.tables.mesh;
+        let margin = 1e-9 * self.tables.geometry.mean_edge_length();
+        let (distance, windows, tables) = (&self.distance, &self.windows, &self.tables);
+        let keep: Vec<bool> = self
+            .kept
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&wi| {
+                let w = &windows[wi as usize];
+                let h = HalfedgeId(w.he);
+                let (a, b) = (distance[mesh.tail(h).idx()], distance[mesh.tip(h).idx()]);
+                if !(a.is_finite() && b.is_finite()) {
+                    return true;
+                }
+                let len = tables.len(h);
+                let t = (0.5 * (b + len - a)).clamp(w.b0, w.b1);
+                let tent = (a + t).min(b + len - t);
+                !(w.distance_at(t, 0.0) > tent + margin)
+            })
+            .collect();
+        let mut k = 0;
+        self.kept.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
+    }
+
     /// The field of this run, and its working arrays (to be reset by the next run).
     fn finish(mut self, sources: Vec<SurfacePoint>) -> (DistanceField, Scratch) {
         let mesh = self.tables.mesh;
@@ -299,6 +342,9 @@ impl Run<'_, '_> {
             (true, true) => reached.iter().map(|&u| self.via[u as usize]).collect(),
             (true, false) => self.via.clone(),
         };
+        if self.keep {
+            self.drop_dominated();
+        }
         let (windows, face_slots, face_start, face_windows) = if self.keep {
             // Kept windows grouped by face (counting sort over the faces they light).
             let face_of = |wi: u32| HalfedgeId(self.windows[wi as usize].he).face().0;

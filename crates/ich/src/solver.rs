@@ -4,7 +4,9 @@
 
 use halfedge::{FaceId, HalfedgeId, IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 
-use crate::api::{AUTO_PARTS, AUTO_SPLIT_SOURCES, Error, MAX_PARTS, Options};
+use crate::api::{
+    AUTO_PARTS, AUTO_SPLIT_KEPT_SOURCES, AUTO_SPLIT_SOURCES, Error, MAX_PARTS, Options,
+};
 use crate::field::{DistanceField, Via};
 use crate::interval::Cover;
 use crate::queue::BucketQueue;
@@ -324,12 +326,16 @@ fn parts_for(n_sources: usize, options: &Options) -> usize {
         return 1;
     }
     let parts = match options.parts {
-        // A radius-limited run costs O(reached); the bound pass would make it O(n). Kept
-        // windows are merged by copying, which took 1.65x the memory of one run (10
-        // sources on turbineblade) for 10% of the time: asked for, not automatic.
-        0 if n_sources >= AUTO_SPLIT_SOURCES
-            && options.max_distance.is_infinite()
-            && !options.keep_windows =>
+        // A radius-limited run costs O(reached); the bound pass would make it O(n). With
+        // kept windows, each part's windows reach past its region, which with few sources
+        // costs much memory (+47% at 50 sources on turbineblade): split from many.
+        0 if options.max_distance.is_infinite()
+            && n_sources
+                >= if options.keep_windows {
+                    AUTO_SPLIT_KEPT_SOURCES
+                } else {
+                    AUTO_SPLIT_SOURCES
+                } =>
         {
             AUTO_PARTS
         }

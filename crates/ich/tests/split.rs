@@ -266,3 +266,53 @@ fn split_runs_with_kept_windows_answer_queries_paths_and_logs_as_one_run() {
         );
     }
 }
+
+/// Kept windows with many sources (300 on the torus: split automatically, and windows
+/// that are nowhere nearest dropped): at 400 random surface points the point query gives
+/// the least of the 300 sources' own distances there (each from a run of that source
+/// alone) to 1e-12 mean edges, and a nearest source at that distance; one run and a run
+/// split into two parts answer alike.
+#[test]
+fn kept_windows_answer_point_queries_as_the_nearest_single_source_runs() {
+    let (mesh, geom) = fixture("torus.obj");
+    let edge = geom.mean_edge_length();
+    let sources = test_support::uniform_by_area(&mesh, &geom, 300, 11);
+    let mut solver = GeodesicSolver::new(&mesh, &geom);
+    let kept = |parts| Options {
+        keep_windows: true,
+        parts,
+        ..Options::default()
+    };
+    let fields = [
+        solver.solve(&sources, &kept(0)).unwrap(),
+        solver.solve(&sources, &kept(1)).unwrap(),
+        solver.solve(&sources, &kept(2)).unwrap(),
+    ];
+    let singles: Vec<DistanceField> = sources
+        .iter()
+        .map(|s| solver.solve(std::slice::from_ref(s), &kept(1)).unwrap())
+        .collect();
+    let mut rng = SplitMix64::new(5);
+    for i in 0..400 {
+        let p = rng.any_point(&mesh, i);
+        let own: Vec<f64> = singles
+            .iter()
+            .map(|f| f.query(&mesh, &geom, &p).unwrap().distance)
+            .collect();
+        let least = own.iter().copied().fold(f64::INFINITY, f64::min);
+        for (j, field) in fields.iter().enumerate() {
+            let q = field.query(&mesh, &geom, &p).unwrap();
+            assert!(
+                (q.distance - least).abs() <= 1e-12 * edge,
+                "field {j}, point {i}: {} against {least}",
+                q.distance
+            );
+            assert!(
+                (own[q.source] - least).abs() <= 1e-12 * edge,
+                "field {j}, point {i}: source {} at {} against {least}",
+                q.source,
+                own[q.source]
+            );
+        }
+    }
+}
