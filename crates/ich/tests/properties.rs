@@ -100,15 +100,12 @@ fn renumbering_the_mesh_changes_nothing_but_the_numbering() {
         .unwrap();
     let edge = geom.mean_edge_length();
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * (a + edge);
-    for v in 0..n {
-        let (a, b) = (
-            old.distance(VertexId(v as u32)),
-            new.distance(VertexId(vmap[v])),
-        );
+    for (v, &nv) in vmap.iter().enumerate() {
+        let (a, b) = (old.distance(VertexId(v as u32)), new.distance(VertexId(nv)));
         assert!(close(a, b), "vertex {v}: {a} against {b}");
         let (sa, sb) = (
             old.nearest_source(VertexId(v as u32)).unwrap(),
-            new.nearest_source(VertexId(vmap[v])).unwrap(),
+            new.nearest_source(VertexId(nv)).unwrap(),
         );
         if sa != sb {
             // Only at a tie of the two sources.
