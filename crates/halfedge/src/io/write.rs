@@ -111,6 +111,11 @@ pub enum WriteError {
 /// Writes `path` atomically: `fill` writes into a temporary file in the same folder, which
 /// is flushed, synced and renamed over `path` only if `fill` succeeds.
 ///
+/// The temporary file is named `.icvt-NAME-PID-XXXXXX.tmp` (NAME the target's file name,
+/// PID this process). A process killed while writing cannot remove its own; the next write
+/// to the same target removes those whose process no longer runs (on Linux, where
+/// `/proc/PID` tells; elsewhere they stay, recognisable by their name).
+///
 /// # Errors
 /// [`WriteError::Io`]; on any error the temporary file is removed and `path` untouched.
 pub fn write_atomic(
@@ -125,8 +130,12 @@ pub fn write_atomic(
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    remove_stale_temporaries(dir, &name);
     let tmp = tempfile::Builder::new()
-        .prefix(".icvt-")
+        .prefix(&format!(".icvt-{name}-{}-", std::process::id()))
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(io_err)?;
@@ -150,6 +159,35 @@ pub fn write_atomic(
     tmp.as_file().sync_all().map_err(io_err)?;
     tmp.persist(path).map_err(|e| io_err(e.error))?;
     Ok(())
+}
+
+/// Removes the temporary files that [`write_atomic`] left in `dir` for target `name` from
+/// processes that no longer run (killed while writing). Best effort: errors are ignored.
+fn remove_stale_temporaries(dir: &Path, name: &str) {
+    if !cfg!(target_os = "linux") {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let prefix = format!(".icvt-{name}-");
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(rest) = file
+            .to_str()
+            .and_then(|f| f.strip_prefix(&prefix))
+            .filter(|r| r.ends_with(".tmp"))
+        else {
+            continue;
+        };
+        let pid: String = rest.chars().take_while(char::is_ascii_digit).collect();
+        let alive = pid.is_empty()
+            || pid == std::process::id().to_string()
+            || Path::new("/proc").join(&pid).exists();
+        if !alive && rest[pid.len()..].starts_with('-') {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }
 
 /// Writes a triangle mesh, choosing the format by extension (`.obj`, `.ply`, `.gltf`,
@@ -283,4 +321,38 @@ fn write_ply(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A temporary file of a dead process for the same target is removed by the next
+    /// write; one of this (live) process, one for another target and one not named by
+    /// `write_atomic` stay; the write leaves no temporary file of its own.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_write_removes_the_temporaries_that_killed_writers_left_for_its_target() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        // Linux pids stay below 2^22: this one runs nowhere.
+        let dead = d.join(".icvt-m.obj-999999999-Ab12Cd.tmp");
+        let live = d.join(format!(".icvt-m.obj-{}-Ef34Gh.tmp", std::process::id()));
+        let other = d.join(".icvt-n.obj-999999999-Ij56Kl.tmp");
+        let unrelated = d.join(".icvt-m.obj-notapid.tmp");
+        for p in [&dead, &live, &other, &unrelated] {
+            std::fs::write(p, b"partial").unwrap();
+        }
+        write_atomic(&d.join("m.obj"), |w| w.write_all(b"v 0 0 0\n")).unwrap();
+        assert!(!dead.exists());
+        assert!(live.exists() && other.exists() && unrelated.exists());
+        assert_eq!(std::fs::read(d.join("m.obj")).unwrap(), b"v 0 0 0\n");
+        let left: Vec<_> = std::fs::read_dir(d)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".tmp"))
+            .collect();
+        assert_eq!(left.len(), 3, "{left:?}");
+    }
 }
