@@ -366,7 +366,8 @@ impl FaceCtx<'_, '_> {
     ) {
         // The boundary walked counter-clockwise: (point, label of the arc after it,
         // switch index or None for a corner).
-        let mut items: Vec<(Pt, u32, bool)> = Vec::new();
+        let mut items: Vec<(Pt, u32, bool)> =
+            Vec::with_capacity(3 + edges.iter().map(Vec::len).sum::<usize>());
         let mut consistent = true;
         for k in 0..3 {
             items.push((corners[k], labels[k], false));
@@ -811,6 +812,7 @@ impl FaceCtx<'_, '_> {
                 self.out.approximate += 1;
             }
         }
+        self.out.pieces.reserve(tris.len() / 3);
         for t in tris.chunks_exact(3) {
             self.out.pieces.push(RawPiece {
                 cell,

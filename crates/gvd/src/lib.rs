@@ -460,6 +460,15 @@ pub fn compute(
     stats.mixed_faces = mixed.iter().filter(|&&m| m).count();
 
     let mut cells = vec![Cell::default(); n_sites];
+    let mut count = vec![0usize; n_sites];
+    for p in &pieces {
+        if let Some(c) = count.get_mut(p.cell as usize) {
+            *c += 1;
+        }
+    }
+    for (cell, &n) in cells.iter_mut().zip(&count) {
+        cell.pieces.reserve_exact(n);
+    }
     for (i, p) in pieces.iter().enumerate() {
         if (p.cell as usize) < n_sites {
             let c = &mut cells[p.cell as usize];
