@@ -42,9 +42,22 @@ struct Local {
     whole_area: f64,
 }
 
-/// The barycentric coordinates of corner `v` of a face with corners `corners`.
-fn unit_bary(corners: [halfedge::VertexId; 3], v: halfedge::VertexId) -> [f64; 3] {
-    corners.map(|u| if u == v { 1.0 } else { 0.0 })
+/// The barycentric coordinates of a face's corners, in corner order.
+const CORNERS: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// The number of a shared point whose slot is `id`: the slot's, or, for a point seen for
+/// the first time, the next one, `p` being added to `points`.
+fn number(id: &mut u32, points: &mut Vec<SurfacePoint>, p: SurfacePoint) -> u32 {
+    if *id == UNSET {
+        *id = points.len() as u32;
+        points.push(p);
+    }
+    *id
+}
+
+/// The area of the triangle `a b c` of a face layout.
+fn layout_area(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs()
 }
 
 /// Mark of a shared point not numbered yet.
@@ -97,20 +110,16 @@ pub(crate) fn assemble(
         if let Some(cell) = out.whole {
             // The face's corners, numbered as a piece's corners would be.
             let corners = mesh.face_vertices(f);
-            let pts = corners.map(|v| {
-                let id = &mut vertex_id[v.idx()];
-                if *id == UNSET {
-                    *id = points.len() as u32;
-                    points.push(SurfacePoint {
-                        face: f,
-                        bary: unit_bary(corners, v),
-                    });
-                }
-                *id
+            let pts = std::array::from_fn(|k| {
+                let p = SurfacePoint {
+                    face: f,
+                    bary: CORNERS[k],
+                };
+                number(&mut vertex_id[corners[k].idx()], &mut points, p)
             });
             pieces.push(Piece {
                 face: f,
-                bary: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                bary: CORNERS,
                 points: pts,
                 cell,
                 area: loc.whole_area,
@@ -137,16 +146,14 @@ pub(crate) fn assemble(
                 }
             };
             let id = match slot {
-                Some(id) => {
-                    if *id == UNSET {
-                        *id = points.len() as u32;
-                        points.push(SurfacePoint {
-                            face: f,
-                            bary: p.bary,
-                        });
-                    }
-                    *id
-                }
+                Some(id) => number(
+                    id,
+                    &mut points,
+                    SurfacePoint {
+                        face: f,
+                        bary: p.bary,
+                    },
+                ),
                 None => *other.entry(p.key).or_insert_with(|| {
                     points.push(SurfacePoint {
                         face: f,
@@ -204,10 +211,8 @@ fn local(
 ) -> Local {
     let c = geometry.face_layout(mesh, f);
     if out.whole.is_some() {
-        let [a, b, cc] = c;
         return Local {
-            whole_area: 0.5
-                * ((b[0] - a[0]) * (cc[1] - a[1]) - (b[1] - a[1]) * (cc[0] - a[0])).abs(),
+            whole_area: layout_area(c[0], c[1], c[2]),
             ..Local::default()
         };
     }
@@ -240,7 +245,7 @@ fn local(
             add(&mut loc, q);
         }
         let [a, b, cc] = p.corners.map(|q| at(q.bary));
-        let area = 0.5 * ((b[0] - a[0]) * (cc[1] - a[1]) - (b[1] - a[1]) * (cc[0] - a[0])).abs();
+        let area = layout_area(a, b, cc);
         if area > best.0 {
             best = (area, p.cell);
         }

@@ -166,10 +166,7 @@ pub(crate) fn switches(
             for &k in active.iter() {
                 let p = &pieces[k];
                 if p.source == site {
-                    // `distance_at` and `slope` with one square root.
-                    let d = x - p.p;
-                    let r = (d * d + p.q * p.q).sqrt();
-                    let v = (p.sigma + r, if r > 0.0 { d / r } else { 0.0 });
+                    let v = distance_and_slope(p, x);
                     if v.0 < best.0 || (v.0 == best.0 && v.1 < best.1) {
                         best = v;
                     }
@@ -252,6 +249,14 @@ pub(crate) fn switches(
             k += 1;
         }
     }
+}
+
+/// A piece's distance and its derivative along the edge at `t`, with one square root (the
+/// values of `EdgePath::distance_at` and [`slope`]).
+fn distance_and_slope(p: &EdgePath, t: f64) -> (f64, f64) {
+    let d = t - p.p;
+    let r = (d * d + p.q * p.q).sqrt();
+    (p.sigma + r, if r > 0.0 { d / r } else { 0.0 })
 }
 
 /// The derivative of a piece's distance along the edge at `t`.

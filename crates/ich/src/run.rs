@@ -278,13 +278,14 @@ impl Run<'_, '_> {
     fn drop_dominated(&mut self) {
         use rayon::prelude::*;
         let mesh = self.tables.mesh;
-        let margin = 1e-9 * self.tables.geometry.mean_edge_length();
+        let margin = 1e-9 * self.tables.mean_edge;
         let (distance, windows, tables) = (&self.distance, &self.windows, &self.tables);
-        let keep: Vec<bool> = self
+        self.kept = self
             .kept
             .par_iter()
             .with_min_len(4096)
-            .map(|&wi| {
+            .copied()
+            .filter(|&wi| {
                 let w = &windows[wi as usize];
                 let h = HalfedgeId(w.he);
                 let (a, b) = (distance[mesh.tail(h).idx()], distance[mesh.tip(h).idx()]);
@@ -297,11 +298,6 @@ impl Run<'_, '_> {
                 !(w.distance_at(t, 0.0) > tent + margin)
             })
             .collect();
-        let mut k = 0;
-        self.kept.retain(|_| {
-            k += 1;
-            keep[k - 1]
-        });
     }
 
     /// The field of this run, and its working arrays (to be reset by the next run).

@@ -62,6 +62,8 @@ pub(crate) struct MeshTables<'a> {
     /// for a mesh without a usable edge length: one bucket, id order).
     pub(crate) bucket: f64,
     pub(crate) inv_bucket: f64,
+    /// The mean edge length (the scale of the kept windows' margin, `Run::drop_dominated`).
+    pub(crate) mean_edge: f64,
     /// The vertex graph, for splitting runs (built on the first split run).
     pub(crate) adjacency: std::sync::OnceLock<split::Adjacency>,
 }
@@ -208,7 +210,8 @@ impl<'a> GeodesicSolver<'a> {
                 start += geometry.corner_angle(g);
             }
         }
-        let bucket = BUCKET * geometry.mean_edge_length();
+        let mean_edge = geometry.mean_edge_length();
+        let bucket = BUCKET * mean_edge;
         let (bucket, inv_bucket) = if bucket > 0.0 && bucket.is_finite() {
             (bucket, 1.0 / bucket)
         } else {
@@ -223,6 +226,7 @@ impl<'a> GeodesicSolver<'a> {
                 corner_start,
                 bucket,
                 inv_bucket,
+                mean_edge,
                 adjacency: std::sync::OnceLock::new(),
             },
             work: Vec::new(),
@@ -325,20 +329,16 @@ fn parts_for(n_sources: usize, options: &Options) -> usize {
     if !options.targets.is_empty() || !options.target_faces.is_empty() {
         return 1;
     }
+    let auto_from = if options.keep_windows {
+        AUTO_SPLIT_KEPT_SOURCES
+    } else {
+        AUTO_SPLIT_SOURCES
+    };
     let parts = match options.parts {
         // A radius-limited run costs O(reached); the bound pass would make it O(n). With
         // kept windows, each part's windows reach past its region, which with few sources
         // costs much memory (+47% at 50 sources on turbineblade): split from many.
-        0 if options.max_distance.is_infinite()
-            && n_sources
-                >= if options.keep_windows {
-                    AUTO_SPLIT_KEPT_SOURCES
-                } else {
-                    AUTO_SPLIT_SOURCES
-                } =>
-        {
-            AUTO_PARTS
-        }
+        0 if options.max_distance.is_infinite() && n_sources >= auto_from => AUTO_PARTS,
         0 => 1,
         p => p,
     };
