@@ -39,6 +39,31 @@ pub use optimize::{
 };
 pub use remesh::{DEFAULT_FIX_ROUNDS, Remesh, Remesher, Run, Step, closed_ball_offenders};
 
+/// What is wrong with a density (see [`Error::Density`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DensityProblem {
+    /// Not one value per mesh vertex.
+    #[error("{values} values for {vertices} vertices")]
+    WrongLength {
+        /// Values given.
+        values: usize,
+        /// Mesh vertices.
+        vertices: usize,
+    },
+    /// A value is negative, NaN or infinite.
+    #[error("value {value} at vertex {vertex} (must be finite and >= 0)")]
+    BadValue {
+        /// The vertex.
+        vertex: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// Every value is 0.
+    #[error("every value is 0")]
+    AllZero,
+}
+
 /// Why an optimisation cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -48,15 +73,29 @@ pub enum Error {
     NoSites,
     /// The density has the wrong length or bad values.
     #[error("density: {0}")]
-    Density(String),
-    /// An option is out of range.
-    #[error("invalid option: {0}")]
-    InvalidOption(String),
+    Density(DensityProblem),
+    /// A numeric option is out of range (NaN, infinite, or negative; `coarse_chord` also
+    /// zero).
+    #[error("invalid option: {option} {value}")]
+    InvalidOption {
+        /// The option's field name in [`Options`].
+        option: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The method asked for is not compiled in.
+    #[error("{method:?} needs cvt-opt built with the `{feature}` feature")]
+    MethodUnavailable {
+        /// The method asked for.
+        method: Method,
+        /// The cargo feature that provides it.
+        feature: &'static str,
+    },
     /// The geodesic propagation failed.
-    #[error("geodesic propagation: {0}")]
+    #[error("geodesic propagation")]
     Geodesic(#[from] ich::Error),
     /// The diagram failed.
-    #[error("Voronoi diagram: {0}")]
+    #[error("Voronoi diagram")]
     Diagram(#[from] gvd::Error),
     /// The energy of the start is not a finite number: its fourth powers of lengths
     /// overflow or underflow (edges beyond about 1e±75). The metric is scale-free: scale

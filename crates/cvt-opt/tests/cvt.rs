@@ -216,7 +216,7 @@ fn an_energy_plateau_or_a_spent_time_budget_ends_the_run_with_its_reason() {
         };
         assert!(matches!(
             optimize(&mesh, &geom, &start, &options, |_| {}),
-            Err(cvt_opt::Error::InvalidOption(_))
+            Err(cvt_opt::Error::InvalidOption { .. })
         ));
     }
 }
@@ -297,7 +297,7 @@ fn a_coarse_first_phase_hands_over_to_exact_diagrams_and_ends_on_the_exact_energ
         };
         assert!(matches!(
             optimize(&mesh, &geom, &start, &options, |_| {}),
-            Err(cvt_opt::Error::InvalidOption(_))
+            Err(cvt_opt::Error::InvalidOption { .. })
         ));
     }
 }

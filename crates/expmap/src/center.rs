@@ -2,7 +2,7 @@
 //! paper's Algorithm 2), the centroid of a polygon given by its corners in a tangent plane
 //! (Section 3.4), and the area-weighted centre of a region given as triangle pieces.
 
-use crate::{Error, exp_map};
+use crate::{Error, WeightProblem, exp_map};
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
 use ich::{GeodesicSolver, Options};
 use std::f64::consts::{PI, TAU};
@@ -102,25 +102,26 @@ pub fn karcher_mean(
     }
     if weights.len() != points.len() {
         return Err(Error::InvalidWeights {
-            reason: format!("{} weights for {} points", weights.len(), points.len()),
+            problem: WeightProblem::WrongLength {
+                weights: weights.len(),
+                points: points.len(),
+            },
         });
     }
     if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
         return Err(Error::InvalidWeights {
-            reason: format!("weight {w} (must be finite and >= 0)"),
+            problem: WeightProblem::BadWeight { weight: *w },
         });
     }
     let total: f64 = weights.iter().sum();
     if !(total > 0.0 && total.is_finite()) {
         return Err(Error::InvalidWeights {
-            reason: format!("weights sum to {total}"),
+            problem: WeightProblem::BadSum { total },
         });
     }
     for (i, p) in points.iter().enumerate() {
-        SurfacePoint::new(mesh, p.face, p.bary).map_err(|e| Error::InvalidPoint {
-            index: i,
-            reason: e.to_string(),
-        })?;
+        SurfacePoint::new(mesh, p.face, p.bary)
+            .map_err(|source| Error::InvalidPoint { index: i, source })?;
     }
     let mut faces: Vec<FaceId> = points.iter().map(|p| p.face).collect();
     faces.sort_unstable();
@@ -505,7 +506,7 @@ pub fn area_weighted_center(
     }
     if !(total > 0.0) {
         return Err(Error::InvalidWeights {
-            reason: "the pieces have no area".into(),
+            problem: WeightProblem::NoArea,
         });
     }
     Ok([sum[0] / total, sum[1] / total])
@@ -523,7 +524,7 @@ fn piece_face(
 ) -> Result<Option<halfedge::FaceId>, Error> {
     if !(area.is_finite() && area >= 0.0) {
         return Err(Error::InvalidWeights {
-            reason: format!("piece {index} has area {area}"),
+            problem: WeightProblem::BadArea { piece: index, area },
         });
     }
     if area == 0.0 {
@@ -601,7 +602,7 @@ pub fn area_weighted_center_adaptive(
 ) -> Result<([f64; 2], CenterStats), Error> {
     if !(tolerance >= 0.0) {
         return Err(Error::InvalidWeights {
-            reason: format!("tolerance {tolerance} (must be >= 0)"),
+            problem: WeightProblem::BadTolerance { tolerance },
         });
     }
     let max_depth = max_depth.min(24);
@@ -642,7 +643,7 @@ pub fn area_weighted_center_adaptive(
     }
     if !(total > 0.0) {
         return Err(Error::InvalidWeights {
-            reason: "the pieces have no area".into(),
+            problem: WeightProblem::NoArea,
         });
     }
     Ok(([sum[0] / total, sum[1] / total], stats))

@@ -111,6 +111,50 @@ pub use center::{
 pub use log::{LogMap, log_from_field};
 pub use trace::{Trace, VERTEX_SNAP, exp_map};
 
+/// What is wrong with weights, areas or the adaptive tolerance (see
+/// [`Error::InvalidWeights`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum WeightProblem {
+    /// Not one weight per point.
+    #[error("{weights} weights for {points} points")]
+    WrongLength {
+        /// Weights given.
+        weights: usize,
+        /// Points given.
+        points: usize,
+    },
+    /// A weight is negative, NaN or infinite.
+    #[error("weight {weight} (must be finite and >= 0)")]
+    BadWeight {
+        /// The weight.
+        weight: f64,
+    },
+    /// The weights do not have a finite positive sum.
+    #[error("weights sum to {total}")]
+    BadSum {
+        /// Their sum.
+        total: f64,
+    },
+    /// A piece's area is negative, NaN or infinite.
+    #[error("piece {piece} has area {area}")]
+    BadArea {
+        /// The piece.
+        piece: usize,
+        /// Its area.
+        area: f64,
+    },
+    /// The pieces' areas sum to zero.
+    #[error("the pieces have no area")]
+    NoArea,
+    /// The adaptive rule's tolerance is negative or NaN.
+    #[error("tolerance {tolerance} (must be >= 0)")]
+    BadTolerance {
+        /// The tolerance.
+        tolerance: f64,
+    },
+}
+
 /// What can go wrong in the log map and the centres of mass.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -123,19 +167,19 @@ pub enum Error {
     #[error("no points given")]
     NoPoints,
     /// A point is not a valid surface point of the mesh.
-    #[error("point {index}: {reason}")]
+    #[error("point {index}")]
     InvalidPoint {
         /// Position of the point in the list.
         index: usize,
-        /// What is wrong.
-        reason: String,
+        /// What is wrong with it.
+        source: halfedge::Error,
     },
     /// Weights or areas are missing, negative, non-finite or sum to zero (or the tolerance
     /// of [`area_weighted_center_adaptive`] is negative or NaN).
-    #[error("invalid weights: {reason}")]
+    #[error("invalid weights: {problem}")]
     InvalidWeights {
         /// What is wrong.
-        reason: String,
+        problem: WeightProblem,
     },
     /// The log map has no value at this point or piece (unreachable from the centre).
     #[error("point or piece {index} is not reachable from the centre")]

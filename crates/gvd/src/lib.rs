@@ -113,9 +113,18 @@ pub enum Error {
     /// The distance field was computed without kept windows.
     #[error("the distance field has no kept windows (propagate with keep_windows = true)")]
     NoWindows,
-    /// An option is out of range.
-    #[error("invalid diagram option: {0}")]
-    InvalidOption(String),
+    /// The chord tolerance is not finite and positive.
+    #[error("invalid diagram option: chord_tolerance {chord_tolerance} (must be > 0)")]
+    InvalidChordTolerance {
+        /// The value given.
+        chord_tolerance: f64,
+    },
+    /// The refinement depth is above 12.
+    #[error("invalid diagram option: max_depth {max_depth} (at most 12)")]
+    InvalidMaxDepth {
+        /// The value given.
+        max_depth: u32,
+    },
 }
 
 /// A triangle inside one face and one cell: the unit the later stages integrate over.
@@ -260,7 +269,8 @@ fn edge_key(mesh: &Mesh, s: &SurfacePoint) -> Option<(EdgeId, f64)> {
 /// Computes the diagram of the field's sources.
 ///
 /// # Errors
-/// [`Error::NoWindows`] when the field has no kept windows; [`Error::InvalidOption`].
+/// [`Error::NoWindows`] when the field has no kept windows; [`Error::InvalidChordTolerance`],
+/// [`Error::InvalidMaxDepth`].
 pub fn compute(
     mesh: &Mesh,
     geometry: &IntrinsicGeometry,
@@ -271,16 +281,14 @@ pub fn compute(
         return Err(Error::NoWindows);
     }
     if !(options.chord_tolerance > 0.0) || !options.chord_tolerance.is_finite() {
-        return Err(Error::InvalidOption(format!(
-            "chord_tolerance {} (must be > 0)",
-            options.chord_tolerance
-        )));
+        return Err(Error::InvalidChordTolerance {
+            chord_tolerance: options.chord_tolerance,
+        });
     }
     if options.max_depth > 12 {
-        return Err(Error::InvalidOption(format!(
-            "max_depth {} (at most 12)",
-            options.max_depth
-        )));
+        return Err(Error::InvalidMaxDepth {
+            max_depth: options.max_depth,
+        });
     }
     let sites = field.sources().to_vec();
     let n_sites = sites.len();

@@ -95,11 +95,43 @@ pub enum Error {
         face: usize,
     },
     /// A surface point is not in the mesh or its barycentric coordinates are invalid.
-    #[error("invalid surface point on face {face}: {reason}")]
+    #[error("invalid surface point on face {face}: {problem}")]
     InvalidSurfacePoint {
         /// The face named by the point.
         face: usize,
         /// What is wrong.
-        reason: String,
+        problem: PointProblem,
+    },
+}
+
+/// What is wrong with a surface point (see [`Error::InvalidSurfacePoint`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PointProblem {
+    /// The face does not exist.
+    #[error("the mesh has {faces} faces")]
+    NoSuchFace {
+        /// How many faces the mesh has.
+        faces: usize,
+    },
+    /// A barycentric coordinate is NaN or infinite.
+    #[error("non-finite barycentric coordinates {bary:?}")]
+    NonFinite {
+        /// The coordinates given.
+        bary: [f64; 3],
+    },
+    /// A barycentric coordinate is negative beyond rounding (-1e-12).
+    #[error("negative barycentric coordinate in {bary:?}")]
+    Negative {
+        /// The coordinates given.
+        bary: [f64; 3],
+    },
+    /// The coordinates do not sum to 1 (within 1e-9).
+    #[error("barycentric coordinates {bary:?} sum to {sum}, not 1")]
+    BadSum {
+        /// The coordinates given.
+        bary: [f64; 3],
+        /// Their sum.
+        sum: f64,
     },
 }

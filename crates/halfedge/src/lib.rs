@@ -46,7 +46,7 @@ pub mod tangent;
 #[cfg(feature = "io")]
 pub mod io;
 
-pub use error::Error;
+pub use error::{Error, PointProblem};
 pub use geometry::{IntrinsicGeometry, corner_angle, triangle_area};
 pub use ids::{EdgeId, FaceId, HalfedgeId, VertexId};
 pub use mesh::{ComponentTopology, Components, Mesh, Outgoing};

@@ -1,6 +1,6 @@
 //! [`SurfacePoint`]: the one location type (vertex, edge point or face point).
 
-use crate::error::Error;
+use crate::error::{Error, PointProblem};
 use crate::ids::{FaceId, HalfedgeId, VertexId};
 use crate::mesh::Mesh;
 use glam::DVec3;
@@ -39,24 +39,24 @@ impl SurfacePoint {
     /// [`Error::InvalidSurfacePoint`] if the face does not exist or the coordinates are
     /// not finite, clearly negative, or do not sum to 1.
     pub fn new(mesh: &Mesh, face: FaceId, bary: [f64; 3]) -> Result<Self, Error> {
-        let bad = |reason: String| Error::InvalidSurfacePoint {
+        let bad = |problem: PointProblem| Error::InvalidSurfacePoint {
             face: face.idx(),
-            reason,
+            problem,
         };
         if face.idx() >= mesh.n_faces() {
-            return Err(bad(format!("the mesh has {} faces", mesh.n_faces())));
+            return Err(bad(PointProblem::NoSuchFace {
+                faces: mesh.n_faces(),
+            }));
         }
         if bary.iter().any(|b| !b.is_finite()) {
-            return Err(bad(format!("non-finite barycentric coordinates {bary:?}")));
+            return Err(bad(PointProblem::NonFinite { bary }));
         }
         if bary.iter().any(|&b| b < -1e-12) {
-            return Err(bad(format!("negative barycentric coordinate in {bary:?}")));
+            return Err(bad(PointProblem::Negative { bary }));
         }
         let sum: f64 = bary.iter().sum();
         if (sum - 1.0).abs() > 1e-9 {
-            return Err(bad(format!(
-                "barycentric coordinates {bary:?} sum to {sum}, not 1"
-            )));
+            return Err(bad(PointProblem::BadSum { bary, sum }));
         }
         let clamped = bary.map(|b| b.max(0.0));
         let s: f64 = clamped.iter().sum();

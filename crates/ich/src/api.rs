@@ -8,27 +8,37 @@ use halfedge::{FaceId, VertexId};
 #[non_exhaustive]
 pub enum Error {
     /// A source is not a valid point of the mesh.
-    #[error("source {index}: {reason}")]
+    #[error("source {index}")]
     InvalidSource {
         /// Position of the source in the list.
         index: usize,
-        /// What is wrong.
-        reason: String,
+        /// What is wrong with it.
+        source: halfedge::Error,
     },
     /// No sources were given.
     #[error("no sources given")]
     NoSources,
-    /// An option is out of range (e.g. a negative or NaN maximum distance).
-    #[error("invalid option: {reason}")]
-    InvalidOption {
-        /// What is wrong.
-        reason: String,
+    /// The maximum distance is negative or NaN.
+    #[error("invalid option: max_distance {max_distance} (must be >= 0)")]
+    InvalidMaxDistance {
+        /// The value given.
+        max_distance: f64,
     },
-    /// A target vertex or face does not exist.
-    #[error("invalid target: {reason}")]
-    InvalidTarget {
-        /// What is wrong.
-        reason: String,
+    /// A target face does not exist.
+    #[error("invalid target: face {face} does not exist ({faces} faces)")]
+    InvalidTargetFace {
+        /// The face given.
+        face: FaceId,
+        /// How many faces the mesh has.
+        faces: usize,
+    },
+    /// A target vertex does not exist.
+    #[error("invalid target: vertex {vertex} does not exist ({vertices} vertices)")]
+    InvalidTargetVertex {
+        /// The vertex given.
+        vertex: VertexId,
+        /// How many vertices the mesh has.
+        vertices: usize,
     },
 }
 

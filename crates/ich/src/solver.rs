@@ -266,15 +266,13 @@ impl<'a> GeodesicSolver<'a> {
         let mesh = self.tables.mesh;
         let mut checked = Vec::with_capacity(sources.len());
         for (i, s) in sources.iter().enumerate() {
-            let p = SurfacePoint::new(mesh, s.face, s.bary).map_err(|e| Error::InvalidSource {
-                index: i,
-                reason: e.to_string(),
-            })?;
+            let p = SurfacePoint::new(mesh, s.face, s.bary)
+                .map_err(|source| Error::InvalidSource { index: i, source })?;
             checked.push(p);
         }
         if options.max_distance.is_nan() || options.max_distance < 0.0 {
-            return Err(Error::InvalidOption {
-                reason: format!("max_distance {} (must be >= 0)", options.max_distance),
+            return Err(Error::InvalidMaxDistance {
+                max_distance: options.max_distance,
             });
         }
         if let Some(f) = options
@@ -282,8 +280,9 @@ impl<'a> GeodesicSolver<'a> {
             .iter()
             .find(|f| f.idx() >= mesh.n_faces())
         {
-            return Err(Error::InvalidTarget {
-                reason: format!("face {f} does not exist ({} faces)", mesh.n_faces()),
+            return Err(Error::InvalidTargetFace {
+                face: *f,
+                faces: mesh.n_faces(),
             });
         }
         if let Some(v) = options
@@ -291,8 +290,9 @@ impl<'a> GeodesicSolver<'a> {
             .iter()
             .find(|v| v.idx() >= mesh.n_vertices())
         {
-            return Err(Error::InvalidTarget {
-                reason: format!("vertex {v} does not exist ({} vertices)", mesh.n_vertices()),
+            return Err(Error::InvalidTargetVertex {
+                vertex: *v,
+                vertices: mesh.n_vertices(),
             });
         }
         let parts = parts_for(checked.len(), options);

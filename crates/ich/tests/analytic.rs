@@ -439,27 +439,83 @@ fn equidistant_vertices_and_adjacent_sources_are_all_reached() {
 }
 
 #[test]
-fn invalid_sources_are_errors_not_panics() {
+fn invalid_sources_options_and_targets_are_typed_errors_with_their_cause() {
+    use halfedge::PointProblem;
+    use ich::Error;
+    use std::error::Error as _;
     let (mesh, geom) = fixture("flat_grid.obj");
     let mut solver = GeodesicSolver::new(&mesh, &geom);
-    assert!(solver.solve(&[], &Options::default()).is_err());
+    assert_eq!(
+        solver.solve(&[], &Options::default()).unwrap_err(),
+        Error::NoSources
+    );
     let bad = SurfacePoint {
         face: FaceId(99_999),
         bary: [1.0, 0.0, 0.0],
     };
-    assert!(solver.solve(&[bad], &Options::default()).is_err());
+    let e = solver
+        .solve(&[vertex(&mesh, 0), bad], &Options::default())
+        .unwrap_err();
+    match &e {
+        Error::InvalidSource {
+            index: 1,
+            source:
+                halfedge::Error::InvalidSurfacePoint {
+                    face: 99_999,
+                    problem: PointProblem::NoSuchFace { faces },
+                },
+        } => assert_eq!(*faces, mesh.n_faces()),
+        other => panic!("{other:?}"),
+    }
+    // The cause is reachable as the error's source, and is not repeated in its message.
+    assert_eq!(e.to_string(), "source 1");
+    let cause = e.source().expect("a source").to_string();
+    assert!(
+        cause.contains("face 99999") && cause.contains("faces"),
+        "{cause}"
+    );
     let nan = SurfacePoint {
         face: FaceId(0),
         bary: [f64::NAN, 0.5, 0.5],
     };
-    assert!(solver.solve(&[nan], &Options::default()).is_err());
+    assert!(matches!(
+        solver.solve(&[nan], &Options::default()),
+        Err(Error::InvalidSource {
+            index: 0,
+            source: halfedge::Error::InvalidSurfacePoint {
+                problem: PointProblem::NonFinite { .. },
+                ..
+            }
+        })
+    ));
     for bad in [f64::NAN, -1.0] {
         let options = Options {
             max_distance: bad,
             ..Options::default()
         };
-        assert!(solver.solve(&[vertex(&mesh, 0)], &options).is_err());
+        match solver.solve(&[vertex(&mesh, 0)], &options) {
+            Err(Error::InvalidMaxDistance { max_distance }) => {
+                assert!(max_distance.is_nan() || max_distance == bad)
+            }
+            other => panic!("{other:?}"),
+        }
     }
+    let far_vertex = Options {
+        targets: vec![VertexId(mesh.n_vertices() as u32)],
+        ..Options::default()
+    };
+    assert!(matches!(
+        solver.solve(&[vertex(&mesh, 0)], &far_vertex),
+        Err(Error::InvalidTargetVertex { vertices, .. }) if vertices == mesh.n_vertices()
+    ));
+    let far_face = Options {
+        target_faces: vec![FaceId(mesh.n_faces() as u32)],
+        ..Options::default()
+    };
+    assert!(matches!(
+        solver.solve(&[vertex(&mesh, 0)], &far_face),
+        Err(Error::InvalidTargetFace { faces, .. }) if faces == mesh.n_faces()
+    ));
 }
 
 #[test]

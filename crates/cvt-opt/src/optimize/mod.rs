@@ -7,8 +7,8 @@ mod lbfgsb;
 mod lloyd;
 mod polygon;
 
-use crate::Error;
 use crate::energy::{Evaluation, StageTimes, evaluate};
+use crate::{DensityProblem, Error};
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::GeodesicSolver;
 
@@ -349,9 +349,10 @@ fn run_method<'a>(
         Method::LbfgsB => {
             #[cfg(not(feature = "lbfgsb"))]
             {
-                return Err(Error::InvalidOption(
-                    "Method::LbfgsB needs cvt-opt built with the `lbfgsb` feature".into(),
-                ));
+                return Err(Error::MethodUnavailable {
+                    method: Method::LbfgsB,
+                    feature: "lbfgsb",
+                });
             }
             #[cfg(feature = "lbfgsb")]
             lbfgsb::run(ctx, state, progress)?
@@ -366,36 +367,44 @@ fn check(mesh: &Mesh, start: &[SurfacePoint], options: &Options) -> Result<(), E
     }
     if let Some(d) = &options.density {
         if d.len() != mesh.n_vertices() {
-            return Err(Error::Density(format!(
-                "{} values for {} vertices",
-                d.len(),
-                mesh.n_vertices()
-            )));
+            return Err(Error::Density(DensityProblem::WrongLength {
+                values: d.len(),
+                vertices: mesh.n_vertices(),
+            }));
         }
         if let Some(i) = d.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
-            return Err(Error::Density(format!(
-                "value {} at vertex {i} (must be finite and >= 0)",
-                d[i]
-            )));
+            return Err(Error::Density(DensityProblem::BadValue {
+                vertex: i,
+                value: d[i],
+            }));
         }
         if !d.iter().any(|&x| x > 0.0) {
-            return Err(Error::Density("every value is 0".into()));
+            return Err(Error::Density(DensityProblem::AllZero));
         }
     }
     if let Some(t) = options.tolerance
         && !(t >= 0.0 && t.is_finite())
     {
-        return Err(Error::InvalidOption(format!("tolerance {t}")));
+        return Err(Error::InvalidOption {
+            option: "tolerance",
+            value: t,
+        });
     }
     if let Some(p) = options.plateau
         && !(p >= 0.0 && p.is_finite())
     {
-        return Err(Error::InvalidOption(format!("plateau {p}")));
+        return Err(Error::InvalidOption {
+            option: "plateau",
+            value: p,
+        });
     }
     if let Some(c) = options.coarse_chord
         && !(c > 0.0 && c.is_finite())
     {
-        return Err(Error::InvalidOption(format!("coarse_chord {c}")));
+        return Err(Error::InvalidOption {
+            option: "coarse_chord",
+            value: c,
+        });
     }
     Ok(())
 }
