@@ -6,9 +6,12 @@
 //! - an `icvt` subcommand (a variant of `enum Command` in `cvt-cli/src/main.rs`) that
 //!   ARCHITECTURE.md or the README does not name, or a `` `icvt NAME `` in either that is
 //!   not a subcommand;
-//! - a `--flag` of an `icvt` command line in the README that no argument declares;
+//! - a `--flag` of an `icvt` command line in the README or docs/*.md that no argument
+//!   declares;
+//! - a file name (`.rs`, `.md`, `.toml`) in backticks in the README or docs/*.md that no
+//!   file of the workspace has;
 //! - a `` `Error::Variant` `` (or `` `SomethingError::Variant` ``) in ARCHITECTURE.md that no
-//!   enum declares;
+//!   enum declares, or a variant of a public `*Error` / `*Problem` enum that it does not name;
 //! - a `[[bench]]` that neither ARCHITECTURE.md nor BENCHMARKS.md names;
 //! - a `[workspace.dependencies]` entry no member declares;
 //! - a tracked text file that names an absolute path of one machine (a home or work
@@ -31,15 +34,25 @@ pub fn run(root: &Path) -> Result<()> {
     bail!("{} drift(s) between the docs and the code", found.len())
 }
 
+/// The texts every check reads, read once.
+struct Workspace<'a> {
+    root: &'a Path,
+    architecture: String,
+    readme: String,
+    benchmarks: String,
+    /// `(name, folder)` of every crate under `crates/`, sorted.
+    crates: Vec<(String, PathBuf)>,
+}
+
+impl Workspace<'_> {
+    fn read(&self, rel: &str) -> String {
+        std::fs::read_to_string(self.root.join(rel)).unwrap_or_default()
+    }
+}
+
 /// Every drift found in the workspace at `root`, one message each.
 pub fn check(root: &Path) -> Result<Vec<String>> {
     let read = |rel: &str| std::fs::read_to_string(root.join(rel)).unwrap_or_default();
-    let architecture = read("docs/ARCHITECTURE.md");
-    let readme = read("README.md");
-    let benchmarks = read("docs/BENCHMARKS.md");
-    let mut found = Vec::new();
-
-    // Crates.
     let mut crates: Vec<(String, PathBuf)> = Vec::new();
     if let Ok(dir) = std::fs::read_dir(root.join("crates")) {
         for e in dir.flatten() {
@@ -49,38 +62,58 @@ pub fn check(root: &Path) -> Result<Vec<String>> {
         }
     }
     crates.sort();
-    for (name, _) in &crates {
-        if !architecture.contains(&format!("crates/{name}")) {
+    let ws = Workspace {
+        root,
+        architecture: read("docs/ARCHITECTURE.md"),
+        readme: read("README.md"),
+        benchmarks: read("docs/BENCHMARKS.md"),
+        crates,
+    };
+    let mut found = Vec::new();
+    check_crates(&ws, &mut found);
+    check_subcommands(&ws, &mut found);
+    check_flags_and_files(&ws, &mut found);
+    check_error_variants(&ws, &mut found);
+    check_benches(&ws, &mut found);
+    check_workspace_dependencies(&ws, &mut found);
+    check_machine_paths(&ws, &mut found);
+    Ok(found)
+}
+
+/// Every crate is named in ARCHITECTURE.md, and every `crates/NAME` it names exists.
+fn check_crates(ws: &Workspace<'_>, found: &mut Vec<String>) {
+    for (name, _) in &ws.crates {
+        if !ws.architecture.contains(&format!("crates/{name}")) {
             found.push(format!(
                 "crate `{name}` is not named in docs/ARCHITECTURE.md"
             ));
         }
     }
-    for name in words_after(&architecture, "crates/") {
-        if !crates.iter().any(|(c, _)| *c == name) {
+    for name in words_after(&ws.architecture, "crates/") {
+        if !ws.crates.iter().any(|(c, _)| *c == name) {
             found.push(format!(
                 "docs/ARCHITECTURE.md names `crates/{name}`, which does not exist"
             ));
         }
     }
+}
 
-    // Subcommands.
-    let main = read("crates/cvt-cli/src/main.rs");
-    let subcommands = subcommands(&main);
+/// Every subcommand is named in ARCHITECTURE.md and the README, and every `icvt NAME`
+/// they name is a subcommand.
+fn check_subcommands(ws: &Workspace<'_>, found: &mut Vec<String>) {
+    let subcommands = subcommands(&ws.read("crates/cvt-cli/src/main.rs"));
+    let docs = [
+        ("docs/ARCHITECTURE.md", &ws.architecture),
+        ("README.md", &ws.readme),
+    ];
     for s in &subcommands {
-        for (doc, text) in [
-            ("docs/ARCHITECTURE.md", &architecture),
-            ("README.md", &readme),
-        ] {
+        for (doc, text) in docs {
             if !text.contains(&format!("icvt {s}")) {
                 found.push(format!("subcommand `icvt {s}` is not named in {doc}"));
             }
         }
     }
-    for (doc, text) in [
-        ("docs/ARCHITECTURE.md", &architecture),
-        ("README.md", &readme),
-    ] {
+    for (doc, text) in docs {
         for name in words_after(text, "`icvt ") {
             if !subcommands.contains(&name) {
                 found.push(format!(
@@ -89,47 +122,58 @@ pub fn check(root: &Path) -> Result<Vec<String>> {
             }
         }
     }
+}
 
-    // Flags of icvt command lines in the README.
-    let declared = declared_flags(root);
-    for line in readme.lines() {
-        let t = line.trim_start();
-        let icvt_line = t.starts_with("icvt ") || t.contains("`icvt ") || t.starts_with("- `--");
-        let cargo_line = t.contains("cargo ");
-        if !(icvt_line || cargo_line && t.contains(" -- ")) {
-            continue;
-        }
-        // On a cargo line only what follows ` -- ` goes to icvt.
-        let part = if cargo_line {
-            t.split_once(" -- ").map_or("", |x| x.1)
-        } else {
-            t
-        };
-        for flag in flags_in(part) {
+/// The flags of `icvt` command lines and the file names in the README and the docs exist.
+fn check_flags_and_files(ws: &Workspace<'_>, found: &mut Vec<String>) {
+    let declared = declared_flags(ws.root);
+    let files = workspace_files(ws.root);
+    for (doc, text) in docs(ws.root) {
+        for flag in icvt_flags(&text) {
             if !declared.contains(&flag) {
                 found.push(format!(
-                    "README.md names `--{flag}`, which no argument declares"
+                    "{doc} names `--{flag}`, which no argument declares"
                 ));
             }
         }
+        for name in file_names(&text) {
+            if !files
+                .iter()
+                .any(|f| *f == name || f.ends_with(&format!("/{name}")))
+            {
+                found.push(format!("{doc} names `{name}`, which does not exist"));
+            }
+        }
     }
+}
 
-    // Error variants named in ARCHITECTURE.md.
-    let sources = rust_sources(root);
-    for (ty, variant) in error_variants(&architecture) {
-        let declared = sources.iter().any(|s| declares_variant(s, &variant));
-        if !declared {
+/// Every error variant ARCHITECTURE.md names is declared, and every declared one is named.
+fn check_error_variants(ws: &Workspace<'_>, found: &mut Vec<String>) {
+    let sources = rust_sources(ws.root);
+    for (ty, variant) in error_variants(&ws.architecture) {
+        if !sources.iter().any(|s| declares_variant(s, &variant)) {
             found.push(format!(
                 "docs/ARCHITECTURE.md names `{ty}::{variant}`, which no enum declares"
             ));
         }
     }
+    for (file, ty, variant) in declared_error_variants(ws.root) {
+        let named = ws.architecture.contains(&format!("`{variant}`"))
+            || ws.architecture.contains(&format!("::{variant}`"));
+        if !named {
+            found.push(format!(
+                "`{ty}::{variant}` ({file}) is not named in docs/ARCHITECTURE.md"
+            ));
+        }
+    }
+}
 
-    // Benches.
-    for (name, path) in &crates {
+/// Every `[[bench]]` is named in ARCHITECTURE.md or BENCHMARKS.md.
+fn check_benches(ws: &Workspace<'_>, found: &mut Vec<String>) {
+    for (name, path) in &ws.crates {
         let toml = std::fs::read_to_string(path.join("Cargo.toml")).unwrap_or_default();
         for bench in bench_names(&toml) {
-            let named = [&architecture, &benchmarks].iter().any(|d| {
+            let named = [&ws.architecture, &ws.benchmarks].iter().any(|d| {
                 d.contains(&format!("--bench {bench}"))
                     || d.contains(&format!("benches/{bench}.rs"))
             });
@@ -141,15 +185,17 @@ pub fn check(root: &Path) -> Result<Vec<String>> {
             }
         }
     }
+}
 
-    // Workspace dependencies.
-    let workspace = read("Cargo.toml");
-    let mut members: Vec<String> = crates
+/// Every `[workspace.dependencies]` entry is declared by a member.
+fn check_workspace_dependencies(ws: &Workspace<'_>, found: &mut Vec<String>) {
+    let mut members: Vec<String> = ws
+        .crates
         .iter()
         .map(|(_, p)| std::fs::read_to_string(p.join("Cargo.toml")).unwrap_or_default())
         .collect();
-    members.push(read("xtask/Cargo.toml"));
-    for dep in workspace_dependencies(&workspace) {
+    members.push(ws.read("xtask/Cargo.toml"));
+    for dep in workspace_dependencies(&ws.read("Cargo.toml")) {
         let used = members.iter().any(|m| {
             m.lines().any(|l| {
                 let l = l.trim_start();
@@ -163,16 +209,18 @@ pub fn check(root: &Path) -> Result<Vec<String>> {
             ));
         }
     }
+}
 
-    // Absolute paths of one machine.
+/// No tracked text file names an absolute path of one machine.
+fn check_machine_paths(ws: &Workspace<'_>, found: &mut Vec<String>) {
     let markers = machine_path_markers();
-    for file in text_files(root) {
+    for file in text_files(ws.root) {
         let Ok(text) = std::fs::read_to_string(&file) else {
             continue;
         };
         for (i, line) in text.lines().enumerate() {
             if let Some(m) = markers.iter().find(|m| line.contains(m.as_str())) {
-                let rel = file.strip_prefix(root).unwrap_or(&file);
+                let rel = file.strip_prefix(ws.root).unwrap_or(&file);
                 found.push(format!(
                     "{}:{}: names an absolute path of one machine (`{m}…`)",
                     rel.display(),
@@ -181,7 +229,140 @@ pub fn check(root: &Path) -> Result<Vec<String>> {
             }
         }
     }
-    Ok(found)
+}
+
+/// The README and every `docs/*.md`, as `(relative path, text)`.
+fn docs(root: &Path) -> Vec<(String, String)> {
+    let mut out = vec![(
+        "README.md".to_string(),
+        std::fs::read_to_string(root.join("README.md")).unwrap_or_default(),
+    )];
+    for f in files_with(root.join("docs"), "md") {
+        let rel = f.strip_prefix(root).unwrap_or(&f).display().to_string();
+        out.push((rel, std::fs::read_to_string(&f).unwrap_or_default()));
+    }
+    out
+}
+
+/// The `--flags` of the `icvt` command lines in a doc: from each `icvt ` to the end of its
+/// backtick span (or of the line), list items that open with a flag, and what follows
+/// ` -- ` on a `cargo run` line of the CLI (what cargo hands to icvt).
+fn icvt_flags(text: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    for line in text.lines() {
+        let t = line.trim_start();
+        if let Some(item) = t.strip_prefix("- `--") {
+            out.extend(flags_in(&format!(
+                "--{}",
+                item.split('`').next().unwrap_or("")
+            )));
+        }
+        if t.contains("cargo run") && (t.contains("cvt-cli") || t.contains("--bin icvt")) {
+            let after = t.split_once(" -- ").map_or("", |x| x.1);
+            out.extend(flags_in(after.split('`').next().unwrap_or("")));
+        }
+        let mut rest = t;
+        while let Some(i) = rest.find("icvt ") {
+            let starts_word = i == 0 || !rest.as_bytes()[i - 1].is_ascii_alphanumeric();
+            rest = &rest[i + "icvt ".len()..];
+            if starts_word {
+                out.extend(flags_in(rest.split('`').next().unwrap_or("")));
+            }
+        }
+    }
+    out
+}
+
+/// The workspace's files as `/`-separated paths relative to `root` (no `target/`, no
+/// hidden folders but `.ci`).
+fn workspace_files(root: &Path) -> Vec<String> {
+    walk(
+        root,
+        |dir| dir == "target" || dir.starts_with('.') && dir != ".ci",
+        |_| true,
+    )
+    .iter()
+    .map(|f| {
+        let rel = f.strip_prefix(root).unwrap_or(f);
+        rel.components()
+            .map(|c| c.as_os_str().to_string_lossy())
+            .collect::<Vec<_>>()
+            .join("/")
+    })
+    .collect()
+}
+
+/// The Rust, Markdown and TOML file names in backticks in a doc (`` `query.rs` ``,
+/// `` `crates/ich/src/query.rs` ``), leaving out paths outside the repository (`../`,
+/// `/`), another crate's files (under its `name-X.Y.Z/` folder) and placeholders.
+fn file_names(text: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    for chunk in text.split('`').skip(1).step_by(2) {
+        let c = chunk.trim_end_matches([':', ',', ')']);
+        let ok_chars = c
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || matches!(ch, '_' | '-' | '.' | '/'));
+        let ext = [".rs", ".md", ".toml"].iter().any(|x| c.ends_with(x));
+        // Another crate's files are named under its `name-X.Y.Z/` folder.
+        let foreign = c
+            .split('/')
+            .next()
+            .and_then(|first| first.rsplit_once('-'))
+            .is_some_and(|(_, v)| c.contains('/') && v.starts_with(|ch: char| ch.is_ascii_digit()));
+        let outside =
+            foreign || c.starts_with("../") || c.starts_with('/') || c.starts_with("target/");
+        if ok_chars && ext && !outside && !c.starts_with('.') && c.len() > 3 {
+            out.insert(c.to_string());
+        }
+    }
+    out
+}
+
+/// `(file, enum, variant)` for every variant of a public enum named `Error`, `…Error` or
+/// `…Problem` in `crates/*/src`.
+fn declared_error_variants(root: &Path) -> Vec<(String, String, String)> {
+    let mut out = Vec::new();
+    for file in files_with(root.join("crates"), "rs") {
+        let rel = file
+            .strip_prefix(root)
+            .unwrap_or(&file)
+            .display()
+            .to_string();
+        if !rel.contains("/src/") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&file).unwrap_or_default();
+        let mut lines = text.lines();
+        while let Some(line) = lines.next() {
+            let Some(rest) = line.trim_start().strip_prefix("pub enum ") else {
+                continue;
+            };
+            let ty: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            if !(ty.ends_with("Error") || ty.ends_with("Problem")) {
+                continue;
+            }
+            // Variants: lines one level in (four more spaces than the enum), up to its `}`.
+            let indent = line.len() - line.trim_start().len() + 4;
+            for l in lines.by_ref() {
+                if l.trim_start().starts_with('}') && l.len() - l.trim_start().len() < indent {
+                    break;
+                }
+                let inner = l.len() - l.trim_start().len();
+                let t = l.trim_start();
+                if inner == indent && t.chars().next().is_some_and(|c| c.is_ascii_uppercase()) {
+                    let v: String = t
+                        .chars()
+                        .take_while(|c| c.is_ascii_alphanumeric())
+                        .collect();
+                    out.push((rel.clone(), ty.clone(), v));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// The lower-case words (letters, digits, `-`, `_`) right after each `prefix` in `text`.
@@ -474,15 +655,18 @@ mod tests {
         w("xtask/Cargo.toml", "[package]\nname = \"xtask\"\n");
         w(
             "docs/ARCHITECTURE.md",
-            "`crates/alpha` returns `Error::NoSites`. `crates/cvt-cli` runs `icvt info` and \
-             `icvt remesh`. Bench: `cargo bench -p alpha --bench speed`.\n",
+            "`crates/alpha` returns `Error::NoSites` or `Bad` (`lib.rs`). `crates/cvt-cli` runs \
+             `icvt info` and `icvt remesh`. Bench: `cargo bench -p alpha --bench speed`.\n",
         );
         w(
             "README.md",
             "```text\nicvt remesh MESH --max-iter K --sites-out F --help\n```\n\
              `icvt info` prints a report.\n",
         );
-        w("docs/BENCHMARKS.md", "figures\n");
+        w(
+            "docs/BENCHMARKS.md",
+            "figures of `icvt remesh --max-iter 9` by `cargo run -p cvt-cli -- remesh --max-iter 9`\n",
+        );
         root
     }
 
@@ -497,7 +681,7 @@ mod tests {
     fn a_clean_workspace_passes_and_each_drift_is_found() {
         let root = clean_workspace("drifts");
         assert_eq!(check(&root).unwrap(), Vec::<String>::new());
-        let cases: [(&str, &str, &str, &str); 9] = [
+        let cases: [(&str, &str, &str, &str); 13] = [
             // A crate ARCHITECTURE.md does not name.
             (
                 "docs/ARCHITECTURE.md",
@@ -539,6 +723,34 @@ mod tests {
                 "`Error::NoSites`",
                 "`Error::NoSources`",
                 "`Error::NoSources`",
+            ),
+            // An error variant ARCHITECTURE.md does not name.
+            (
+                "docs/ARCHITECTURE.md",
+                "or `Bad`",
+                "or a bad one",
+                "`Error::Bad` (crates/alpha/src/lib.rs) is not named",
+            ),
+            // A file a doc names that does not exist.
+            (
+                "docs/ARCHITECTURE.md",
+                "(`lib.rs`)",
+                "(`alpha/src/lib.rs`, `gone.rs`)",
+                "`gone.rs`, which does not exist",
+            ),
+            // A flag of an icvt line in another doc than the README.
+            (
+                "docs/BENCHMARKS.md",
+                "`icvt remesh --max-iter 9`",
+                "`icvt remesh --max-iters 9`",
+                "docs/BENCHMARKS.md names `--max-iters`",
+            ),
+            // A flag handed to icvt by cargo run.
+            (
+                "docs/BENCHMARKS.md",
+                "-- remesh --max-iter 9",
+                "-- remesh --maxiter 9",
+                "`--maxiter`",
             ),
             // A bench neither doc names.
             (
@@ -594,6 +806,18 @@ mod tests {
         assert_eq!(
             words_after("see `crates/ich` and `crates/gvd`.", "crates/"),
             ["gvd", "ich"].map(String::from).into()
+        );
+        // Other programs' flags on the same line are not icvt's; cargo's own are not either.
+        assert_eq!(
+            icvt_flags(
+                "`cargo test --workspace -- --nocapture`, then `icvt remesh M --sites 5` and \
+                 `vorpalite --x`\n`cargo run --release -p cvt-cli -- info --json m.obj`"
+            ),
+            ["json", "sites"].map(String::from).into()
+        );
+        assert_eq!(
+            file_names("`a/b.rs`, `gltf-1.4.1/src/import.rs`, `../shared/X.md`, `c.toml`: `x`"),
+            ["a/b.rs", "c.toml"].map(String::from).into()
         );
     }
 }
