@@ -4,7 +4,8 @@
 //! `icvt remesh` does between reading the mesh and writing the dual.
 
 use crate::energy::Evaluation;
-use crate::{Error, Iteration, Method, Options, Outcome, optimize_observed};
+use crate::optimize::optimize_with;
+use crate::{Error, Iteration, Method, Options, Outcome};
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use std::time::Instant;
 
@@ -156,6 +157,8 @@ impl<'a> Remesher<'a> {
         mut observer: impl FnMut(&Step<'_>),
     ) -> Result<Remesh, Error> {
         let started = Instant::now();
+        // One solver for every run of every round: its per-mesh tables are built once.
+        let mut solver = ich::GeodesicSolver::new(self.mesh, self.geometry);
         let mut sites = start.to_vec();
         let mut sites_added = 0;
         let mut round = 0;
@@ -172,7 +175,8 @@ impl<'a> Remesher<'a> {
                     ..self.options.clone()
                 };
                 let t = Instant::now();
-                let outcome = optimize_observed(
+                let outcome = optimize_with(
+                    &mut solver,
                     self.mesh,
                     self.geometry,
                     &sites,

@@ -19,7 +19,7 @@ type Pair = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64);
 /// reached.
 pub(super) fn run<'a>(
     ctx: &Context<'a>,
-    state: &mut State<'a>,
+    state: &mut State<'_, '_>,
     progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
 ) -> Result<StopReason, Error> {
     let (mesh, geometry, options) = (ctx.mesh, ctx.geometry, ctx.options);
@@ -69,7 +69,7 @@ pub(super) fn run<'a>(
                 .map(|(s, u)| exp_map(mesh, geometry, s, [alpha * u[0], alpha * u[1]]))
                 .collect();
             let trial: Vec<SurfacePoint> = traces.iter().map(|t| t.end).collect();
-            let ev2 = ctx.evaluate(&mut state.solver, &trial)?;
+            let ev2 = ctx.evaluate(state.solver, &trial)?;
             state.evaluations += 1;
             time += ev2.time;
             if ev2.energy <= state.ev.energy + 1e-4 * alpha * slope {

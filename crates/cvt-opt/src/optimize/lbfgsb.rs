@@ -13,7 +13,7 @@ use halfedge::SurfacePoint;
 /// its first value, a round brings no improvement, or the iteration cap is reached.
 pub(super) fn run<'a>(
     ctx: &Context<'a>,
-    state: &mut State<'a>,
+    state: &mut State<'_, '_>,
     progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
 ) -> Result<StopReason, Error> {
     let (mesh, geometry, options) = (ctx.mesh, ctx.geometry, ctx.options);
@@ -38,7 +38,7 @@ pub(super) fn run<'a>(
         let mut failure: Option<Error> = None;
         {
             let current = &state.ev;
-            let solver = &mut state.solver;
+            let solver = &mut *state.solver;
             let evaluations = &mut state.evaluations;
             let iterations = &mut state.iterations;
             let eval_fn = |z: &[f64], gz: &mut [f64]| -> anyhow::Result<f64> {

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 /// tolerance or the iteration cap is reached.
 pub(super) fn run<'a>(
     ctx: &Context<'a>,
-    state: &mut State<'a>,
+    state: &mut State<'_, '_>,
     progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
 ) -> Result<StopReason, Error> {
     let (mesh, geometry) = (ctx.mesh, ctx.geometry);
@@ -44,7 +44,7 @@ pub(super) fn run<'a>(
                 })
                 .collect(),
         };
-        state.ev = ctx.evaluate(&mut state.solver, &state.sites)?;
+        state.ev = ctx.evaluate(state.solver, &state.sites)?;
         state.evaluations += 1;
         let it = ctx.record(&state.ev, mean, state.evaluations, state.ev.time);
         progress(&it, &state.sites, &state.ev);

@@ -267,6 +267,20 @@ pub fn optimize_observed(
     geometry: &IntrinsicGeometry,
     start: &[SurfacePoint],
     options: &Options,
+    progress: impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
+) -> Result<Outcome, Error> {
+    let mut solver = GeodesicSolver::new(mesh, geometry);
+    optimize_with(&mut solver, mesh, geometry, start, options, progress)
+}
+
+/// [`optimize_observed`] on a solver prepared by the caller (a [`crate::Remesher`] keeps
+/// one for all its runs and rounds); the results do not depend on what it solved before.
+pub(crate) fn optimize_with(
+    solver: &mut GeodesicSolver<'_>,
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    start: &[SurfacePoint],
+    options: &Options,
     mut progress: impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
 ) -> Result<Outcome, Error> {
     check(mesh, start, options)?;
@@ -284,9 +298,8 @@ pub fn optimize_observed(
         cell_size: (area / start.len() as f64).sqrt(),
         coarse: std::sync::atomic::AtomicBool::new(two_phases),
     };
-    let mut solver = GeodesicSolver::new(mesh, geometry);
     let sites = start.to_vec();
-    let ev = ctx.evaluate(&mut solver, &sites)?;
+    let ev = ctx.evaluate(solver, &sites)?;
     if !(ev.energy.is_finite() && ev.energy > 0.0) && ev.diagram.pieces.iter().any(|p| p.area > 0.0)
     {
         return Err(Error::EnergyOverflow { energy: ev.energy });
@@ -310,7 +323,7 @@ pub fn optimize_observed(
         // the last iteration's coarse evaluation (an extra evaluation, not an iteration).
         ctx.coarse
             .store(false, std::sync::atomic::Ordering::Relaxed);
-        let ev = ctx.evaluate(&mut state.solver, &state.sites)?;
+        let ev = ctx.evaluate(state.solver, &state.sites)?;
         state.evaluations += 1;
         let last = state.iterations.len() - 1;
         let mut time = state.iterations[last].time_s;
@@ -340,7 +353,7 @@ pub fn optimize_observed(
 /// Runs the chosen method from `state` until one of its stopping tests is met.
 fn run_method<'a>(
     ctx: &Context<'a>,
-    state: &mut State<'a>,
+    state: &mut State<'_, '_>,
     progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
 ) -> Result<StopReason, Error> {
     Ok(match ctx.options.method {
@@ -439,7 +452,7 @@ impl<'a> Context<'a> {
     /// diagrams in the first phase.
     fn evaluate(
         &self,
-        solver: &mut GeodesicSolver<'a>,
+        solver: &mut GeodesicSolver<'_>,
         sites: &[SurfacePoint],
     ) -> Result<Evaluation, Error> {
         let coarse;
@@ -484,8 +497,8 @@ impl<'a> Context<'a> {
 
 /// What a method changes as it runs: the solver, the current sites and their evaluation,
 /// the evaluation count and the accepted iterations.
-struct State<'a> {
-    solver: GeodesicSolver<'a>,
+struct State<'s, 'a> {
+    solver: &'s mut GeodesicSolver<'a>,
     sites: Vec<SurfacePoint>,
     ev: Evaluation,
     evaluations: usize,
@@ -497,7 +510,7 @@ struct State<'a> {
     phase_start: usize,
 }
 
-impl State<'_> {
+impl State<'_, '_> {
     /// Whether the energy fell by less than `plateau` (relative) over the last
     /// [`PLATEAU_WINDOW`] accepted iterations; never before that many were made in the
     /// current phase.
