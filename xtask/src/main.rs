@@ -8,6 +8,7 @@ use anyhow::{Result, bail};
 mod bench;
 mod crosscheck;
 mod fixtures;
+mod fuzz;
 mod gallery;
 mod meshes;
 mod surface_distance;
@@ -57,6 +58,18 @@ Commands:
       input genus. Exits non-zero when a check fails; without DIR, runs the fixture-only
       checks. --quick: small meshes only. --only GROUP (repeatable): geodesic, cell areas,
       flat Voronoi, quadrature, genus.
+  fuzz [TARGET...] [--seconds S] [--seed N] [--replay N]
+      Structure-aware mutation fuzzing on the stable toolchain (no coverage
+      instrumentation; inputs that reach a new outcome join the corpus): TARGETs obj, off,
+      ply-ascii, ply-le, ply-be, stl-ascii, stl-binary, gltf, glb (the readers, then
+      inspection, repair and the mesh build), sites (the sites-file parser), pipeline
+      (geodesics, diagram, dual and one optimiser step on perturbed small fixtures); default
+      all. Runs each for S seconds (default 60) from seed N (default 0) and prints a table
+      row per target (executions, corpus, distinct outcomes, findings). A panic or a broken
+      invariant is written to target/fuzz/findings/ and makes the command fail. Every input
+      is a function of the seed and its execution number: --replay N reruns execution N of
+      the one TARGET given and prints it. Run it in release (`cargo run --release -p xtask
+      -- fuzz`).
   tidy
       Check that the docs are true to the code (reads files, builds nothing): every crate,
       subcommand and bench named in docs/ARCHITECTURE.md (and subcommands in the README),
@@ -89,6 +102,7 @@ fn run(args: &[String]) -> Result<()> {
         Some("bench") => bench_cmd(&args[1..]),
         Some("meshes") => meshes_cmd(&args[1..]),
         Some("crosscheck") => crosscheck::cmd(&args[1..], HELP),
+        Some("fuzz") => fuzz_cmd(&args[1..]),
         Some("tidy") => match args.get(1).map(String::as_str) {
             None => tidy::run(
                 fixtures::default_dir()
@@ -103,6 +117,54 @@ fn run(args: &[String]) -> Result<()> {
         },
         Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
     }
+}
+
+fn fuzz_cmd(args: &[String]) -> Result<()> {
+    let mut options = fuzz::FuzzOptions {
+        targets: Vec::new(),
+        seconds: 60.0,
+        seed: 0,
+        replay: None,
+    };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--seconds" => match it.next().map(|n| n.parse::<f64>()) {
+                Some(Ok(s)) if s > 0.0 && s.is_finite() => options.seconds = s,
+                _ => bail!("--seconds needs a positive number"),
+            },
+            "--seed" => match it.next().map(|n| n.parse::<u64>()) {
+                Some(Ok(n)) => options.seed = n,
+                _ => bail!("--seed needs a whole number"),
+            },
+            "--replay" => match it.next().map(|n| n.parse::<u64>()) {
+                Some(Ok(n)) => options.replay = Some(n),
+                _ => bail!("--replay needs an execution number"),
+            },
+            "--help" | "-h" => {
+                print!("{HELP}");
+                return Ok(());
+            }
+            t if fuzz::TARGETS.contains(&t) => options.targets.push(t.to_owned()),
+            "all" => options
+                .targets
+                .extend(fuzz::TARGETS.iter().map(|t| (*t).to_owned())),
+            other => bail!("unknown target or option `{other}` for `fuzz`\n\n{HELP}"),
+        }
+    }
+    if options.targets.is_empty() {
+        options.targets = fuzz::TARGETS.iter().map(|t| (*t).to_owned()).collect();
+    }
+    if options.replay.is_some() && options.targets.len() != 1 {
+        bail!("--replay needs exactly one target");
+    }
+    let root = fixtures::default_dir();
+    let root = root
+        .parent()
+        .expect("the fixtures folder lies in the workspace root");
+    println!("| target | executions | corpus | outcomes | findings |");
+    println!("|---|---:|---:|---:|---:|");
+    fuzz::run(root, &options)
 }
 
 fn bench_cmd(args: &[String]) -> Result<()> {

@@ -1,98 +1,24 @@
-//! Sites for the Voronoi and remeshing commands: reading a sites file, and the
-//! `--sites FILE_OR_COUNT` argument that chooses between it and random sites
-//! ([`halfedge::sampling::random_sites`]).
-//!
-//! A sites file is CSV, one site a line, `face,b0,b1,b2`: a 0-based face index in file
-//! order and barycentric coordinates weighting that face's corners in the order the file
-//! lists them. An optional header line (the first non-blank line, when its first field
-//! starts with a letter, e.g. `face,b0,b1,b2`), blank lines and lines starting with `#`
-//! are ignored.
+//! Sites for the Voronoi and remeshing commands: reading a sites file (the format of
+//! [`halfedge::io::sites`]), and the `--sites FILE_OR_COUNT` argument that chooses between
+//! it and random sites ([`halfedge::sampling::random_sites`]).
 
 use anyhow::Context;
+use halfedge::io::sites::parse_sites;
 use halfedge::sampling::random_sites;
-use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
+use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use std::path::Path;
 
 /// Largest number of random sites `--sites COUNT` accepts.
 pub(crate) const MAX_RANDOM_SITES: usize = 10_000_000;
 
-/// How far from 1 the barycentric coordinates of a sites-file line may sum before the
-/// line is refused (within it they are divided by their sum).
-pub(crate) const BARY_SUM_TOLERANCE: f64 = 1e-9;
-
-/// Reads a sites file (see the module documentation for the format).
+/// Reads a sites file ([`halfedge::io::sites`] gives the format).
 ///
 /// # Errors
-/// When the file cannot be read or holds no site, and for the first bad line, naming
-/// the file, the line number (1-based) and the problem: a wrong number of fields, a face
-/// index that is not a number or does not exist, a coordinate that is not a number, not
-/// finite or negative, or coordinates whose sum is not within [`BARY_SUM_TOLERANCE`] of
-/// 1 (they are normalised to sum to 1 otherwise).
+/// When the file cannot be read, and as [`parse_sites`], naming the file.
 pub(crate) fn parse_sites_file(path: &Path, mesh: &Mesh) -> anyhow::Result<Vec<SurfacePoint>> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read sites file {}", path.display()))?;
-    let mut sites = Vec::new();
-    let mut seen_content = false;
-    for (i, raw) in text.lines().enumerate() {
-        let line = raw.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let first = !seen_content;
-        seen_content = true;
-        if first && line.starts_with(|c: char| c.is_ascii_alphabetic()) {
-            continue; // header
-        }
-        let site = parse_site_line(line, mesh)
-            .with_context(|| format!("{}: line {}: `{line}`", path.display(), i + 1))?;
-        sites.push(site);
-    }
-    anyhow::ensure!(
-        !sites.is_empty(),
-        "{}: the sites file holds no site (expected lines `face,b0,b1,b2`)",
-        path.display()
-    );
-    Ok(sites)
-}
-
-/// One `face,b0,b1,b2` line.
-fn parse_site_line(line: &str, mesh: &Mesh) -> anyhow::Result<SurfacePoint> {
-    let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-    anyhow::ensure!(
-        fields.len() == 4,
-        "expected 4 comma-separated fields `face,b0,b1,b2`, found {}",
-        fields.len()
-    );
-    let face: usize = fields[0]
-        .parse()
-        .map_err(|_| anyhow::anyhow!("face index `{}` is not a whole number", fields[0]))?;
-    anyhow::ensure!(
-        face < mesh.n_faces(),
-        "face {face} does not exist (the mesh has {} faces, 0..{})",
-        mesh.n_faces(),
-        mesh.n_faces()
-    );
-    let mut bary = [0.0; 3];
-    for k in 0..3 {
-        let s = fields[k + 1];
-        let b: f64 = s
-            .parse()
-            .map_err(|_| anyhow::anyhow!("barycentric coordinate b{k} `{s}` is not a number"))?;
-        anyhow::ensure!(
-            b.is_finite(),
-            "barycentric coordinate b{k} is {b} (must be finite)"
-        );
-        // The same rounding allowance as `SurfacePoint::new`; clamped to 0 below.
-        anyhow::ensure!(b >= -1e-12, "barycentric coordinate b{k} = {b} is negative");
-        bary[k] = b.max(0.0);
-    }
-    let sum: f64 = bary.iter().sum();
-    anyhow::ensure!(
-        (sum - 1.0).abs() <= BARY_SUM_TOLERANCE,
-        "barycentric coordinates sum to {sum}, not 1 (allowed within {BARY_SUM_TOLERANCE})"
-    );
-    let bary = bary.map(|b| b / sum);
-    SurfacePoint::new(mesh, FaceId(face as u32), bary).map_err(|e| anyhow::anyhow!("{e}"))
+    parse_sites(&text, mesh).with_context(|| path.display().to_string())
 }
 
 /// What a `--sites` argument names.
@@ -154,7 +80,7 @@ pub(crate) fn parse_sites_arg(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use halfedge::TriangleSoup;
+    use halfedge::{FaceId, TriangleSoup};
 
     fn square() -> (Mesh, IntrinsicGeometry) {
         // A 3 x 1 rectangle in two faces of area 0.5 and one quad-half of area 1.

@@ -15,6 +15,7 @@ mod gltf_io;
 mod obj;
 mod off;
 mod ply;
+pub mod sites;
 mod stl;
 mod write;
 
