@@ -80,6 +80,9 @@ pub struct Remesh {
     pub sites_added: usize,
     /// Repair rounds made (0 when the first optimisation needed none).
     pub rounds: usize,
+    /// Starting sites dropped because they stood at the same point as an earlier one
+    /// ([`crate::init::merge_duplicates`]); indices into the starting sites given.
+    pub duplicates: Vec<crate::init::Duplicate>,
 }
 
 impl Remesh {
@@ -138,7 +141,8 @@ impl<'a> Remesher<'a> {
         self
     }
 
-    /// Runs the remesh from `start`.
+    /// Runs the remesh from `start`; sites at the same point as an earlier one are merged
+    /// first (listed in [`Remesh::duplicates`]).
     ///
     /// # Errors
     /// As [`crate::optimize()`].
@@ -159,7 +163,7 @@ impl<'a> Remesher<'a> {
         let started = Instant::now();
         // One solver for every run of every round: its per-mesh tables are built once.
         let mut solver = ich::GeodesicSolver::new(self.mesh, self.geometry);
-        let mut sites = start.to_vec();
+        let (mut sites, duplicates) = crate::init::merge_duplicates(self.mesh, start);
         let mut sites_added = 0;
         let mut round = 0;
         loop {
@@ -206,6 +210,7 @@ impl<'a> Remesher<'a> {
                     runs,
                     sites_added,
                     rounds: round,
+                    duplicates,
                 });
             }
             let next = with_sites_in(self.mesh, self.geometry, last, &bad);

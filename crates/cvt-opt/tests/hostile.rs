@@ -211,3 +211,35 @@ fn all_sites_in_one_face_spread_over_the_whole_sphere() {
     assert!(dual.problems.is_empty(), "{:?}", dual.problems);
     assert_eq!(dual.triangles.len(), 2 * out.sites.len() - 4);
 }
+
+#[test]
+fn duplicate_sites_are_merged_and_listed() {
+    let (mesh, geometry) = test_support::fixture("torus.obj");
+    let mut sites = random_face_points(&mesh, 30, 13);
+    // Site 30 repeats site 4; site 31 is vertex 0 and site 32 the same vertex from another
+    // of its faces.
+    sites.push(sites[4]);
+    let v0 = VertexId(0);
+    let faces: Vec<FaceId> = mesh.vertex_faces(v0).take(2).collect();
+    for f in faces {
+        let k = mesh.face_vertices(f).iter().position(|&v| v == v0).unwrap();
+        let mut b = [0.0; 3];
+        b[k] = 1.0;
+        sites.push(SurfacePoint::new(&mesh, f, b).unwrap());
+    }
+    let remesh = remesh_and_check("duplicates", &mesh, &geometry, &sites, Method::Lloyd, 10);
+    assert_eq!(
+        remesh.duplicates,
+        vec![
+            cvt_opt::init::Duplicate {
+                index: 30,
+                same_as: 4
+            },
+            cvt_opt::init::Duplicate {
+                index: 32,
+                same_as: 31
+            },
+        ]
+    );
+    assert_eq!(remesh.outcome().sites.len(), 31);
+}
