@@ -280,17 +280,100 @@ fn run_json(out: &Outcome, method: &str, total_s: f64) -> Value {
     })
 }
 
-/// Runs `icvt remesh`.
+/// Runs `icvt remesh`: options checked, mesh loaded, starting sites placed, the
+/// optimisation run under the progress bar, then the outputs, the report and the summary.
 pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     let t0 = Instant::now();
     let view = args.view.options()?;
+    check_picture_names(args)?;
+    let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
+    check_numbers(args)?;
+    let sites = starting_sites(args, &mesh, &geometry, unit)?;
+    let density = args
+        .density
+        .as_deref()
+        .map(|d| density(d, &mesh, &geometry))
+        .transpose()?;
+    let bar = progress_bar(args);
+    let methods = methods(args.method);
+    let remesher = Remesher::new(&mesh, &geometry)
+        .options(optimiser_options(args, &methods, density))
+        .methods(&methods)
+        .fix_topology(args.fix_topology);
+    let plot_positions = args.plot.as_ref().map(|_| soup.positions());
+    let optimised = optimise(
+        &remesher,
+        methods.len(),
+        &sites,
+        &mesh,
+        plot_positions.as_deref(),
+        bar.as_ref(),
+        args.max_iter,
+    )?;
+    let (method, out, _) = optimised.runs.last().context("no run")?;
+    let diagram = &out.last.diagram;
+    let dual = diagram.dual();
+    let positions = soup.positions();
+    let site_pos: Vec<glam::DVec3> = out
+        .sites
+        .iter()
+        .map(|s| s.position(&mesh, &positions))
+        .collect();
+    write_outputs(
+        args,
+        &view,
+        &Written {
+            mesh: &mesh,
+            positions: &positions,
+            optimised: &optimised,
+            site_pos: &site_pos,
+            triangles: &dual.triangles,
+        },
+    )?;
+    let tri_pos: Vec<[f64; 3]> = site_pos.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let quality = cvt_opt::quality::mesh_quality(&tri_pos, &dual.triangles);
+    let output = OutputDual {
+        vertices: dual.vertices,
+        faces: dual.triangles.len(),
+        genus: dual.genus,
+        manifold: dual.manifold,
+        closed: dual.closed,
+        problems: dual.problems.len(),
+        first_problem: format!("{:?}", dual.problems.first()),
+        triangulation: crate::voronoi::is_triangulation(&dual),
+    };
+    let total = t0.elapsed().as_secs_f64();
+    let report = report_json(args, &mesh, &optimised, *method, &quality, &output, total)?;
+    if let Some(p) = &args.report {
+        let text = serde_json::to_string_pretty(&report)?;
+        write_atomic(p, |w| writeln!(w, "{text}"))
+            .with_context(|| format!("writing {}", p.display()))?;
+    }
+    if !args.quiet {
+        print_summary(out, &output, &quality, total);
+    }
+    Ok(if out.stop == cvt_opt::StopReason::Cancelled {
+        ExitCode::from(130)
+    } else if output.triangulation {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+/// Checks the names of the pictures asked for (`--preview`, `--plot`) before any work.
+fn check_picture_names(args: &RemeshArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.preview {
         crate::render::check_png(p, "--preview")?;
     }
     if let Some(p) = &args.plot {
         crate::plot::plot_format(p)?;
     }
-    let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
+    Ok(())
+}
+
+/// Checks the numeric options: the iteration cap and the non-negative finite tolerances.
+fn check_numbers(args: &RemeshArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
         args.max_iter <= 100_000,
         "--max-iter {} (at most 100000)",
@@ -318,6 +401,17 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             "--time-budget {t}: must be a finite number of seconds >= 0"
         );
     }
+    Ok(())
+}
+
+/// The starting sites: from `--sites` (a count placed by `--init`, or a sites file) or the
+/// count `--edge-length` gives; at least two.
+fn starting_sites(
+    args: &RemeshArgs,
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    unit: f64,
+) -> anyhow::Result<Vec<halfedge::SurfacePoint>> {
     let sites_spec = match (&args.sites, args.edge_length) {
         (Some(s), _) => s.clone(),
         (None, Some(l)) => sites_for_edge_length(l, unit, geometry.total_area())?.to_string(),
@@ -329,20 +423,20 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
                 Init::Random => cvt_opt::init::Init::Random,
                 Init::Fps => cvt_opt::init::Init::FarthestPoint,
             };
-            cvt_opt::init::starting_sites(&mesh, &geometry, n, init, args.seed)?
+            cvt_opt::init::starting_sites(mesh, geometry, n, init, args.seed)?
         }
-        SitesArg::File(path) => parse_sites_file(path, &mesh)?,
+        SitesArg::File(path) => parse_sites_file(path, mesh)?,
     };
     anyhow::ensure!(
         sites.len() >= 2,
         "--sites {sites_spec}: at least 2 sites are needed for a tessellation"
     );
-    let density = args
-        .density
-        .as_deref()
-        .map(|d| density(d, &mesh, &geometry))
-        .transpose()?;
-    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+    Ok(sites)
+}
+
+/// The progress bar on stderr, unless `--quiet` or stderr is no terminal.
+fn progress_bar(args: &RemeshArgs) -> Option<indicatif::ProgressBar> {
+    (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(args.max_iter as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template(
@@ -351,14 +445,22 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b
-    });
-    let methods: Vec<Method> = match args.method {
+    })
+}
+
+/// The optimisers `--method` runs, in order; the last one gives the output.
+fn methods(method: MethodArg) -> Vec<Method> {
+    match method {
         MethodArg::Lloyd => vec![Method::Lloyd],
         MethodArg::Lbfgs => vec![Method::Lbfgs],
         MethodArg::Both => vec![Method::Lloyd, Method::Lbfgs],
         MethodArg::LbfgsB => vec![Method::LbfgsB],
-    };
-    let options = Options {
+    }
+}
+
+/// The optimiser's options from the arguments, with the Ctrl-C token installed.
+fn optimiser_options(args: &RemeshArgs, methods: &[Method], density: Option<Vec<f64>>) -> Options {
+    Options {
         method: methods[methods.len() - 1],
         center: match args.center {
             CenterArg::Area => cvt_opt::Center::Area,
@@ -372,42 +474,61 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         cancel: Some(ctrl_c_token()),
         density,
         ..Options::default()
-    };
-    let remesher = Remesher::new(&mesh, &geometry)
-        .options(options)
-        .methods(&methods)
-        .fix_topology(args.fix_topology);
+    }
+}
+
+/// What the optimisation gives: every run, the sites the topology repair added, and (for
+/// `--plot`) the dual's quality per accepted iteration of each run of the last round.
+struct Optimised {
+    /// Per run: its method, outcome and wall time in seconds.
+    runs: Vec<(Method, Outcome, f64)>,
+    /// Sites added by `--fix-topology`.
+    added: usize,
+    /// Per run, `[evaluations, Q_avg, mean angle]` at every accepted iteration.
+    quality: Vec<Vec<crate::plot::QualityPoint>>,
+}
+
+/// Runs the remesher (`n_runs` runs per round) from `sites`, advancing the progress bar and, when `plot_positions`
+/// (the mesh file's vertex positions) is given, measuring each accepted iteration's dual.
+fn optimise(
+    remesher: &Remesher<'_>,
+    n_runs: usize,
+    sites: &[halfedge::SurfacePoint],
+    mesh: &Mesh,
+    plot_positions: Option<&[glam::DVec3]>,
+    bar: Option<&indicatif::ProgressBar>,
+    max_iter: usize,
+) -> anyhow::Result<Optimised> {
     // Per run, the dual's quality at every accepted iteration (only for --plot), of the
     // last repair round.
-    let mut run_quality: Vec<Vec<crate::plot::QualityPoint>> = vec![Vec::new(); methods.len()];
-    let plot_positions = args.plot.as_ref().map(|_| soup.positions());
+    let mut run_quality: Vec<Vec<crate::plot::QualityPoint>> = vec![Vec::new(); n_runs];
     let mut current = None;
     let mut run_start = Instant::now();
-    let remesh = remesher.run_observed(&sites, |step| {
+    let remesh = remesher.run_observed(sites, |step| {
         if current != Some((step.round, step.run)) {
             if current.is_some_and(|(round, _)| round != step.round) {
                 run_quality.iter_mut().for_each(Vec::clear);
             }
             current = Some((step.round, step.run));
             run_start = Instant::now();
-            if let Some(b) = &bar {
+            if let Some(b) = bar {
                 b.reset();
                 b.set_prefix(format!("{:?}", step.method));
             }
         }
         let it = step.iteration;
-        if let Some(pos) = &plot_positions {
+        if let Some(pos) = plot_positions {
             let dual = step.evaluation.diagram.dual();
             let p: Vec<[f64; 3]> = step
                 .sites
                 .iter()
-                .map(|s| s.position(&mesh, pos).to_array())
+                .map(|s| s.position(mesh, pos).to_array())
                 .collect();
             let q = cvt_opt::quality::mesh_quality(&p, &dual.triangles);
             run_quality[step.run].push([it.evaluations as f64, q.q_avg, q.angle_avg_deg]);
         }
-        if let Some(b) = &bar {
-            b.set_position((it.evaluations as u64).min(args.max_iter as u64));
+        if let Some(b) = bar {
+            b.set_position((it.evaluations as u64).min(max_iter as u64));
             b.set_message(format!(
                 "energy {:.6e}  |g| {:.2e}  {:.2}s",
                 it.energy,
@@ -416,107 +537,190 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             ));
         }
     })?;
-    let added = remesh.sites_added;
-    let runs: Vec<(Method, Outcome, f64)> = remesh
+    let runs = remesh
         .runs
         .into_iter()
         .map(|r| (r.method, r.outcome, r.seconds))
         .collect();
-    if let Some(b) = &bar {
+    if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let (method, out, _) = runs.last().context("no run")?;
-    let diagram = &out.last.diagram;
-    let dual = diagram.dual();
-    let positions = soup.positions();
-    let site_pos: Vec<glam::DVec3> = out
-        .sites
-        .iter()
-        .map(|s| s.position(&mesh, &positions))
-        .collect();
-    let valence = cvt_opt::quality::interior_valences(site_pos.len(), &dual.triangles);
-    let attributes = if args.mark_irregular {
-        Attributes {
-            vertex_colors: Some(
-                valence
-                    .iter()
-                    .map(|v| valence_color(*v).unwrap_or([200, 200, 200]))
-                    .collect(),
-            ),
-            vertex_values: vec![(
-                "valence".into(),
-                halfedge::io::Values::I32(
-                    valence.iter().map(|v| v.map_or(-1, |x| x as i32)).collect(),
-                ),
-            )],
-            ..Attributes::default()
-        }
-    } else {
-        Attributes::default()
-    };
-    write_path(&args.out, &site_pos, &dual.triangles, &attributes)
-        .with_context(|| format!("writing {}", args.out.display()))?;
+    Ok(Optimised {
+        runs,
+        added: remesh.sites_added,
+        quality: run_quality,
+    })
+}
+
+/// What the outputs are made of: the last run's result on the mesh.
+struct Written<'a> {
+    mesh: &'a Mesh,
+    /// The mesh file's vertex positions.
+    positions: &'a [glam::DVec3],
+    optimised: &'a Optimised,
+    /// The final sites' positions: the output's vertices.
+    site_pos: &'a [glam::DVec3],
+    /// The dual's triangles: the output's faces.
+    triangles: &'a [[u32; 3]],
+}
+
+/// Writes the triangulation (`--out`) and whichever of `--preview`, `--plot`,
+/// `--sites-out` and `--cells-out` are asked for.
+fn write_outputs(
+    args: &RemeshArgs,
+    view: &crate::render::RenderOptions,
+    w: &Written<'_>,
+) -> anyhow::Result<()> {
+    let (_, out, _) = w.optimised.runs.last().context("no run")?;
+    let valence = cvt_opt::quality::interior_valences(w.site_pos.len(), w.triangles);
+    write_path(
+        &args.out,
+        w.site_pos,
+        w.triangles,
+        &output_attributes(args.mark_irregular, &valence),
+    )
+    .with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(p) = &args.preview {
-        let mut scene =
-            crate::render::Scene::surface(&site_pos, &dual.triangles, crate::render::SURFACE);
-        scene.add_wireframe(&site_pos, &dual.triangles, [30, 30, 30], 0.8);
-        let normals = crate::render::vertex_normals(&site_pos, &dual.triangles);
-        for (i, v) in valence.iter().enumerate() {
-            if let Some(color) = valence_color(*v) {
-                scene.markers.push(crate::render::Marker {
-                    p: site_pos[i],
-                    normal: normals[i],
-                    color,
-                    radius: 2.2,
-                });
-            }
-        }
-        crate::render::preview(p, &scene, &view)?;
+        write_preview(p, view, w.site_pos, w.triangles, &valence)?;
     }
     if let Some(p) = &args.plot {
-        let name = |m: &Method| match m {
-            Method::Lloyd => "Lloyd",
-            Method::Lbfgs => "L-BFGS",
-            Method::LbfgsB => "L-BFGS-B",
-        };
-        let series: Vec<(&str, &[Iteration])> = runs
-            .iter()
-            .map(|(m, o, _)| (name(m), o.iterations.as_slice()))
-            .collect();
-        let title = format!(
-            "{}: {} sites",
-            args.mesh
-                .file_name()
-                .map_or("mesh".into(), |n| n.to_string_lossy()),
-            out.sites.len()
-        );
-        let quality: Vec<&[crate::plot::QualityPoint]> =
-            run_quality.iter().map(|q| q.as_slice()).collect();
-        crate::plot::write_plot(p, &series, &quality, &title)?;
+        write_convergence_plot(p, &args.mesh, w.optimised, out.sites.len())?;
     }
     if let Some(p) = &args.sites_out {
-        write_atomic(p, |w| {
-            writeln!(w, "face,b0,b1,b2")?;
+        write_atomic(p, |file| {
+            writeln!(file, "face,b0,b1,b2")?;
             for s in &out.sites {
-                writeln!(w, "{},{},{},{}", s.face.0, s.bary[0], s.bary[1], s.bary[2])?;
+                writeln!(
+                    file,
+                    "{},{},{},{}",
+                    s.face.0, s.bary[0], s.bary[1], s.bary[2]
+                )?;
             }
             Ok(())
         })
         .with_context(|| format!("writing {}", p.display()))?;
     }
     if let Some(p) = &args.cells_out {
-        crate::voronoi::write_cells(p, &mesh, &positions, diagram)?;
+        crate::voronoi::write_cells(p, w.mesh, w.positions, &out.last.diagram)?;
     }
-    let tri_pos: Vec<[f64; 3]> = site_pos.iter().map(|p| [p.x, p.y, p.z]).collect();
-    let quality = cvt_opt::quality::mesh_quality(&tri_pos, &dual.triangles);
-    let topo = mesh.topology();
-    let total = t0.elapsed().as_secs_f64();
-    let method_name = |m: &Method| match m {
+    Ok(())
+}
+
+/// The output's attributes: with `--mark-irregular`, vertex colours by valence and the
+/// `valence` vertex property (-1 on the boundary); none otherwise.
+fn output_attributes(mark_irregular: bool, valence: &[Option<u32>]) -> Attributes {
+    if !mark_irregular {
+        return Attributes::default();
+    }
+    Attributes {
+        vertex_colors: Some(
+            valence
+                .iter()
+                .map(|v| valence_color(*v).unwrap_or([200, 200, 200]))
+                .collect(),
+        ),
+        vertex_values: vec![(
+            "valence".into(),
+            halfedge::io::Values::I32(valence.iter().map(|v| v.map_or(-1, |x| x as i32)).collect()),
+        )],
+        ..Attributes::default()
+    }
+}
+
+/// `--preview`: the output shaded, its wireframe, and its irregular vertices as dots.
+fn write_preview(
+    path: &Path,
+    view: &crate::render::RenderOptions,
+    site_pos: &[glam::DVec3],
+    triangles: &[[u32; 3]],
+    valence: &[Option<u32>],
+) -> anyhow::Result<()> {
+    let mut scene = crate::render::Scene::surface(site_pos, triangles, crate::render::SURFACE);
+    scene.add_wireframe(site_pos, triangles, [30, 30, 30], 0.8);
+    let normals = crate::render::vertex_normals(site_pos, triangles);
+    for (i, v) in valence.iter().enumerate() {
+        if let Some(color) = valence_color(*v) {
+            scene.markers.push(crate::render::Marker {
+                p: site_pos[i],
+                normal: normals[i],
+                color,
+                radius: 2.2,
+            });
+        }
+    }
+    crate::render::preview(path, &scene, view)
+}
+
+/// `--plot`: every run's convergence and the dual's quality per iteration, titled by the
+/// mesh file's name and the number of sites.
+fn write_convergence_plot(
+    path: &Path,
+    mesh_path: &Path,
+    optimised: &Optimised,
+    n_sites: usize,
+) -> anyhow::Result<()> {
+    let name = |m: &Method| match m {
+        Method::Lloyd => "Lloyd",
+        Method::Lbfgs => "L-BFGS",
+        Method::LbfgsB => "L-BFGS-B",
+    };
+    let series: Vec<(&str, &[Iteration])> = optimised
+        .runs
+        .iter()
+        .map(|(m, o, _)| (name(m), o.iterations.as_slice()))
+        .collect();
+    let title = format!(
+        "{}: {} sites",
+        mesh_path
+            .file_name()
+            .map_or("mesh".into(), |n| n.to_string_lossy()),
+        n_sites
+    );
+    let quality: Vec<&[crate::plot::QualityPoint]> =
+        optimised.quality.iter().map(|q| q.as_slice()).collect();
+    crate::plot::write_plot(path, &series, &quality, &title)
+}
+
+/// What the report and the summary say of the output triangulation (the dual of the last
+/// diagram).
+struct OutputDual {
+    vertices: usize,
+    faces: usize,
+    genus: Option<i64>,
+    manifold: bool,
+    closed: bool,
+    /// Number of validity problems.
+    problems: usize,
+    /// The first problem as `{:?}` prints an `Option` of it.
+    first_problem: String,
+    /// Whether the output is what `icvt remesh` promises (exit code 0).
+    triangulation: bool,
+}
+
+/// The name of a method in the report.
+fn method_name(m: &Method) -> &'static str {
+    match m {
         Method::Lloyd => "lloyd",
         Method::Lbfgs => "lbfgs",
         Method::LbfgsB => "lbfgsb",
-    };
-    let mut report = run_json(out, method_name(method), total);
+    }
+}
+
+/// The JSON report: the last run (see [`run_json`]), then the input, the options, the
+/// output and, with more than one run, every run.
+fn report_json(
+    args: &RemeshArgs,
+    mesh: &Mesh,
+    optimised: &Optimised,
+    method: Method,
+    quality: &cvt_opt::quality::Quality,
+    output: &OutputDual,
+    total: f64,
+) -> anyhow::Result<Value> {
+    let (_, out, _) = optimised.runs.last().context("no run")?;
+    let diagram = &out.last.diagram;
+    let topo = mesh.topology();
+    let mut report = run_json(out, method_name(&method), total);
     let obj = report.as_object_mut().context("report")?;
     obj.insert(
         "input".into(),
@@ -534,78 +738,77 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     obj.insert("coarse_chord".into(), json!(args.coarse_chord));
     obj.insert("edge_length".into(), json!(args.edge_length));
     obj.insert("time_budget_s".into(), json!(args.time_budget));
-    obj.insert("sites_added".into(), json!(added));
-    obj.insert("quality".into(), serde_json::to_value(&quality)?);
+    obj.insert("sites_added".into(), json!(optimised.added));
+    obj.insert("quality".into(), serde_json::to_value(quality)?);
     obj.insert(
         "output".into(),
         json!({
             "path": args.out.display().to_string(),
-            "vertices": dual.vertices,
-            "faces": dual.triangles.len(),
-            "genus": dual.genus,
-            "manifold": dual.manifold,
-            "closed": dual.closed,
+            "vertices": output.vertices,
+            "faces": output.faces,
+            "genus": output.genus,
+            "manifold": output.manifold,
+            "closed": output.closed,
             "non_disk_cells": diagram.non_disk_cells(),
             "empty_cells": diagram.empty_cells(),
-            "problems": dual.problems.len(),
+            "problems": output.problems,
         }),
     );
-    if runs.len() > 1 {
-        let all: serde_json::Map<String, Value> = runs
+    if optimised.runs.len() > 1 {
+        let all: serde_json::Map<String, Value> = optimised
+            .runs
             .iter()
             .map(|(m, o, t)| (method_name(m).to_string(), run_json(o, method_name(m), *t)))
             .collect();
         obj.insert("runs".into(), Value::Object(all));
     }
-    if let Some(p) = &args.report {
-        let text = serde_json::to_string_pretty(&report)?;
-        write_atomic(p, |w| writeln!(w, "{text}"))
-            .with_context(|| format!("writing {}", p.display()))?;
-    }
-    if !args.quiet {
+    Ok(report)
+}
+
+/// The summary on stderr: the run, the output and its quality, then an error when the
+/// output is empty and a warning when it is not a valid manifold.
+fn print_summary(
+    out: &Outcome,
+    output: &OutputDual,
+    quality: &cvt_opt::quality::Quality,
+    total: f64,
+) {
+    let diagram = &out.last.diagram;
+    eprintln!(
+        "{} sites, {} iterations ({} diagram evaluations, {}), energy {:.6e}; output {} \
+         vertices, {} faces, genus {}, {}; Q_avg {:.3}, min angle {:.1}°; {:.2}s",
+        out.sites.len(),
+        out.iterations.len().saturating_sub(1),
+        out.diagram_evaluations,
+        out.stop.name(),
+        out.iterations.last().map_or(f64::NAN, |i| i.energy),
+        output.vertices,
+        output.faces,
+        output.genus.map_or("-".to_string(), |g| g.to_string()),
+        if output.manifold {
+            "manifold"
+        } else {
+            "NOT manifold"
+        },
+        quality.q_avg,
+        quality.angle_min_deg,
+        total
+    );
+    if output.faces == 0 {
         eprintln!(
-            "{} sites, {} iterations ({} diagram evaluations, {}), energy {:.6e}; output {} \
-             vertices, {} faces, genus {}, {}; Q_avg {:.3}, min angle {:.1}°; {:.2}s",
-            out.sites.len(),
-            out.iterations.len().saturating_sub(1),
-            out.diagram_evaluations,
-            out.stop.name(),
-            out.iterations.last().map_or(f64::NAN, |i| i.energy),
-            dual.vertices,
-            dual.triangles.len(),
-            dual.genus.map_or("-".to_string(), |g| g.to_string()),
-            if dual.manifold {
-                "manifold"
-            } else {
-                "NOT manifold"
-            },
-            quality.q_avg,
-            quality.angle_min_deg,
-            total
+            "error: the dual has no triangles ({} of {} cells empty): the output is empty \
+             (exit code 3)",
+            diagram.empty_cells().len(),
+            out.sites.len()
         );
-        if dual.triangles.is_empty() {
-            eprintln!(
-                "error: the dual has no triangles ({} of {} cells empty): the output is empty \
-                 (exit code 3)",
-                diagram.empty_cells().len(),
-                out.sites.len()
-            );
-        }
-        if !dual.problems.is_empty() {
-            eprintln!(
-                "warning: the dual is not a valid manifold: {} problem(s), e.g. {:?}; non-disk \
-                 cells {:?} (try more sites or --fix-topology)",
-                dual.problems.len(),
-                dual.problems.first(),
-                diagram.non_disk_cells()
-            );
-        }
     }
-    Ok(if out.stop == cvt_opt::StopReason::Cancelled {
-        ExitCode::from(130)
-    } else if crate::voronoi::is_triangulation(&dual) {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(3)
-    })
+    if output.problems != 0 {
+        eprintln!(
+            "warning: the dual is not a valid manifold: {} problem(s), e.g. {}; non-disk \
+             cells {:?} (try more sites or --fix-topology)",
+            output.problems,
+            output.first_problem,
+            diagram.non_disk_cells()
+        );
+    }
 }

@@ -271,175 +271,36 @@ pub(crate) fn write_cells(
     })
 }
 
-/// Runs `icvt voronoi`.
+/// Runs `icvt voronoi`: options checked, mesh and sites loaded, the diagram computed,
+/// the files written, then the report (JSON or text) and the exit code.
 pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
-    check_writable(&args.out, "--out")?;
-    if let Some(d) = &args.dual {
-        check_writable(d, "--dual")?;
-    }
-    let view = args.view.options()?;
-    if let Some(p) = &args.preview {
-        crate::render::check_png(p, "--preview")?;
-    }
+    let view = check_options(args)?;
     let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
     let sites = parse_sites_arg(&args.sites, &mesh, &geometry, args.seed)?;
-
-    let start = std::time::Instant::now();
-    let options = ich::Options {
-        keep_windows: true,
-        ..Default::default()
-    };
-    let field = ich::GeodesicSolver::new(&mesh, &geometry)
-        .solve(&sites, &options)
-        .context("propagating distances from the sites")?;
-    let propagation_s = start.elapsed().as_secs_f64();
-    let diagram = gvd::compute(&mesh, &geometry, &field, &gvd::Options::default())
-        .context("extracting the Voronoi diagram")?;
-    let time_s = start.elapsed().as_secs_f64();
-    drop(field);
+    let (diagram, times) = compute_diagram(&mesh, &geometry, &sites)?;
     let dual = diagram.dual();
-
     let positions = soup.positions();
-    let written = write_cells(&args.out, &mesh, &positions, &diagram)?;
-    if let Some(path) = &args.dual {
-        let site_positions: Vec<_> = diagram
-            .sites
-            .iter()
-            .map(|s| s.position(&mesh, &positions))
-            .collect();
-        write_path(
-            path,
-            &site_positions,
-            &dual.triangles,
-            &Attributes::default(),
-        )
-        .with_context(|| format!("writing the dual to {}", path.display()))?;
-    }
-    if let Some(p) = &args.preview {
-        crate::render::preview(p, &diagram_scene(&mesh, &positions, &diagram), &view)?;
-    }
-
-    // Areas in the file's units (`unit` is 1 but for extreme scales).
-    let areas: Vec<f64> = diagram.cells.iter().map(|c| c.area * unit * unit).collect();
-    let mesh_area = geometry.total_area() * unit * unit;
-    let area_min = areas.iter().copied().fold(f64::INFINITY, f64::min);
-    let area_max = areas.iter().copied().fold(0.0, f64::max);
-    let area_sum: f64 = areas.iter().sum();
-    let non_disk = diagram.non_disk_cells();
-    let empty = diagram.empty_cells();
+    let written = write_outputs(args, &view, &mesh, &positions, &diagram, &dual)?;
+    let areas = CellAreas::of(&diagram, geometry.total_area(), unit);
     let problem_details: Vec<String> = dual
         .problems
         .iter()
         .take(20)
         .map(|p| format!("{p:?}"))
         .collect();
-
+    let summary = Summary {
+        sites: sites.len(),
+        diagram: &diagram,
+        dual: &dual,
+        times,
+        areas,
+        written,
+        problem_details: &problem_details,
+    };
     if args.json {
-        let report = json!({
-            "sites": sites.len(),
-            "time_s": time_s,
-            "propagation_s": propagation_s,
-            "diagram_s": time_s - propagation_s,
-            "non_disk_cells": non_disk,
-            "empty_cells": empty,
-            "coincident_sites": diagram.coincident_sites,
-            "dual": {
-                "vertices": dual.vertices,
-                "faces": dual.triangles.len(),
-                "edges": dual.edges,
-                "genus": dual.genus,
-                "manifold": dual.manifold,
-                "closed": dual.closed,
-                "components": dual.components,
-                "euler_characteristic": dual.euler_characteristic,
-                "problems": dual.problems.len(),
-                "problem_details": problem_details,
-            },
-            "cells": {
-                "count": diagram.cells.len(),
-                "area_min": area_min,
-                "area_max": area_max,
-                "area_sum": area_sum,
-                "mesh_area": mesh_area,
-            },
-            "stats": {
-                "mixed_faces": diagram.stats.mixed_faces,
-                "splits": diagram.stats.splits,
-                "approximate_triangles": diagram.stats.approximate_triangles,
-            },
-            "pieces": written.pieces,
-            "branch_points": diagram.branch_points.len(),
-            "colors": written.colors,
-        });
-        outln!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report_json(&summary))?);
     } else {
-        let list = |v: &[u32]| {
-            let shown: Vec<String> = v.iter().take(10).map(u32::to_string).collect();
-            let more = if v.len() > 10 { ", ..." } else { "" };
-            format!("{}{more}", shown.join(", "))
-        };
-        outln!(
-            "{}: {} sites on {} vertices, {} faces",
-            args.mesh.display(),
-            sites.len(),
-            mesh.n_vertices(),
-            mesh.n_faces()
-        );
-        outln!(
-            "cells       area min {area_min:.6e}, max {area_max:.6e}, sum {area_sum:.6e} \
-             (mesh {:.6e})",
-            mesh_area
-        );
-        if !empty.is_empty() {
-            outln!("empty cells {} ({})", empty.len(), list(&empty));
-        }
-        if !non_disk.is_empty() {
-            outln!("not disks   {} ({})", non_disk.len(), list(&non_disk));
-        }
-        if !diagram.coincident_sites.is_empty() {
-            outln!(
-                "coincident  {} pairs of sites",
-                diagram.coincident_sites.len()
-            );
-        }
-        let shape = match (dual.manifold, dual.closed, dual.genus) {
-            (true, true, Some(g)) => format!("closed manifold, genus {g}"),
-            (true, false, _) => "manifold with boundary".to_string(),
-            (true, true, None) => "manifold".to_string(),
-            (false, ..) => "NOT a manifold".to_string(),
-        };
-        outln!(
-            "dual        {} vertices, {} triangles, {} edges: {shape}",
-            dual.vertices,
-            dual.triangles.len(),
-            dual.edges
-        );
-        if !dual.problems.is_empty() {
-            outln!("problems    {}:", dual.problems.len());
-            for p in problem_details.iter().take(5) {
-                outln!("  {p}");
-            }
-        }
-        outln!(
-            "time        {time_s:.3} s (propagation {propagation_s:.3} s, diagram {:.3} s; \
-             {} mixed faces, {} splits, {} approximate triangles)",
-            time_s - propagation_s,
-            diagram.stats.mixed_faces,
-            diagram.stats.splits,
-            diagram.stats.approximate_triangles
-        );
-        outln!(
-            "wrote       {} ({} pieces, {} colours)",
-            args.out.display(),
-            written.pieces,
-            written.colors
-        );
-        if let Some(d) = &args.dual {
-            outln!("wrote       {}", d.display());
-        }
-        if let Some(p) = &args.preview {
-            outln!("wrote       {}", p.display());
-        }
+        print_text(args, &mesh, &summary);
     }
     // A dual asked for and written, but not a valid triangulation (or none at all).
     if args.dual.is_some() && !is_triangulation(&dual) {
@@ -451,6 +312,236 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Checks the output names (`--out`, `--dual`, `--preview`) and the view before any work;
+/// returns the view.
+fn check_options(args: &VoronoiArgs) -> anyhow::Result<crate::render::RenderOptions> {
+    check_writable(&args.out, "--out")?;
+    if let Some(d) = &args.dual {
+        check_writable(d, "--dual")?;
+    }
+    let view = args.view.options()?;
+    if let Some(p) = &args.preview {
+        crate::render::check_png(p, "--preview")?;
+    }
+    Ok(view)
+}
+
+/// Wall times of the computation, in seconds.
+#[derive(Clone, Copy, Debug)]
+struct Times {
+    /// Propagation and diagram together.
+    total: f64,
+    /// The propagation alone.
+    propagation: f64,
+}
+
+/// The diagram of `sites`: distances propagated with kept windows, then the diagram
+/// extracted from them.
+fn compute_diagram(
+    mesh: &Mesh,
+    geometry: &halfedge::IntrinsicGeometry,
+    sites: &[halfedge::SurfacePoint],
+) -> anyhow::Result<(gvd::Diagram, Times)> {
+    let start = std::time::Instant::now();
+    let options = ich::Options {
+        keep_windows: true,
+        ..Default::default()
+    };
+    let field = ich::GeodesicSolver::new(mesh, geometry)
+        .solve(sites, &options)
+        .context("propagating distances from the sites")?;
+    let propagation = start.elapsed().as_secs_f64();
+    let diagram = gvd::compute(mesh, geometry, &field, &gvd::Options::default())
+        .context("extracting the Voronoi diagram")?;
+    let total = start.elapsed().as_secs_f64();
+    drop(field);
+    Ok((diagram, Times { total, propagation }))
+}
+
+/// Writes the cells (`--out`) and, when asked for, the dual (`--dual`) and the preview.
+fn write_outputs(
+    args: &VoronoiArgs,
+    view: &crate::render::RenderOptions,
+    mesh: &Mesh,
+    positions: &[glam::DVec3],
+    diagram: &gvd::Diagram,
+    dual: &gvd::Dual,
+) -> anyhow::Result<CellsWritten> {
+    let written = write_cells(&args.out, mesh, positions, diagram)?;
+    if let Some(path) = &args.dual {
+        let site_positions: Vec<_> = diagram
+            .sites
+            .iter()
+            .map(|s| s.position(mesh, positions))
+            .collect();
+        write_path(
+            path,
+            &site_positions,
+            &dual.triangles,
+            &Attributes::default(),
+        )
+        .with_context(|| format!("writing the dual to {}", path.display()))?;
+    }
+    if let Some(p) = &args.preview {
+        crate::render::preview(p, &diagram_scene(mesh, positions, diagram), view)?;
+    }
+    Ok(written)
+}
+
+/// The cells' areas in the file's units (`unit` is 1 but for extreme scales).
+#[derive(Clone, Copy, Debug)]
+struct CellAreas {
+    min: f64,
+    max: f64,
+    sum: f64,
+    /// The mesh's area.
+    mesh: f64,
+}
+
+impl CellAreas {
+    /// The areas of the diagram's cells, the mesh's being `mesh_area` (in units of `unit`).
+    fn of(diagram: &gvd::Diagram, mesh_area: f64, unit: f64) -> CellAreas {
+        let areas: Vec<f64> = diagram.cells.iter().map(|c| c.area * unit * unit).collect();
+        CellAreas {
+            min: areas.iter().copied().fold(f64::INFINITY, f64::min),
+            max: areas.iter().copied().fold(0.0, f64::max),
+            sum: areas.iter().sum(),
+            mesh: mesh_area * unit * unit,
+        }
+    }
+}
+
+/// What the report says: the diagram, its dual and what was written.
+struct Summary<'a> {
+    /// The number of sites given.
+    sites: usize,
+    diagram: &'a gvd::Diagram,
+    dual: &'a gvd::Dual,
+    times: Times,
+    areas: CellAreas,
+    written: CellsWritten,
+    /// The dual's first 20 problems, as `{:?}` prints them.
+    problem_details: &'a [String],
+}
+
+/// The report of `--json`.
+fn report_json(s: &Summary<'_>) -> serde_json::Value {
+    let (diagram, dual, areas) = (s.diagram, s.dual, &s.areas);
+    let (time_s, propagation_s) = (s.times.total, s.times.propagation);
+    json!({
+        "sites": s.sites,
+        "time_s": time_s,
+        "propagation_s": propagation_s,
+        "diagram_s": time_s - propagation_s,
+        "non_disk_cells": diagram.non_disk_cells(),
+        "empty_cells": diagram.empty_cells(),
+        "coincident_sites": diagram.coincident_sites,
+        "dual": {
+            "vertices": dual.vertices,
+            "faces": dual.triangles.len(),
+            "edges": dual.edges,
+            "genus": dual.genus,
+            "manifold": dual.manifold,
+            "closed": dual.closed,
+            "components": dual.components,
+            "euler_characteristic": dual.euler_characteristic,
+            "problems": dual.problems.len(),
+            "problem_details": s.problem_details,
+        },
+        "cells": {
+            "count": diagram.cells.len(),
+            "area_min": areas.min,
+            "area_max": areas.max,
+            "area_sum": areas.sum,
+            "mesh_area": areas.mesh,
+        },
+        "stats": {
+            "mixed_faces": diagram.stats.mixed_faces,
+            "splits": diagram.stats.splits,
+            "approximate_triangles": diagram.stats.approximate_triangles,
+        },
+        "pieces": s.written.pieces,
+        "branch_points": diagram.branch_points.len(),
+        "colors": s.written.colors,
+    })
+}
+
+/// The text summary on stdout.
+fn print_text(args: &VoronoiArgs, mesh: &Mesh, s: &Summary<'_>) {
+    let (diagram, dual, areas) = (s.diagram, s.dual, &s.areas);
+    let (time_s, propagation_s) = (s.times.total, s.times.propagation);
+    let (area_min, area_max, area_sum) = (areas.min, areas.max, areas.sum);
+    let non_disk = diagram.non_disk_cells();
+    let empty = diagram.empty_cells();
+    let list = |v: &[u32]| {
+        let shown: Vec<String> = v.iter().take(10).map(u32::to_string).collect();
+        let more = if v.len() > 10 { ", ..." } else { "" };
+        format!("{}{more}", shown.join(", "))
+    };
+    outln!(
+        "{}: {} sites on {} vertices, {} faces",
+        args.mesh.display(),
+        s.sites,
+        mesh.n_vertices(),
+        mesh.n_faces()
+    );
+    outln!(
+        "cells       area min {area_min:.6e}, max {area_max:.6e}, sum {area_sum:.6e} \
+         (mesh {:.6e})",
+        areas.mesh
+    );
+    if !empty.is_empty() {
+        outln!("empty cells {} ({})", empty.len(), list(&empty));
+    }
+    if !non_disk.is_empty() {
+        outln!("not disks   {} ({})", non_disk.len(), list(&non_disk));
+    }
+    if !diagram.coincident_sites.is_empty() {
+        outln!(
+            "coincident  {} pairs of sites",
+            diagram.coincident_sites.len()
+        );
+    }
+    let shape = match (dual.manifold, dual.closed, dual.genus) {
+        (true, true, Some(g)) => format!("closed manifold, genus {g}"),
+        (true, false, _) => "manifold with boundary".to_string(),
+        (true, true, None) => "manifold".to_string(),
+        (false, ..) => "NOT a manifold".to_string(),
+    };
+    outln!(
+        "dual        {} vertices, {} triangles, {} edges: {shape}",
+        dual.vertices,
+        dual.triangles.len(),
+        dual.edges
+    );
+    if !dual.problems.is_empty() {
+        outln!("problems    {}:", dual.problems.len());
+        for p in s.problem_details.iter().take(5) {
+            outln!("  {p}");
+        }
+    }
+    outln!(
+        "time        {time_s:.3} s (propagation {propagation_s:.3} s, diagram {:.3} s; \
+         {} mixed faces, {} splits, {} approximate triangles)",
+        time_s - propagation_s,
+        diagram.stats.mixed_faces,
+        diagram.stats.splits,
+        diagram.stats.approximate_triangles
+    );
+    outln!(
+        "wrote       {} ({} pieces, {} colours)",
+        args.out.display(),
+        s.written.pieces,
+        s.written.colors
+    );
+    if let Some(d) = &args.dual {
+        outln!("wrote       {}", d.display());
+    }
+    if let Some(p) = &args.preview {
+        outln!("wrote       {}", p.display());
+    }
 }
 
 /// Whether a dual is what `--dual` and `icvt remesh` promise: triangles, and no problem

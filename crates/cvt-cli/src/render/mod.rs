@@ -29,7 +29,7 @@ mod options;
 mod raster;
 mod scene;
 
-pub use options::{ViewArgs, check_png};
+pub use options::{RenderOptions, ViewArgs, check_png};
 pub use raster::preview;
 pub use scene::{
     Marker, Scene, Segment, Tri, TriPaint, face_normal, is_closed, scalar_scene, vertex_normals,

@@ -130,12 +130,16 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> anyhow::Result<Pixmap> 
     Ok(out)
 }
 
+/// One thing to paint, by index into its list in the scene.
 enum Item {
-    Tri(usize),
-    Seg(usize),
-    Mark(usize),
+    Triangle(usize),
+    Segment(usize),
+    Marker(usize),
 }
 
+/// Draws one view of the scene at `azimuth`, `width` by `height` pixels: the camera fitted
+/// to the scene, the items painted back to front at [`SUPERSAMPLE`] times the size, then
+/// averaged down.
 fn render_view(
     scene: &Scene,
     azimuth: f64,
@@ -148,6 +152,42 @@ fn render_view(
     let mut big = Pixmap::new(bw, bh).context("allocating the picture")?;
     big.fill(shade(BACKGROUND, 1.0));
 
+    let all = fitted_points(scene);
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in &all {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if all.is_empty() {
+        return Ok(downsample(&big, width, height));
+    }
+    let cam = Camera::new(azimuth, options, &all, (lo, hi), (bw as f64, bh as f64));
+    let base = (width.min(height) as f32 / 400.0).max(1.0) * ss as f32;
+
+    // A closed surface whose triangles face inwards is drawn as if they faced outwards.
+    let sign = if scene.closed && scene.orientation() < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
+    let eye = cam.eye * sign;
+    let items = painter_order(scene, &cam, eye, line_bias(scene));
+    let (lo_s, hi_s) = scene.scalar_range.unwrap_or((0.0, 1.0));
+    let span = if hi_s > lo_s { hi_s - lo_s } else { 1.0 };
+    for (_, item) in &items {
+        match *item {
+            Item::Triangle(i) => paint_triangle(&mut big, scene, i, &cam, eye, (lo_s, span)),
+            Item::Segment(i) => paint_segment(&mut big, scene, i, &cam, base),
+            Item::Marker(i) => paint_marker(&mut big, scene, i, &cam, base),
+        }
+    }
+    Ok(downsample(&big, width, height))
+}
+
+/// The points the camera fits: the triangles' corners, or (without triangles) the
+/// segments' ends and the markers; the finite ones only.
+fn fitted_points(scene: &Scene) -> Vec<DVec3> {
     let points: Vec<DVec3> = scene.triangles.iter().flat_map(|t| t.p).collect();
     let all: Vec<DVec3> = if points.is_empty() {
         scene
@@ -159,40 +199,31 @@ fn render_view(
     } else {
         points
     };
-    let all: Vec<DVec3> = all.into_iter().filter(|p| p.is_finite()).collect();
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for p in &all {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
-    if all.is_empty() {
-        return Ok(downsample(&big, width, height));
-    }
-    let cam = Camera::new(azimuth, options, &all, (lo, hi), (bw as f64, bh as f64));
-    // Lines and markers are painted as if this much nearer than they are: a typical edge
-    // length, so that the triangles around them do not cover them.
+    all.into_iter().filter(|p| p.is_finite()).collect()
+}
+
+/// How much nearer than they are lines and markers are painted: a typical edge length
+/// (the median of the triangles' first sides), so that the triangles around them do not
+/// cover them; 0 without triangles.
+fn line_bias(scene: &Scene) -> f64 {
     let mut edges: Vec<f64> = scene
         .triangles
         .iter()
         .map(|t| (t.p[1] - t.p[0]).length())
         .filter(|l| l.is_finite())
         .collect();
-    let bias = if edges.is_empty() {
+    if edges.is_empty() {
         0.0
     } else {
         let mid = edges.len() / 2;
         *edges.select_nth_unstable_by(mid, f64::total_cmp).1
-    };
-    let base = (width.min(height) as f32 / 400.0).max(1.0) * ss as f32;
+    }
+}
 
-    // A closed surface whose triangles face inwards is drawn as if they faced outwards.
-    let sign = if scene.closed && scene.orientation() < 0.0 {
-        -1.0
-    } else {
-        1.0
-    };
-    let eye = cam.eye * sign;
+/// The visible items with their depths (segments `bias` nearer, markers twice that), far
+/// to near: the painter's order. On a closed surface, triangles, segments and markers
+/// facing away from `eye` are left out.
+fn painter_order(scene: &Scene, cam: &Camera, eye: DVec3, bias: f64) -> Vec<(f64, Item)> {
     let mut items: Vec<(f64, Item)> = Vec::new();
     for (i, t) in scene.triangles.iter().enumerate() {
         if !t.p.iter().all(|p| p.is_finite()) {
@@ -202,112 +233,120 @@ fn render_view(
             continue;
         }
         let z = t.p.iter().map(|&p| cam.depth(p)).sum::<f64>() / 3.0;
-        items.push((z, Item::Tri(i)));
+        items.push((z, Item::Triangle(i)));
     }
     let visible = |n: DVec3| !scene.closed || n == DVec3::ZERO || n.dot(eye) > 0.0;
     for (i, s) in scene.segments.iter().enumerate() {
         if s.p.iter().all(|p| p.is_finite()) && visible(s.normal) {
             let z = (cam.depth(s.p[0]) + cam.depth(s.p[1])) * 0.5;
-            items.push((z + bias, Item::Seg(i)));
+            items.push((z + bias, Item::Segment(i)));
         }
     }
     for (i, m) in scene.markers.iter().enumerate() {
         if m.p.is_finite() && visible(m.normal) {
-            items.push((cam.depth(m.p) + 2.0 * bias, Item::Mark(i)));
+            items.push((cam.depth(m.p) + 2.0 * bias, Item::Marker(i)));
         }
     }
     items.sort_by(|a, b| a.0.total_cmp(&b.0));
+    items
+}
 
-    let (lo_s, hi_s) = scene.scalar_range.unwrap_or((0.0, 1.0));
-    let span = if hi_s > lo_s { hi_s - lo_s } else { 1.0 };
-    for (_, item) in &items {
-        match *item {
-            Item::Tri(i) => {
-                let t = &scene.triangles[i];
-                let n = face_normal(&t.p).normalize_or_zero();
-                let c = n.dot(eye);
-                let k = if c >= 0.0 {
-                    0.3 + 0.7 * c
-                } else {
-                    0.6 * (0.3 + 0.7 * -c)
-                };
-                let q = t.p.map(|p| cam.project(p));
-                let mut pb = PathBuilder::new();
-                pb.move_to(q[0].x, q[0].y);
-                pb.line_to(q[1].x, q[1].y);
-                pb.line_to(q[2].x, q[2].y);
-                pb.close();
-                let Some(path) = pb.finish() else { continue };
-                let shader = match t.paint {
-                    TriPaint::Color(col) => Shader::SolidColor(shade(col, k)),
-                    TriPaint::Scalar(s) => {
-                        if s.iter().any(|x| !x.is_finite()) {
-                            Shader::SolidColor(shade(UNREACHED, k))
-                        } else {
-                            let tv = s.map(|x| (x - lo_s) / span);
-                            scalar_shader(q, tv, k)
-                        }
-                    }
-                };
-                let paint = Paint {
-                    shader,
-                    anti_alias: false,
-                    ..Paint::default()
-                };
-                big.fill_path(
-                    &path,
-                    &paint,
-                    FillRule::Winding,
-                    Transform::identity(),
-                    None,
-                );
-            }
-            Item::Seg(i) => {
-                let s = &scene.segments[i];
-                let (a, b) = (cam.project(s.p[0]), cam.project(s.p[1]));
-                let mut pb = PathBuilder::new();
-                pb.move_to(a.x, a.y);
-                pb.line_to(b.x, b.y);
-                let Some(path) = pb.finish() else { continue };
-                let paint = Paint {
-                    shader: Shader::SolidColor(shade(s.color, 1.0)),
-                    ..Paint::default()
-                };
-                let stroke = Stroke {
-                    width: (s.width * base).max(0.5),
-                    line_cap: tiny_skia::LineCap::Round,
-                    ..Stroke::default()
-                };
-                big.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
-            }
-            Item::Mark(i) => {
-                let m = &scene.markers[i];
-                let c = cam.project(m.p);
-                let r = (m.radius * base).max(1.0);
-                let Some(path) = PathBuilder::from_circle(c.x, c.y, r) else {
-                    continue;
-                };
-                let mut paint = Paint {
-                    shader: Shader::SolidColor(shade(m.color, 1.0)),
-                    ..Paint::default()
-                };
-                big.fill_path(
-                    &path,
-                    &paint,
-                    FillRule::Winding,
-                    Transform::identity(),
-                    None,
-                );
-                paint.shader = Shader::SolidColor(shade([255, 255, 255], 1.0));
-                let stroke = Stroke {
-                    width: (0.35 * r).max(1.0),
-                    ..Stroke::default()
-                };
-                big.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+/// Paints triangle `i` of the scene, shaded by its normal's angle to `eye`: its colour, or
+/// its scalar (normalised by `(lo, span)`) through the colour map.
+fn paint_triangle(
+    big: &mut Pixmap,
+    scene: &Scene,
+    i: usize,
+    cam: &Camera,
+    eye: DVec3,
+    (lo_s, span): (f64, f64),
+) {
+    let t = &scene.triangles[i];
+    let n = face_normal(&t.p).normalize_or_zero();
+    let c = n.dot(eye);
+    let k = if c >= 0.0 {
+        0.3 + 0.7 * c
+    } else {
+        0.6 * (0.3 + 0.7 * -c)
+    };
+    let q = t.p.map(|p| cam.project(p));
+    let mut pb = PathBuilder::new();
+    pb.move_to(q[0].x, q[0].y);
+    pb.line_to(q[1].x, q[1].y);
+    pb.line_to(q[2].x, q[2].y);
+    pb.close();
+    let Some(path) = pb.finish() else { return };
+    let shader = match t.paint {
+        TriPaint::Color(col) => Shader::SolidColor(shade(col, k)),
+        TriPaint::Scalar(s) => {
+            if s.iter().any(|x| !x.is_finite()) {
+                Shader::SolidColor(shade(UNREACHED, k))
+            } else {
+                let tv = s.map(|x| (x - lo_s) / span);
+                scalar_shader(q, tv, k)
             }
         }
-    }
-    Ok(downsample(&big, width, height))
+    };
+    let paint = Paint {
+        shader,
+        anti_alias: false,
+        ..Paint::default()
+    };
+    big.fill_path(
+        &path,
+        &paint,
+        FillRule::Winding,
+        Transform::identity(),
+        None,
+    );
+}
+
+/// Paints segment `i` of the scene, its width scaled by `base`, with round caps.
+fn paint_segment(big: &mut Pixmap, scene: &Scene, i: usize, cam: &Camera, base: f32) {
+    let s = &scene.segments[i];
+    let (a, b) = (cam.project(s.p[0]), cam.project(s.p[1]));
+    let mut pb = PathBuilder::new();
+    pb.move_to(a.x, a.y);
+    pb.line_to(b.x, b.y);
+    let Some(path) = pb.finish() else { return };
+    let paint = Paint {
+        shader: Shader::SolidColor(shade(s.color, 1.0)),
+        ..Paint::default()
+    };
+    let stroke = Stroke {
+        width: (s.width * base).max(0.5),
+        line_cap: tiny_skia::LineCap::Round,
+        ..Stroke::default()
+    };
+    big.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+}
+
+/// Paints marker `i` of the scene: a disc of its colour, its radius scaled by `base`,
+/// ringed in white.
+fn paint_marker(big: &mut Pixmap, scene: &Scene, i: usize, cam: &Camera, base: f32) {
+    let m = &scene.markers[i];
+    let c = cam.project(m.p);
+    let r = (m.radius * base).max(1.0);
+    let Some(path) = PathBuilder::from_circle(c.x, c.y, r) else {
+        return;
+    };
+    let mut paint = Paint {
+        shader: Shader::SolidColor(shade(m.color, 1.0)),
+        ..Paint::default()
+    };
+    big.fill_path(
+        &path,
+        &paint,
+        FillRule::Winding,
+        Transform::identity(),
+        None,
+    );
+    paint.shader = Shader::SolidColor(shade([255, 255, 255], 1.0));
+    let stroke = Stroke {
+        width: (0.35 * r).max(1.0),
+        ..Stroke::default()
+    };
+    big.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
 }
 
 /// The shader of a triangle whose normalised scalar is `t` at its projected corners `q`:
