@@ -268,6 +268,11 @@ fn edge_key(mesh: &Mesh, s: &SurfacePoint) -> Option<(EdgeId, f64)> {
 
 /// Computes the diagram of the field's sources.
 ///
+/// The steps: the options checked, the tolerances scaled to the mesh, every vertex
+/// labelled by its nearest site, the mixed faces found, the bisector points on the edges
+/// next to them, every face cut into pieces, the pieces assembled, the cells gathered,
+/// and coincident sites listed.
+///
 /// # Errors
 /// [`Error::NoWindows`] when the field has no kept windows; [`Error::InvalidChordTolerance`],
 /// [`Error::InvalidMaxDepth`].
@@ -277,6 +282,56 @@ pub fn compute(
     field: &DistanceField,
     options: &Options,
 ) -> Result<Diagram, Error> {
+    check_options(field, options)?;
+    let sites = field.sources().to_vec();
+    let n_sites = sites.len();
+    let tolerances = Tolerances::new(geometry.mean_edge_length(), options);
+    let vertex_cell: Vec<u32> = mesh
+        .vertices()
+        .map(|v| field.nearest_source(v).map_or(UNREACHED, |k| k as u32))
+        .collect();
+    let mixed = mixed_faces(mesh, field);
+    let located = SitesOnSimplices::of(mesh, &sites);
+    let input = Input {
+        mesh,
+        geometry,
+        field,
+        vertex_cell: &vertex_cell,
+        mixed: &mixed,
+        located: &located,
+        tolerances,
+    };
+    let edge_switches = edge_switches(&input);
+    let outs = face_outs(&input, &edge_switches, options.max_depth);
+
+    let switch_counts: Vec<usize> = edge_switches.iter().map(Vec::len).collect();
+    let assemble::Assembled {
+        points,
+        pieces,
+        branch_points,
+        bisectors,
+        face_cell,
+        mut stats,
+    } = assemble::assemble(mesh, geometry, &outs, &switch_counts);
+    stats.mixed_faces = mixed.iter().filter(|&&m| m).count();
+    let cells = cells(n_sites, &pieces, &branch_points);
+    let coincident_sites = coincident_sites(mesh, &sites);
+    Ok(Diagram {
+        sites,
+        points,
+        vertex_cell,
+        face_cell,
+        pieces,
+        branch_points,
+        bisectors,
+        cells,
+        coincident_sites,
+        stats,
+    })
+}
+
+/// Checks that the field kept its windows and that the options are in range.
+fn check_options(field: &DistanceField, options: &Options) -> Result<(), Error> {
     if !field.has_windows() {
         return Err(Error::NoWindows);
     }
@@ -290,53 +345,113 @@ pub fn compute(
             max_depth: options.max_depth,
         });
     }
-    let sites = field.sources().to_vec();
-    let n_sites = sites.len();
-    let edge_len = geometry.mean_edge_length();
-    let chord_tol = options.chord_tolerance * edge_len;
-    let tie_tol = 1e-10 * edge_len;
-    let samples = options.edge_samples + 1;
-    // Rounding between a candidate's evaluation and its bound on an edge is far below this.
-    let bound_margin = 1e-9 * edge_len;
+    Ok(())
+}
 
-    let vertex_cell: Vec<u32> = mesh
-        .vertices()
-        .map(|v| field.nearest_source(v).map_or(UNREACHED, |k| k as u32))
-        .collect();
+/// The tolerances of one computation, scaled by the mesh's mean edge length.
+#[derive(Clone, Copy, Debug)]
+struct Tolerances {
+    /// Largest allowed distance between a chord's midpoint and the bisector.
+    chord: f64,
+    /// Tolerance on distance ties.
+    tie: f64,
+    /// Samples per segment: [`Options::edge_samples`] plus one.
+    samples: usize,
+    /// Margin of an edge's bound over a candidate's evaluation: rounding between the two
+    /// is far below it.
+    bound_margin: f64,
+}
 
-    // Faces where more than one site has candidates.
-    let mixed: Vec<bool> = (0..mesh.n_faces())
+impl Tolerances {
+    /// The tolerances of `options` on a mesh of mean edge length `edge_len`.
+    fn new(edge_len: f64, options: &Options) -> Tolerances {
+        Tolerances {
+            chord: options.chord_tolerance * edge_len,
+            tie: 1e-10 * edge_len,
+            samples: options.edge_samples + 1,
+            bound_margin: 1e-9 * edge_len,
+        }
+    }
+}
+
+/// Faces where more than one site has candidates.
+fn mixed_faces(mesh: &Mesh, field: &DistanceField) -> Vec<bool> {
+    (0..mesh.n_faces())
         .into_par_iter()
         .map_init(Vec::new, |buf, f| {
             field.face_candidate_sources(mesh, FaceId(f as u32), buf);
             buf.len() > 1
         })
-        .collect();
+        .collect()
+}
 
-    // Sites on edges and inside faces.
-    let mut edge_sites: rustc_hash::FxHashSet<u32> = Default::default();
-    let mut face_sites: HashMap<u32, Vec<(u32, [f64; 3])>> = HashMap::default();
-    for (k, s) in sites.iter().enumerate() {
-        match s.location(mesh) {
-            Location::Edge(..) => {
-                if let Some((e, _)) = edge_key(mesh, s) {
-                    edge_sites.insert(e.0);
+/// The sites that lie on edges and inside faces (sites on vertices need nothing more).
+struct SitesOnSimplices {
+    /// Edges holding a site.
+    edges: rustc_hash::FxHashSet<u32>,
+    /// Per face holding sites inside: each site's index and barycentric coordinates.
+    faces: HashMap<u32, Vec<(u32, [f64; 3])>>,
+}
+
+impl SitesOnSimplices {
+    /// Where `sites` lie.
+    fn of(mesh: &Mesh, sites: &[SurfacePoint]) -> SitesOnSimplices {
+        let mut edges: rustc_hash::FxHashSet<u32> = Default::default();
+        let mut faces: HashMap<u32, Vec<(u32, [f64; 3])>> = HashMap::default();
+        for (k, s) in sites.iter().enumerate() {
+            match s.location(mesh) {
+                Location::Edge(..) => {
+                    if let Some((e, _)) = edge_key(mesh, s) {
+                        edges.insert(e.0);
+                    }
                 }
+                Location::Face(f, b) => faces.entry(f.0).or_default().push((k as u32, b)),
+                Location::Vertex(_) => {}
             }
-            Location::Face(f, b) => face_sites.entry(f.0).or_default().push((k as u32, b)),
-            Location::Vertex(_) => {}
         }
+        SitesOnSimplices { edges, faces }
     }
+}
 
-    // Bisector points on every edge next to a mixed face, along its canonical half-edge:
-    // the site changes of the lower envelope of the candidate paths along it, exactly
-    // (`edge.rs`). Evaluators live per worker across items: their cached face candidates
-    // (a function of the face alone) serve the next edge or face of the same face.
-    let evaluator = || Eval::new(mesh, geometry, field);
-    let edge_switches: Vec<Vec<(f64, u32, u32)>> = (0..mesh.n_edges())
+/// What the per-edge and per-face steps read.
+struct Input<'a> {
+    mesh: &'a Mesh,
+    geometry: &'a IntrinsicGeometry,
+    field: &'a DistanceField,
+    /// Nearest site of every vertex.
+    vertex_cell: &'a [u32],
+    /// Per face, whether more than one site has candidates there.
+    mixed: &'a [bool],
+    located: &'a SitesOnSimplices,
+    tolerances: Tolerances,
+}
+
+impl<'a> Input<'a> {
+    /// A fresh evaluator of the field.
+    fn evaluator(&self) -> Eval<'a> {
+        Eval::new(self.mesh, self.geometry, self.field)
+    }
+}
+
+/// Bisector points on every edge next to a mixed face, along its canonical half-edge:
+/// the site changes of the lower envelope of the candidate paths along it, exactly
+/// (`edge.rs`), as `(parameter, site before, site after)`. Evaluators live per worker
+/// across items: their cached face candidates (a function of the face alone) serve the
+/// next edge or face of the same face.
+fn edge_switches(input: &Input<'_>) -> Vec<Vec<(f64, u32, u32)>> {
+    let Input {
+        mesh,
+        geometry,
+        field,
+        vertex_cell,
+        mixed,
+        located,
+        tolerances,
+    } = *input;
+    (0..mesh.n_edges())
         .into_par_iter()
         .map_init(
-            || (evaluator(), Vec::new(), edge::Scratch::default()),
+            || (input.evaluator(), Vec::new(), edge::Scratch::default()),
             |(ev, paths, scratch), e| {
                 let e = EdgeId(e as u32);
                 let h = mesh.edge_halfedge(e);
@@ -351,8 +466,8 @@ pub fn compute(
                 // An edge provably inside one cell has no bisector point.
                 if la == lb
                     && la != UNREACHED
-                    && !edge_sites.contains(&e.0)
-                    && ev.edge_in_one_cell(h, twin, la, bound_margin)
+                    && !located.edges.contains(&e.0)
+                    && ev.edge_in_one_cell(h, twin, la, tolerances.bound_margin)
                 {
                     return Vec::new();
                 }
@@ -363,7 +478,7 @@ pub fn compute(
                     paths,
                     length,
                     [la, lb],
-                    tie_tol,
+                    tolerances.tie,
                     UNREACHED,
                     scratch,
                     &mut out,
@@ -371,105 +486,125 @@ pub fn compute(
                 out
             },
         )
-        .collect();
+        .collect()
+}
 
-    // Every face, in order.
-    let outs: Vec<FaceOut> = (0..mesh.n_faces())
+/// Every face cut into pieces, in order: a face with no bisector point on its sides, one
+/// label at its corners and no site inside is one piece of that cell; any other face is
+/// refined from its corners and the switches on its sides.
+fn face_outs(
+    input: &Input<'_>,
+    edge_switches: &[Vec<(f64, u32, u32)>],
+    max_depth: u32,
+) -> Vec<FaceOut> {
+    let Input {
+        mesh,
+        geometry,
+        vertex_cell,
+        located,
+        tolerances,
+        ..
+    } = *input;
+    (0..mesh.n_faces())
         .into_par_iter()
-        .map_init(evaluator, |ev, fi| {
-            let f = FaceId(fi as u32);
-            let corners_v = mesh.face_vertices(f);
-            let mut corners = [Pt {
-                bary: [0.0; 3],
-                key: Key::Vertex(0),
-            }; 3];
-            let labels = corners_v.map(|v| vertex_cell[v.idx()]);
-            // No bisector point on the sides, one label at the corners and no site inside:
-            // the whole face is one piece of that cell.
-            let no_switch =
-                (0..3).all(|k| edge_switches[mesh.edge(f.halfedge(k)).idx()].is_empty());
-            if no_switch
-                && labels[0] != UNREACHED
-                && labels.iter().all(|&l| l == labels[0])
-                && !face_sites.contains_key(&f.0)
-            {
-                return FaceOut {
-                    whole: Some(labels[0]),
-                    ..FaceOut::default()
-                };
-            }
-            for k in 0..3 {
-                let mut b = [0.0; 3];
-                b[k] = 1.0;
-                corners[k] = Pt {
-                    bary: b,
-                    key: Key::Vertex(corners_v[k].0),
-                };
-            }
-            let edges: [Vec<Switch>; 3] = std::array::from_fn(|k| {
-                let h = f.halfedge(k);
-                let e = mesh.edge(h);
-                let canonical = mesh.edge_halfedge(e) == h;
-                let list = &edge_switches[e.idx()];
-                let mut v: Vec<Switch> = list
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &(t, before, after))| {
-                        let s = if canonical { t } else { 1.0 - t };
-                        let mut bary = [0.0; 3];
-                        bary[k] = 1.0 - s;
-                        bary[(k + 1) % 3] = s;
-                        let (before, after) = if canonical {
-                            (before, after)
-                        } else {
-                            (after, before)
-                        };
-                        Switch {
-                            s,
-                            pt: Pt {
-                                bary,
-                                key: Key::Edge(e.0, i as u32),
-                            },
-                            before,
-                            after,
-                        }
-                    })
-                    .collect();
-                if !canonical {
-                    v.reverse();
+        .map_init(
+            || input.evaluator(),
+            |ev, fi| {
+                let f = FaceId(fi as u32);
+                let corners_v = mesh.face_vertices(f);
+                let mut corners = [Pt {
+                    bary: [0.0; 3],
+                    key: Key::Vertex(0),
+                }; 3];
+                let labels = corners_v.map(|v| vertex_cell[v.idx()]);
+                let no_switch =
+                    (0..3).all(|k| edge_switches[mesh.edge(f.halfedge(k)).idx()].is_empty());
+                if no_switch
+                    && labels[0] != UNREACHED
+                    && labels.iter().all(|&l| l == labels[0])
+                    && !located.faces.contains_key(&f.0)
+                {
+                    return FaceOut {
+                        whole: Some(labels[0]),
+                        ..FaceOut::default()
+                    };
                 }
-                v
-            });
-            let mut ctx = FaceCtx {
-                ev,
-                f,
-                layout: geometry.face_layout(mesh, f),
-                chord_tol,
-                tie_tol,
-                max_depth: options.max_depth,
-                samples,
-                sites_inside: face_sites.get(&f.0).cloned().unwrap_or_default(),
-                out: FaceOut::default(),
+                for k in 0..3 {
+                    let mut b = [0.0; 3];
+                    b[k] = 1.0;
+                    corners[k] = Pt {
+                        bary: b,
+                        key: Key::Vertex(corners_v[k].0),
+                    };
+                }
+                let edges: [Vec<Switch>; 3] =
+                    std::array::from_fn(|k| side_switches(mesh, f, k, edge_switches));
+                let mut ctx = FaceCtx {
+                    ev,
+                    f,
+                    layout: geometry.face_layout(mesh, f),
+                    chord_tol: tolerances.chord,
+                    tie_tol: tolerances.tie,
+                    max_depth,
+                    samples: tolerances.samples,
+                    sites_inside: located.faces.get(&f.0).cloned().unwrap_or_default(),
+                    out: FaceOut::default(),
+                };
+                ctx.triangle(corners, labels, edges, 0);
+                ctx.out
+            },
+        )
+        .collect()
+}
+
+/// The bisector points on side `k` of face `f`, in the side's direction: its edge's
+/// switches, turned around (parameters and sites before and after) when the side runs
+/// against the edge's canonical half-edge.
+fn side_switches(
+    mesh: &Mesh,
+    f: FaceId,
+    k: usize,
+    edge_switches: &[Vec<(f64, u32, u32)>],
+) -> Vec<Switch> {
+    let h = f.halfedge(k);
+    let e = mesh.edge(h);
+    let canonical = mesh.edge_halfedge(e) == h;
+    let list = &edge_switches[e.idx()];
+    let mut v: Vec<Switch> = list
+        .iter()
+        .enumerate()
+        .map(|(i, &(t, before, after))| {
+            let s = if canonical { t } else { 1.0 - t };
+            let mut bary = [0.0; 3];
+            bary[k] = 1.0 - s;
+            bary[(k + 1) % 3] = s;
+            let (before, after) = if canonical {
+                (before, after)
+            } else {
+                (after, before)
             };
-            ctx.triangle(corners, labels, edges, 0);
-            ctx.out
+            Switch {
+                s,
+                pt: Pt {
+                    bary,
+                    key: Key::Edge(e.0, i as u32),
+                },
+                before,
+                after,
+            }
         })
         .collect();
+    if !canonical {
+        v.reverse();
+    }
+    v
+}
 
-    let switch_counts: Vec<usize> = edge_switches.iter().map(Vec::len).collect();
-    let assemble::Assembled {
-        points,
-        pieces,
-        branch_points,
-        bisectors,
-        face_cell,
-        mut stats,
-    } = assemble::assemble(mesh, geometry, &outs, &switch_counts);
-    stats.mixed_faces = mixed.iter().filter(|&&m| m).count();
-
+/// The cells of `n_sites` sites: each one's pieces (in order), area and topology.
+fn cells(n_sites: usize, pieces: &[Piece], branch_points: &[BranchPoint]) -> Vec<Cell> {
     let mut cells = vec![Cell::default(); n_sites];
     let mut count = vec![0usize; n_sites];
-    for p in &pieces {
+    for p in pieces {
         if let Some(c) = count.get_mut(p.cell as usize) {
             *c += 1;
         }
@@ -490,10 +625,14 @@ pub fn compute(
         .map(|(i, b)| (b.point, i as u32))
         .collect();
     cells.par_iter_mut().for_each(|cell| {
-        topology(cell, &pieces, &point_branch);
+        topology(cell, pieces, &point_branch);
     });
+    cells
+}
 
-    // Coincident sites: same location, by the same canonical keys as the points.
+/// Pairs `[first, later]` of sites at the same location, by the same canonical keys as
+/// the points.
+fn coincident_sites(mesh: &Mesh, sites: &[SurfacePoint]) -> Vec<[u32; 2]> {
     let mut seen: HashMap<(u8, u32, u64, u64), u32> = HashMap::default();
     let mut coincident_sites = Vec::new();
     for (k, s) in sites.iter().enumerate() {
@@ -511,18 +650,7 @@ pub fn compute(
             seen.insert(key, k as u32);
         }
     }
-    Ok(Diagram {
-        sites,
-        points,
-        vertex_cell,
-        face_cell,
-        pieces,
-        branch_points,
-        bisectors,
-        cells,
-        coincident_sites,
-        stats,
-    })
+    coincident_sites
 }
 
 /// Boundary loops, Euler characteristic and disk test of one cell from its pieces.
