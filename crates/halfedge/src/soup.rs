@@ -290,40 +290,130 @@ impl Tally {
     }
 }
 
+/// The problems found so far, by kind.
+type Tallies = HashMap<ProblemKind, Tally>;
+
+/// Counts one `kind` problem at `element`; `detail` describes it, asked for only when
+/// `element` is the first so far.
+fn tally(
+    tallies: &mut Tallies,
+    kind: ProblemKind,
+    element: usize,
+    detail: impl FnOnce() -> String,
+) {
+    tallies.entry(kind).or_default().hit(element, detail);
+}
+
 /// Lists every problem of `soup` (each kind with its count and first offending element)
 /// and its topology, without assuming it is a manifold.
+///
+/// The steps: faces' indices checked (those in range are used for the topology), vertices
+/// and positions, duplicate faces, the edges (manifoldness, orientation, lengths,
+/// boundary), the vertices' fans, zero-area faces, then the components, the bounding box,
+/// the edge lengths and the problems' messages.
 pub fn inspect(soup: &TriangleSoup) -> Inspection {
     let n_v = soup.n_vertices();
     let n_f = soup.faces.len();
-    let mut tallies: HashMap<ProblemKind, Tally> = HashMap::new();
-    let mut tally = |kind: ProblemKind, element: usize, detail: &dyn Fn() -> String| {
-        tallies.entry(kind).or_default().hit(element, detail);
-    };
+    let mut tallies: Tallies = HashMap::new();
     if n_f == 0 {
-        tally(ProblemKind::EmptyMesh, 0, &|| {
+        tally(&mut tallies, ProblemKind::EmptyMesh, 0, || {
             "the input has no faces".into()
         });
     }
+    let in_range = faces_in_range(soup, &mut tallies);
+    let (referenced, finite) = used_and_finite_vertices(soup, &in_range, &mut tallies);
+    duplicate_positions(soup, &mut tallies);
+    duplicate_faces(soup, &in_range, &mut tallies);
 
-    // Faces usable for topology: indices in range.
-    let mut in_range = vec![true; n_f];
+    // Edges: the half-edges sorted by undirected key.
+    let hes = sorted_halfedges(&soup.faces, &in_range);
+    let mut vertex_uf = UnionFind::new(n_v);
+    for (f, face) in soup.faces.iter().enumerate() {
+        if in_range[f] {
+            vertex_uf.union(face[0], face[1]);
+            vertex_uf.union(face[0], face[2]);
+        }
+    }
+    let mut edges = scan_edges(soup, &hes, &finite, &mut vertex_uf, &mut tallies);
+
+    // Non-manifold vertices: more than one fan of corners.
+    let fans = corner_fans(&soup.faces, &in_range, &hes);
+    drop(hes);
+    let non_manifold_vertex = non_manifold_vertices(soup, &in_range, &fans, &mut tallies);
+    zero_area_faces(soup, &in_range, &finite, &mut tallies);
+
+    let edge_problem = tallies.contains_key(&ProblemKind::NonManifoldEdge)
+        || tallies.contains_key(&ProblemKind::InconsistentOrientation)
+        || tallies.contains_key(&ProblemKind::DuplicateFace)
+        || tallies.contains_key(&ProblemKind::RepeatedIndex);
+    let (components, boundary_loops) = components(
+        soup,
+        &in_range,
+        &referenced,
+        &non_manifold_vertex,
+        &mut vertex_uf,
+        &mut edges,
+        edge_problem,
+    );
+    let referenced_vertices = referenced.iter().filter(|&&r| r).count();
+    let euler = referenced_vertices as i64 - edges.count as i64
+        + (0..n_f).filter(|&f| in_range[f]).count() as i64;
+    let genus = if components.iter().all(|c| c.genus.is_some()) && !components.is_empty() {
+        Some(components.iter().filter_map(|c| c.genus).sum())
+    } else {
+        None
+    };
+    let bbox = bounding_box(soup, &referenced, &finite);
+    let edge_stats = length_stats(&mut edges.lengths);
+    let problems = problems(soup, tallies);
+
+    Inspection {
+        problems,
+        vertices: n_v,
+        faces: n_f,
+        referenced_vertices,
+        edges: edges.count,
+        boundary_edges: edges.boundary,
+        boundary_loops,
+        components,
+        euler_characteristic: euler,
+        genus,
+        bbox,
+        edge_lengths: edge_stats,
+    }
+}
+
+/// Per face, whether all its indices are in range (such faces are used for the topology);
+/// tallies indices out of range and repeated indices.
+fn faces_in_range(soup: &TriangleSoup, tallies: &mut Tallies) -> Vec<bool> {
+    let n_v = soup.n_vertices();
+    let mut in_range = vec![true; soup.faces.len()];
     for (f, face) in soup.faces.iter().enumerate() {
         if let Some(&v) = face.iter().find(|&&v| v as usize >= n_v) {
             in_range[f] = false;
-            tally(ProblemKind::IndexOutOfRange, f, &|| {
+            tally(tallies, ProblemKind::IndexOutOfRange, f, || {
                 format!("refers to vertex {v}, but there are {n_v} vertices")
             });
         } else if has_repeated_index(face) {
-            tally(ProblemKind::RepeatedIndex, f, &|| {
+            tally(tallies, ProblemKind::RepeatedIndex, f, || {
                 format!("uses vertex indices {face:?}")
             });
         }
     }
-    let good = |f: usize| in_range[f];
+    in_range
+}
 
+/// Per vertex, whether a face in range uses it and whether its coordinates are finite;
+/// tallies unreferenced vertices and (referenced) non-finite ones.
+fn used_and_finite_vertices(
+    soup: &TriangleSoup,
+    in_range: &[bool],
+    tallies: &mut Tallies,
+) -> (Vec<bool>, Vec<bool>) {
+    let n_v = soup.n_vertices();
     let mut referenced = vec![false; n_v];
     for (f, face) in soup.faces.iter().enumerate() {
-        if good(f) {
+        if in_range[f] {
             for &v in face {
                 referenced[v as usize] = true;
             }
@@ -334,33 +424,39 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
         .collect();
     for v in 0..n_v {
         if !referenced[v] {
-            tally(ProblemKind::UnreferencedVertex, v, &|| {
+            tally(tallies, ProblemKind::UnreferencedVertex, v, || {
                 "is used by no face (kept)".into()
             });
         } else if !finite[v] {
-            tally(ProblemKind::NonFiniteCoordinate, v, &|| {
+            tally(tallies, ProblemKind::NonFiniteCoordinate, v, || {
                 format!("has coordinates {:?}", soup.vertex(v))
             });
         }
     }
+    (referenced, finite)
+}
 
-    // Duplicate positions (bit-identical), over all vertices.
+/// Tallies vertices at the same position as an earlier one (bit-identical), over all
+/// vertices.
+fn duplicate_positions(soup: &TriangleSoup, tallies: &mut Tallies) {
+    let n_v = soup.n_vertices();
     let mut seen_pos: HashMap<Vec<u64>, usize> = HashMap::with_capacity(n_v);
     for v in 0..n_v {
         let key = position_key(soup.vertex(v));
         if let Some(&u) = seen_pos.get(&key) {
-            tally(ProblemKind::DuplicatePosition, v, &|| {
+            tally(tallies, ProblemKind::DuplicatePosition, v, || {
                 format!("is at the same position as vertex {u}")
             });
         } else {
             seen_pos.insert(key, v);
         }
     }
-    drop(seen_pos);
+}
 
-    // Duplicate faces (same vertex set).
-    let mut keyed: Vec<([u32; 3], u32)> = (0..n_f)
-        .filter(|&f| good(f))
+/// Tallies faces (in range) with the same vertex set as an earlier one.
+fn duplicate_faces(soup: &TriangleSoup, in_range: &[bool], tallies: &mut Tallies) {
+    let mut keyed: Vec<([u32; 3], u32)> = (0..soup.faces.len())
+        .filter(|&f| in_range[f])
         .map(|f| {
             let mut k = soup.faces[f];
             k.sort_unstable();
@@ -371,30 +467,49 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
     for w in keyed.windows(2) {
         if w[0].0 == w[1].0 {
             let (a, b) = (w[0].1, w[1].1);
-            tally(ProblemKind::DuplicateFace, b as usize, &|| {
+            tally(tallies, ProblemKind::DuplicateFace, b as usize, || {
                 format!("has the same vertices as face {a}")
             });
         }
     }
-    drop(keyed);
+}
 
-    // Edges: the half-edges sorted by undirected key.
-    let hes = sorted_halfedges(&soup.faces, &in_range);
+/// What the pass over the edges finds.
+struct EdgeScan {
+    /// Number of edges.
+    count: usize,
+    /// Number of boundary edges (one face).
+    boundary: usize,
+    /// Lengths of the edges whose ends are finite.
+    lengths: Vec<f64>,
+    /// Vertices joined along boundary edges: one set per boundary loop.
+    boundary_uf: UnionFind,
+    /// Per vertex, whether a boundary edge ends there.
+    on_boundary: Vec<bool>,
+    /// Per component (by its root in the vertex union-find): edges and boundary edges.
+    comp_edges: HashMap<u32, (usize, usize)>,
+}
+
+/// The edges, from the half-edges `hes` sorted by undirected key: counted, measured and
+/// their boundary followed; tallies edges a face traverses in the same direction as its
+/// neighbour and edges of more than two faces.
+fn scan_edges(
+    soup: &TriangleSoup,
+    hes: &[(u64, u32)],
+    finite: &[bool],
+    vertex_uf: &mut UnionFind,
+    tallies: &mut Tallies,
+) -> EdgeScan {
+    let n_v = soup.n_vertices();
     let tail = |h: u32| soup.faces[h as usize / 3][h as usize % 3];
-
-    let mut vertex_uf = UnionFind::new(n_v);
-    for (f, face) in soup.faces.iter().enumerate() {
-        if good(f) {
-            vertex_uf.union(face[0], face[1]);
-            vertex_uf.union(face[0], face[2]);
-        }
-    }
-    let mut boundary_uf = UnionFind::new(n_v);
-    let mut on_boundary = vec![false; n_v];
-    let mut edge_lengths = Vec::new();
-    let mut n_edges = 0usize;
-    let mut n_boundary_edges = 0usize;
-    let mut comp_edges: HashMap<u32, (usize, usize)> = HashMap::new();
+    let mut scan = EdgeScan {
+        count: 0,
+        boundary: 0,
+        lengths: Vec::new(),
+        boundary_uf: UnionFind::new(n_v),
+        on_boundary: vec![false; n_v],
+        comp_edges: HashMap::new(),
+    };
     let mut i = 0;
     while i < hes.len() {
         let mut j = i + 1;
@@ -403,48 +518,62 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
         }
         let group = &hes[i..j];
         let (a, b) = ((group[0].0 >> 32) as u32, group[0].0 as u32);
-        n_edges += 1;
+        scan.count += 1;
         let root = vertex_uf.find(a);
-        let ce = comp_edges.entry(root).or_default();
+        let ce = scan.comp_edges.entry(root).or_default();
         ce.0 += 1;
         if finite[a as usize] && finite[b as usize] {
-            edge_lengths.push(distance(soup.vertex(a as usize), soup.vertex(b as usize)));
+            scan.lengths
+                .push(distance(soup.vertex(a as usize), soup.vertex(b as usize)));
         }
         let first_face = (group[0].1 / 3) as usize;
         match group.len() {
             1 => {
-                n_boundary_edges += 1;
+                scan.boundary += 1;
                 ce.1 += 1;
-                boundary_uf.union(a, b);
-                on_boundary[a as usize] = true;
-                on_boundary[b as usize] = true;
+                scan.boundary_uf.union(a, b);
+                scan.on_boundary[a as usize] = true;
+                scan.on_boundary[b as usize] = true;
             }
             2 => {
                 if tail(group[0].1) == tail(group[1].1) {
                     let second = (group[1].1 / 3) as usize;
-                    tally(ProblemKind::InconsistentOrientation, second, &|| {
-                        format!(
-                            "traverses edge ({a}, {b}) in the same direction as face {first_face}"
-                        )
-                    });
+                    tally(
+                        tallies,
+                        ProblemKind::InconsistentOrientation,
+                        second,
+                        || {
+                            format!(
+                                "traverses edge ({a}, {b}) in the same direction as face {first_face}"
+                            )
+                        },
+                    );
                 }
             }
             k => {
-                tally(ProblemKind::NonManifoldEdge, first_face, &|| {
+                tally(tallies, ProblemKind::NonManifoldEdge, first_face, || {
                     format!("has edge ({a}, {b}), which is shared by {k} faces")
                 });
             }
         }
         i = j;
     }
+    scan
+}
 
-    // Non-manifold vertices: more than one fan of corners.
-    let fans = corner_fans(&soup.faces, &in_range, &hes);
-    drop(hes);
+/// Per vertex, whether its corners (of faces in range) form more than one fan (`fans`:
+/// the fan of every corner); tallies those vertices.
+fn non_manifold_vertices(
+    soup: &TriangleSoup,
+    in_range: &[bool],
+    fans: &[u32],
+    tallies: &mut Tallies,
+) -> Vec<bool> {
+    let n_v = soup.n_vertices();
     let mut fan_root = vec![u32::MAX; n_v];
     let mut non_manifold_vertex = vec![false; n_v];
     for (f, face) in soup.faces.iter().enumerate() {
-        if !good(f) {
+        if !in_range[f] {
             continue;
         }
         for (c, &v) in face.iter().enumerate() {
@@ -459,15 +588,18 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
     }
     for (v, &nm) in non_manifold_vertex.iter().enumerate() {
         if nm {
-            tally(ProblemKind::NonManifoldVertex, v, &|| {
+            tally(tallies, ProblemKind::NonManifoldVertex, v, || {
                 "has faces that form more than one fan".into()
             });
         }
     }
+    non_manifold_vertex
+}
 
-    // Zero-area faces.
+/// Tallies faces (in range, with finite corners and three distinct indices) of zero area.
+fn zero_area_faces(soup: &TriangleSoup, in_range: &[bool], finite: &[bool], tallies: &mut Tallies) {
     for (f, face) in soup.faces.iter().enumerate() {
-        if !good(f) || face.iter().any(|&v| !finite[v as usize]) {
+        if !in_range[f] || face.iter().any(|&v| !finite[v as usize]) {
             continue;
         }
         if has_repeated_index(face) {
@@ -475,13 +607,25 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
         }
         let p = face.map(|v| soup.vertex(v as usize));
         if has_zero_area(p[0], p[1], p[2]) {
-            tally(ProblemKind::ZeroAreaFace, f, &|| {
+            tally(tallies, ProblemKind::ZeroAreaFace, f, || {
                 format!("has zero area (corners {face:?} are collinear or coincident)")
             });
         }
     }
+}
 
-    // Components.
+/// The connected components (faces, vertices, edges, boundary loops, χ, genus) and the
+/// number of boundary loops in all. A component with a non-manifold vertex has no genus;
+/// with `edge_problem` (edge-level problems are not attributed per component) none has.
+fn components(
+    soup: &TriangleSoup,
+    in_range: &[bool],
+    referenced: &[bool],
+    non_manifold_vertex: &[bool],
+    vertex_uf: &mut UnionFind,
+    edges: &mut EdgeScan,
+    edge_problem: bool,
+) -> (Vec<ComponentStats>, usize) {
     let mut comp_index: HashMap<u32, usize> = HashMap::new();
     let mut components: Vec<ComponentStats> = Vec::new();
     let mut comp_of_root = |root: u32, components: &mut Vec<ComponentStats>| -> usize {
@@ -491,14 +635,14 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
         })
     };
     for (f, face) in soup.faces.iter().enumerate() {
-        if good(f) {
+        if in_range[f] {
             let c = comp_of_root(vertex_uf.find(face[0]), &mut components);
             components[c].faces += 1;
         }
     }
     let mut comp_has_problem = vec![false; components.len()];
     let mut loop_roots: HashMap<u32, ()> = HashMap::new();
-    for v in 0..n_v {
+    for v in 0..soup.n_vertices() {
         if !referenced[v] {
             continue;
         }
@@ -507,39 +651,35 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
         if non_manifold_vertex[v] {
             comp_has_problem[c] = true;
         }
-        if on_boundary[v] {
-            let r = boundary_uf.find(v as u32);
+        if edges.on_boundary[v] {
+            let r = edges.boundary_uf.find(v as u32);
             if loop_roots.insert(r, ()).is_none() {
                 components[c].boundary_loops += 1;
             }
         }
     }
-    for (root, (e, be)) in comp_edges {
+    for (root, (e, be)) in std::mem::take(&mut edges.comp_edges) {
         let c = comp_of_root(root, &mut components);
         components[c].edges += e;
         components[c].boundary_edges += be;
     }
-    let edge_problem = tallies.contains_key(&ProblemKind::NonManifoldEdge)
-        || tallies.contains_key(&ProblemKind::InconsistentOrientation)
-        || tallies.contains_key(&ProblemKind::DuplicateFace)
-        || tallies.contains_key(&ProblemKind::RepeatedIndex);
     for (c, comp) in components.iter_mut().enumerate() {
         comp.euler_characteristic = comp.vertices as i64 - comp.edges as i64 + comp.faces as i64;
         // Edge-level problems are not attributed per component; they void every genus.
         comp.genus = (!comp_has_problem[c] && !edge_problem)
             .then(|| (2 - comp.euler_characteristic - comp.boundary_loops as i64) / 2);
     }
-    let referenced_vertices = referenced.iter().filter(|&&r| r).count();
-    let euler =
-        referenced_vertices as i64 - n_edges as i64 + (0..n_f).filter(|&f| good(f)).count() as i64;
-    let genus = if components.iter().all(|c| c.genus.is_some()) && !components.is_empty() {
-        Some(components.iter().filter_map(|c| c.genus).sum())
-    } else {
-        None
-    };
+    (components, loop_roots.len())
+}
 
+/// The bounding box `(min, max)` of the referenced vertices with finite coordinates.
+fn bounding_box(
+    soup: &TriangleSoup,
+    referenced: &[bool],
+    finite: &[bool],
+) -> Option<(Vec<f64>, Vec<f64>)> {
     let mut bbox: Option<(Vec<f64>, Vec<f64>)> = None;
-    for v in (0..n_v).filter(|&v| referenced[v] && finite[v]) {
+    for v in (0..soup.n_vertices()).filter(|&v| referenced[v] && finite[v]) {
         let p = soup.vertex(v);
         match &mut bbox {
             None => bbox = Some((p.to_vec(), p.to_vec())),
@@ -551,7 +691,13 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
             }
         }
     }
-    let edge_stats = (!edge_lengths.is_empty()).then(|| {
+    bbox
+}
+
+/// Minimum, median, mean and maximum of the edge lengths (sorted in place); `None`
+/// without any.
+fn length_stats(edge_lengths: &mut [f64]) -> Option<LengthStats> {
+    (!edge_lengths.is_empty()).then(|| {
         edge_lengths.sort_unstable_by(f64::total_cmp);
         let n = edge_lengths.len();
         let median = if n % 2 == 1 {
@@ -565,8 +711,12 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
             mean: edge_lengths.iter().sum::<f64>() / n as f64,
             max: edge_lengths[n - 1],
         }
-    });
+    })
+}
 
+/// The tallied problems with their messages (the first element's file line when known),
+/// errors first, then by kind.
+fn problems(soup: &TriangleSoup, tallies: Tallies) -> Vec<Problem> {
     let mut problems: Vec<Problem> = tallies
         .into_iter()
         .map(|(kind, t)| {
@@ -608,21 +758,7 @@ pub fn inspect(soup: &TriangleSoup) -> Inspection {
         })
         .collect();
     problems.sort_by_key(|p| (!p.kind.is_error(), p.kind));
-
-    Inspection {
-        problems,
-        vertices: n_v,
-        faces: n_f,
-        referenced_vertices,
-        edges: n_edges,
-        boundary_edges: n_boundary_edges,
-        boundary_loops: loop_roots.len(),
-        components,
-        euler_characteristic: euler,
-        genus,
-        bbox,
-        edge_lengths: edge_stats,
-    }
+    problems
 }
 
 /// A vertex's coordinates as bits: equal keys mean bit-identical positions.
