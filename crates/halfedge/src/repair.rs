@@ -111,18 +111,60 @@ pub struct Repair {
 }
 
 /// Applies the chosen repairs to a copy of `soup` and reports each change.
+///
+/// In order: duplicate positions welded, degenerate then duplicate faces dropped,
+/// non-manifold vertices split, unreferenced vertices dropped.
 pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
-    let dim = soup.dim;
-    let n_v = soup.n_vertices();
-    let mut changes = Vec::new();
-    let mut coords = soup.coords.clone();
-    let mut vertex_origin: Vec<u32> = (0..n_v as u32).collect();
-    let mut faces: Vec<[u32; 3]> = soup.faces.clone();
-    let mut face_origin: Vec<u32> = (0..faces.len() as u32).collect();
-    let line_of = |f: u32| soup.face_line(f as usize);
-    let mut welded = vec![false; n_v];
+    let mut work = Repairing::of(soup);
+    let welded = if options.weld_duplicate_positions {
+        work.weld_duplicate_positions(soup)
+    } else {
+        vec![false; work.n_input_vertices]
+    };
+    work.drop_faces(soup, options);
+    if options.split_non_manifold_vertices {
+        work.split_non_manifold_vertices();
+    }
+    if options.drop_unreferenced_vertices {
+        work.drop_unreferenced_vertices(&welded);
+    }
+    work.finish(soup)
+}
 
-    if options.weld_duplicate_positions {
+/// The soup being repaired, with where each element comes from and the changes so far.
+struct Repairing {
+    dim: usize,
+    /// The input's number of vertices.
+    n_input_vertices: usize,
+    coords: Vec<f64>,
+    /// For each vertex, the input vertex it comes from.
+    vertex_origin: Vec<u32>,
+    faces: Vec<[u32; 3]>,
+    /// For each face, the input face it comes from.
+    face_origin: Vec<u32>,
+    changes: Vec<RepairChange>,
+}
+
+impl Repairing {
+    /// A copy of `soup`, unchanged.
+    fn of(soup: &TriangleSoup) -> Repairing {
+        let n_v = soup.n_vertices();
+        Repairing {
+            dim: soup.dim,
+            n_input_vertices: n_v,
+            coords: soup.coords.clone(),
+            vertex_origin: (0..n_v as u32).collect(),
+            faces: soup.faces.clone(),
+            face_origin: (0..soup.faces.len() as u32).collect(),
+            changes: Vec::new(),
+        }
+    }
+
+    /// Every vertex at the same position (bit-identical) as an earlier one replaced in the
+    /// faces by that one; returns, per input vertex, whether it was.
+    fn weld_duplicate_positions(&mut self, soup: &TriangleSoup) -> Vec<bool> {
+        let n_v = self.n_input_vertices;
+        let mut welded = vec![false; n_v];
         let mut first: HashMap<Vec<u64>, u32> = HashMap::with_capacity(n_v);
         let mut map: Vec<u32> = (0..n_v as u32).collect();
         for v in 0..n_v {
@@ -131,79 +173,90 @@ pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
             if into != v as u32 {
                 map[v] = into;
                 welded[v] = true;
-                changes.push(RepairChange::WeldedVertex {
+                self.changes.push(RepairChange::WeldedVertex {
                     vertex: v as u32,
                     into,
                 });
             }
         }
-        for face in &mut faces {
+        for face in &mut self.faces {
             for v in face.iter_mut() {
                 if (*v as usize) < n_v {
                     *v = map[*v as usize];
                 }
             }
         }
+        welded
     }
 
-    let mut keep = vec![true; faces.len()];
-    if options.drop_degenerate_faces {
-        for (f, face) in faces.iter().enumerate() {
-            let reason = if face.iter().any(|&v| v as usize >= n_v) {
-                Some("index_out_of_range")
-            } else if has_repeated_index(face) {
-                Some("repeated_index")
-            } else {
-                let p = face.map(|v| &coords[v as usize * dim..(v as usize + 1) * dim]);
-                let finite = p.iter().all(|c| c.iter().all(|x| x.is_finite()));
-                (finite && has_zero_area(p[0], p[1], p[2])).then_some("zero_area")
-            };
-            if let Some(reason) = reason {
-                keep[f] = false;
-                changes.push(RepairChange::DroppedFace {
-                    face: face_origin[f],
-                    line: line_of(face_origin[f]),
-                    reason,
-                });
+    /// Degenerate faces (index out of range, repeated index, zero area) and then faces
+    /// with the same vertex set as an earlier kept one dropped, as `options` asks.
+    fn drop_faces(&mut self, soup: &TriangleSoup, options: &RepairOptions) {
+        let (n_v, dim) = (self.n_input_vertices, self.dim);
+        let line_of = |f: u32| soup.face_line(f as usize);
+        let mut keep = vec![true; self.faces.len()];
+        if options.drop_degenerate_faces {
+            for (f, face) in self.faces.iter().enumerate() {
+                let reason = if face.iter().any(|&v| v as usize >= n_v) {
+                    Some("index_out_of_range")
+                } else if has_repeated_index(face) {
+                    Some("repeated_index")
+                } else {
+                    let p = face.map(|v| &self.coords[v as usize * dim..(v as usize + 1) * dim]);
+                    let finite = p.iter().all(|c| c.iter().all(|x| x.is_finite()));
+                    (finite && has_zero_area(p[0], p[1], p[2])).then_some("zero_area")
+                };
+                if let Some(reason) = reason {
+                    keep[f] = false;
+                    self.changes.push(RepairChange::DroppedFace {
+                        face: self.face_origin[f],
+                        line: line_of(self.face_origin[f]),
+                        reason,
+                    });
+                }
             }
         }
-    }
-    if options.drop_duplicate_faces {
-        let mut seen: HashMap<[u32; 3], u32> = HashMap::new();
-        for (f, face) in faces.iter().enumerate() {
-            if !keep[f] {
-                continue;
-            }
-            let mut k = *face;
-            k.sort_unstable();
-            if seen.insert(k, f as u32).is_some() {
-                keep[f] = false;
-                changes.push(RepairChange::DroppedFace {
-                    face: face_origin[f],
-                    line: line_of(face_origin[f]),
-                    reason: "duplicate_face",
-                });
+        if options.drop_duplicate_faces {
+            let mut seen: HashMap<[u32; 3], u32> = HashMap::new();
+            for (f, face) in self.faces.iter().enumerate() {
+                if !keep[f] {
+                    continue;
+                }
+                let mut k = *face;
+                k.sort_unstable();
+                if seen.insert(k, f as u32).is_some() {
+                    keep[f] = false;
+                    self.changes.push(RepairChange::DroppedFace {
+                        face: self.face_origin[f],
+                        line: line_of(self.face_origin[f]),
+                        reason: "duplicate_face",
+                    });
+                }
             }
         }
-    }
-    let mut kept_faces = Vec::with_capacity(faces.len());
-    let mut kept_origin = Vec::with_capacity(faces.len());
-    for (f, face) in faces.iter().enumerate() {
-        if keep[f] {
-            kept_faces.push(*face);
-            kept_origin.push(face_origin[f]);
+        let mut kept_faces = Vec::with_capacity(self.faces.len());
+        let mut kept_origin = Vec::with_capacity(self.faces.len());
+        for (f, face) in self.faces.iter().enumerate() {
+            if keep[f] {
+                kept_faces.push(*face);
+                kept_origin.push(self.face_origin[f]);
+            }
         }
+        self.faces = kept_faces;
+        self.face_origin = kept_origin;
     }
-    faces = kept_faces;
-    face_origin = kept_origin;
 
-    if options.split_non_manifold_vertices {
+    /// Every vertex whose corners form more than one fan split: the first fan keeps the
+    /// vertex, each other fan gets a copy of it (appended after the input's vertices).
+    fn split_non_manifold_vertices(&mut self) {
+        let (n_v, dim) = (self.n_input_vertices, self.dim);
+        let faces = &mut self.faces;
         let usable: Vec<bool> = faces
             .iter()
             .map(|f| f.iter().all(|&v| (v as usize) < n_v))
             .collect();
-        let hes = sorted_halfedges(&faces, &usable);
-        let fans = corner_fans(&faces, &usable, &hes);
+        let hes = sorted_halfedges(faces, &usable);
+        let fans = corner_fans(faces, &usable, &hes);
         // Per vertex: fan representative -> vertex index (the first fan keeps the vertex).
         let mut fan_vertex: HashMap<(u32, u32), u32> = HashMap::new();
         let mut first_fan: Vec<u32> = vec![u32::MAX; n_v];
@@ -223,10 +276,11 @@ pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
                     continue;
                 }
                 let copy = *fan_vertex.entry((v, r)).or_insert_with(|| {
-                    let copy = vertex_origin.len() as u32;
-                    vertex_origin.push(vertex_origin[v as usize]);
-                    let c: Vec<f64> = coords[v as usize * dim..(v as usize + 1) * dim].to_vec();
-                    coords.extend_from_slice(&c);
+                    let copy = self.vertex_origin.len() as u32;
+                    self.vertex_origin.push(self.vertex_origin[v as usize]);
+                    let c: Vec<f64> =
+                        self.coords[v as usize * dim..(v as usize + 1) * dim].to_vec();
+                    self.coords.extend_from_slice(&c);
                     moved.push(0);
                     split_of.push(v);
                     copy
@@ -236,7 +290,7 @@ pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
             }
         }
         for (k, &v) in split_of.iter().enumerate() {
-            changes.push(RepairChange::SplitVertex {
+            self.changes.push(RepairChange::SplitVertex {
                 vertex: v,
                 copy: (n_v + k) as u32,
                 faces: moved[k],
@@ -244,10 +298,13 @@ pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
         }
     }
 
-    if options.drop_unreferenced_vertices {
-        let total = vertex_origin.len();
+    /// Vertices no face uses dropped and the rest renumbered in order; an input vertex
+    /// dropped that was not `welded` is reported.
+    fn drop_unreferenced_vertices(&mut self, welded: &[bool]) {
+        let (n_v, dim) = (self.n_input_vertices, self.dim);
+        let total = self.vertex_origin.len();
         let mut used = vec![false; total];
-        for face in &faces {
+        for face in &self.faces {
             for &v in face {
                 if (v as usize) < total {
                     used[v as usize] = true;
@@ -256,50 +313,56 @@ pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
         }
         if used.iter().any(|u| !u) {
             let mut new_index = vec![u32::MAX; total];
-            let mut new_coords = Vec::with_capacity(coords.len());
+            let mut new_coords = Vec::with_capacity(self.coords.len());
             let mut new_origin = Vec::with_capacity(total);
             for v in 0..total {
                 if used[v] {
                     new_index[v] = new_origin.len() as u32;
-                    new_origin.push(vertex_origin[v]);
-                    new_coords.extend_from_slice(&coords[v * dim..(v + 1) * dim]);
+                    new_origin.push(self.vertex_origin[v]);
+                    new_coords.extend_from_slice(&self.coords[v * dim..(v + 1) * dim]);
                 } else if v < n_v && !welded[v] {
-                    changes.push(RepairChange::DroppedVertex { vertex: v as u32 });
+                    self.changes
+                        .push(RepairChange::DroppedVertex { vertex: v as u32 });
                 }
             }
-            for face in &mut faces {
+            for face in &mut self.faces {
                 for v in face.iter_mut() {
                     if (*v as usize) < total {
                         *v = new_index[*v as usize];
                     }
                 }
             }
-            coords = new_coords;
-            vertex_origin = new_origin;
+            self.coords = new_coords;
+            self.vertex_origin = new_origin;
         }
     }
 
-    let provenance = soup.provenance.as_ref().map(|p| Provenance {
-        vertex_lines: vertex_origin
-            .iter()
-            .map(|&v| p.vertex_lines.get(v as usize).copied().unwrap_or(0))
-            .collect(),
-        face_lines: face_origin
-            .iter()
-            .map(|&f| p.face_lines.get(f as usize).copied().unwrap_or(0))
-            .collect(),
-        triangulated_polygons: p.triangulated_polygons,
-        unit: p.unit,
-    });
-    Repair {
-        soup: TriangleSoup {
-            dim,
-            coords,
-            faces,
-            provenance,
-        },
-        changes,
-        vertex_origin,
-        face_origin,
+    /// The repaired soup, its elements' file lines taken from their origins in `soup`.
+    fn finish(self, soup: &TriangleSoup) -> Repair {
+        let provenance = soup.provenance.as_ref().map(|p| Provenance {
+            vertex_lines: self
+                .vertex_origin
+                .iter()
+                .map(|&v| p.vertex_lines.get(v as usize).copied().unwrap_or(0))
+                .collect(),
+            face_lines: self
+                .face_origin
+                .iter()
+                .map(|&f| p.face_lines.get(f as usize).copied().unwrap_or(0))
+                .collect(),
+            triangulated_polygons: p.triangulated_polygons,
+            unit: p.unit,
+        });
+        Repair {
+            soup: TriangleSoup {
+                dim: self.dim,
+                coords: self.coords,
+                faces: self.faces,
+                provenance,
+            },
+            changes: self.changes,
+            vertex_origin: self.vertex_origin,
+            face_origin: self.face_origin,
+        }
     }
 }
