@@ -8,7 +8,7 @@
 //! for mesh vertices and edge bisector points, the only points that faces share (a point
 //! inside a face belongs to that face alone).
 
-use crate::face::{FaceOut, Key, Pt};
+use crate::face::{FaceOut, FacePoint, PointId};
 use crate::{Bisector, BranchPoint, Piece, Stats, UNREACHED};
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
 use rayon::prelude::*;
@@ -30,7 +30,7 @@ pub(crate) struct Assembled {
 #[derive(Default)]
 struct Local {
     /// The face's distinct points, in order of first use.
-    points: Vec<Pt>,
+    points: Vec<FacePoint>,
     /// Every use of a point (pieces' corners, then branch points, then bisector points),
     /// as an index into `points`.
     uses: Vec<u32>,
@@ -64,7 +64,7 @@ fn layout_area(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
 const UNSET: u32 = u32::MAX;
 
 /// Assembles the faces' results; `switch_counts[e]` is the number of bisector points of
-/// mesh edge `e` (the range of `i` in its points' `Key::Edge(e, i)`).
+/// mesh edge `e` (the range of `i` in its points' `PointId::Edge(e, i)`).
 pub(crate) fn assemble(
     mesh: &Mesh,
     geometry: &IntrinsicGeometry,
@@ -90,7 +90,7 @@ pub(crate) fn assemble(
     let mut vertex_id = vec![UNSET; mesh.n_vertices()];
     let mut edge_id = vec![UNSET; total];
     // A shared key out of the arrays' range (none is expected) by hash.
-    let mut other: HashMap<Key, u32> = HashMap::default();
+    let mut other: HashMap<PointId, u32> = HashMap::default();
 
     let n_pieces: usize = outs
         .iter()
@@ -130,12 +130,12 @@ pub(crate) fn assemble(
         global.clear();
         for p in &loc.points {
             let slot = match p.key {
-                Key::Vertex(v) => vertex_id.get_mut(v as usize),
-                Key::Edge(e, i) => edge_start
+                PointId::Vertex(v) => vertex_id.get_mut(v as usize),
+                PointId::Edge(e, i) => edge_start
                     .get(e as usize)
                     .filter(|_| (i as usize) < switch_counts.get(e as usize).copied().unwrap_or(0))
                     .and_then(|&s| edge_id.get_mut(s + i as usize)),
-                Key::Face(..) => {
+                PointId::Face(..) => {
                     // Deduplicated within its face already, and in no other face.
                     global.push(points.len() as u32);
                     points.push(SurfacePoint {
@@ -207,7 +207,7 @@ fn local(
     mesh: &Mesh,
     f: FaceId,
     out: &FaceOut,
-    seen: &mut HashMap<Key, u32>,
+    seen: &mut HashMap<PointId, u32>,
 ) -> Local {
     let c = geometry.face_layout(mesh, f);
     if out.whole.is_some() {
@@ -226,7 +226,7 @@ fn local(
         cell: UNREACHED,
         ..Local::default()
     };
-    let mut add = |loc: &mut Local, p: &Pt| {
+    let mut add = |loc: &mut Local, p: &FacePoint| {
         let id = *seen.entry(p.key).or_insert_with(|| {
             loc.points.push(*p);
             (loc.points.len() - 1) as u32

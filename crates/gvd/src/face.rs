@@ -20,7 +20,7 @@ use halfedge::FaceId;
 
 /// Identity of a diagram point, shared by every piece that uses it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub(crate) enum Key {
+pub(crate) enum PointId {
     /// A mesh vertex.
     Vertex(u32),
     /// The `i`-th bisector point of a mesh edge.
@@ -31,16 +31,17 @@ pub(crate) enum Key {
 
 /// A point of the face with its identity.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Pt {
+pub(crate) struct FacePoint {
     pub bary: [f64; 3],
-    pub key: Key,
+    pub key: PointId,
 }
 
-/// A bisector point on a segment, at parameter `s` from its start.
+/// A bisector point on a segment, at parameter `s` from its start: where the nearest site
+/// switches from `before` to `after`.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Switch {
+pub(crate) struct SiteSwitch {
     pub s: f64,
-    pub pt: Pt,
+    pub pt: FacePoint,
     pub before: u32,
     pub after: u32,
 }
@@ -168,10 +169,10 @@ fn hidden_cell(a: (u32, &[(u32, f64)]), b: (u32, &[(u32, f64)]), bound: f64) -> 
 }
 
 /// Reverses a segment's bisector points (the same segment walked the other way).
-pub(crate) fn reversed(list: &[Switch]) -> Vec<Switch> {
+pub(crate) fn reversed(list: &[SiteSwitch]) -> Vec<SiteSwitch> {
     list.iter()
         .rev()
-        .map(|w| Switch {
+        .map(|w| SiteSwitch {
             s: 1.0 - w.s,
             pt: w.pt,
             before: w.after,
@@ -184,13 +185,13 @@ pub(crate) fn reversed(list: &[Switch]) -> Vec<Switch> {
 #[derive(Clone, Debug)]
 pub(crate) struct RawPiece {
     pub cell: u32,
-    pub corners: [Pt; 3],
+    pub corners: [FacePoint; 3],
 }
 
 /// A branch point (Voronoi vertex) with the cells around it, counter-clockwise.
 #[derive(Clone, Debug)]
 pub(crate) struct RawBranch {
-    pub pt: Pt,
+    pub pt: FacePoint,
     pub sites: Vec<u32>,
     pub exact: bool,
 }
@@ -200,7 +201,7 @@ pub(crate) struct RawBranch {
 pub(crate) struct RawCurve {
     pub left: u32,
     pub right: u32,
-    pub pts: Vec<Pt>,
+    pub pts: Vec<FacePoint>,
 }
 
 /// Everything one face contributes.
@@ -235,7 +236,7 @@ pub(crate) struct FaceCtx<'a, 'b> {
 }
 
 /// Barycentric coordinates (in the face) of the centroid of a triangle of face points.
-fn centroid(corners: &[Pt; 3]) -> [f64; 3] {
+fn centroid(corners: &[FacePoint; 3]) -> [f64; 3] {
     std::array::from_fn(|j| (corners[0].bary[j] + corners[1].bary[j] + corners[2].bary[j]) / 3.0)
 }
 
@@ -252,8 +253,8 @@ fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 impl FaceCtx<'_, '_> {
-    pub fn face_key(&self, bary: [f64; 3]) -> Key {
-        Key::Face(self.f.0, bary[1].to_bits(), bary[2].to_bits())
+    pub fn face_key(&self, bary: [f64; 3]) -> PointId {
+        PointId::Face(self.f.0, bary[1].to_bits(), bary[2].to_bits())
     }
 
     fn to2d(&self, b: [f64; 3]) -> [f64; 2] {
@@ -277,7 +278,13 @@ impl FaceCtx<'_, '_> {
 
     /// Bisector points on the segment `a -> b` of the face (not a mesh edge), found by
     /// sampling and bisecting the nearest-site label to rounding.
-    pub fn segment_switches(&mut self, a: Pt, la: u32, b: Pt, lb: u32) -> Vec<Switch> {
+    pub fn segment_switches(
+        &mut self,
+        a: FacePoint,
+        la: u32,
+        b: FacePoint,
+        lb: u32,
+    ) -> Vec<SiteSwitch> {
         let n = self.samples.max(1);
         let (pa, pb) = (self.to2d(a.bary), self.to2d(b.bary));
         let length = (pb[0] - pa[0]).hypot(pb[1] - pa[1]);
@@ -304,7 +311,7 @@ impl FaceCtx<'_, '_> {
         hi: f64,
         la: u32,
         lb: u32,
-        out: &mut Vec<Switch>,
+        out: &mut Vec<SiteSwitch>,
     ) {
         let (mut lo, mut la) = (lo, la);
         for _ in 0..64 {
@@ -314,9 +321,9 @@ impl FaceCtx<'_, '_> {
             let (l, h, lab) = self.switch_on_segment(a, b, lo, hi, la, lb);
             let s = 0.5 * (l + h);
             let bary = lerp(a, b, s);
-            out.push(Switch {
+            out.push(SiteSwitch {
                 s,
-                pt: Pt {
+                pt: FacePoint {
                     bary,
                     key: self.face_key(bary),
                 },
@@ -359,14 +366,14 @@ impl FaceCtx<'_, '_> {
     /// `edges[k]` the bisector points of the side `corners[k] -> corners[k+1]`.
     pub fn triangle(
         &mut self,
-        corners: [Pt; 3],
+        corners: [FacePoint; 3],
         labels: [u32; 3],
-        edges: [Vec<Switch>; 3],
+        edges: [Vec<SiteSwitch>; 3],
         depth: u32,
     ) {
         // The boundary walked counter-clockwise: (point, label of the arc after it,
         // switch index or None for a corner).
-        let mut items: Vec<(Pt, u32, bool)> =
+        let mut items: Vec<(FacePoint, u32, bool)> =
             Vec::with_capacity(3 + edges.iter().map(Vec::len).sum::<usize>());
         let mut consistent = true;
         for k in 0..3 {
@@ -423,11 +430,11 @@ impl FaceCtx<'_, '_> {
         // and thin, so the error is bounded by its diameter, not by its area).
         self.out.approximate += 1;
         let cb = centroid(&corners);
-        let centre = Pt {
+        let centre = FacePoint {
             bary: cb,
             key: self.face_key(cb),
         };
-        let ring: Vec<Pt> = items.iter().map(|it| it.0).collect();
+        let ring: Vec<FacePoint> = items.iter().map(|it| it.0).collect();
         for i in 0..ring.len() {
             let (p, q) = (ring[i], ring[(i + 1) % ring.len()]);
             if p.key == q.key {
@@ -447,7 +454,7 @@ impl FaceCtx<'_, '_> {
         }
         if seq.len() >= 3 {
             self.out.branches.push(RawBranch {
-                pt: Pt {
+                pt: FacePoint {
                     bary: cb,
                     key: self.face_key(cb),
                 },
@@ -469,9 +476,9 @@ impl FaceCtx<'_, '_> {
     #[allow(clippy::too_many_arguments)]
     fn curves_and_branch(
         &mut self,
-        items: &[(Pt, u32, bool)],
+        items: &[(FacePoint, u32, bool)],
         switches: &[usize],
-        corners: &[Pt; 3],
+        corners: &[FacePoint; 3],
         lab: &[(u32, u32)],
         partner: &[Option<usize>],
         unmatched: &[usize],
@@ -494,9 +501,9 @@ impl FaceCtx<'_, '_> {
     #[allow(clippy::too_many_arguments)]
     fn curves_and_branch_inner(
         &mut self,
-        items: &[(Pt, u32, bool)],
+        items: &[(FacePoint, u32, bool)],
         switches: &[usize],
-        corners: &[Pt; 3],
+        corners: &[FacePoint; 3],
         lab: &[(u32, u32)],
         partner: &[Option<usize>],
         unmatched: &[usize],
@@ -511,7 +518,7 @@ impl FaceCtx<'_, '_> {
             return false;
         }
         // Nodes: switches 0..m, then branch points m, m + 1, ...
-        let mut branches: Vec<(Pt, Vec<u32>)> = Vec::new();
+        let mut branches: Vec<(FacePoint, Vec<u32>)> = Vec::new();
         // Curves: (from node, to node, left, right).
         let mut links: Vec<(usize, usize, u32, u32)> = Vec::new();
         for n in 0..m {
@@ -525,7 +532,7 @@ impl FaceCtx<'_, '_> {
         if k > 0 && !self.reduce(u, lab, &pt, m, corners, &mut branches, &mut links) {
             return false;
         }
-        let node_pt = |n: usize, branches: &[(Pt, Vec<u32>)]| {
+        let node_pt = |n: usize, branches: &[(FacePoint, Vec<u32>)]| {
             if n < m { pt(n) } else { branches[n - m].0 }
         };
         // Trace every curve, and check each chord: just left of its midpoint (by a
@@ -534,7 +541,7 @@ impl FaceCtx<'_, '_> {
         // the left-hand one just right of it. A chord that jumps across a cell (a curve
         // joined to the wrong partner, or traced onto another branch) has the same cell on
         // both sides and fails; a third cell there (near a branch point) is allowed.
-        let mut traced: Vec<Vec<Pt>> = Vec::with_capacity(links.len());
+        let mut traced: Vec<Vec<FacePoint>> = Vec::with_capacity(links.len());
         let mut curves = Vec::with_capacity(links.len());
         for &(a, b, left, right) in &links {
             let (p, q) = (node_pt(a, &branches), node_pt(b, &branches));
@@ -589,7 +596,7 @@ impl FaceCtx<'_, '_> {
                 continue;
             }
             let cell = lab[first].1;
-            let mut poly: Vec<Pt> = Vec::new();
+            let mut poly: Vec<FacePoint> = Vec::new();
             let mut n = first;
             let mut guard = 0;
             loop {
@@ -670,14 +677,14 @@ impl FaceCtx<'_, '_> {
         &mut self,
         u: &[usize],
         lab: &[(u32, u32)],
-        pt: &dyn Fn(usize) -> Pt,
+        pt: &dyn Fn(usize) -> FacePoint,
         m: usize,
-        corners: &[Pt; 3],
-        branches: &mut Vec<(Pt, Vec<u32>)>,
+        corners: &[FacePoint; 3],
+        branches: &mut Vec<(FacePoint, Vec<u32>)>,
         links: &mut Vec<(usize, usize, u32, u32)>,
     ) -> bool {
         // The polygon: (node, its point, cell before it, cell after it).
-        let mut poly: Vec<(usize, Pt, u32, u32)> =
+        let mut poly: Vec<(usize, FacePoint, u32, u32)> =
             u.iter().map(|&n| (n, pt(n), lab[n].0, lab[n].1)).collect();
         // Ears that did not solve, by their two nodes (they stay the same until one of the
         // nodes is replaced).
@@ -703,7 +710,7 @@ impl FaceCtx<'_, '_> {
             }
             if len == 3 {
                 let sites: Vec<u32> = poly.iter().map(|p| p.3).collect();
-                let start: Vec<Pt> = poly.iter().map(|p| p.1).collect();
+                let start: Vec<FacePoint> = poly.iter().map(|p| p.1).collect();
                 let Some(x) = self.branch(&start, &sites, corners) else {
                     return false;
                 };
@@ -742,15 +749,21 @@ impl FaceCtx<'_, '_> {
         true
     }
 
-    fn split(&mut self, corners: [Pt; 3], labels: [u32; 3], edges: [Vec<Switch>; 3], depth: u32) {
+    fn split(
+        &mut self,
+        corners: [FacePoint; 3],
+        labels: [u32; 3],
+        edges: [Vec<SiteSwitch>; 3],
+        depth: u32,
+    ) {
         self.out.splits += 1;
         let mb = centroid(&corners);
-        let m = Pt {
+        let m = FacePoint {
             bary: mb,
             key: self.face_key(mb),
         };
         let lm = self.label(mb);
-        let spokes: Vec<Vec<Switch>> = (0..3)
+        let spokes: Vec<Vec<SiteSwitch>> = (0..3)
             .map(|k| self.segment_switches(corners[k], labels[k], m, lm))
             .collect();
         let [e0, e1, e2] = edges;
@@ -767,7 +780,7 @@ impl FaceCtx<'_, '_> {
     }
 
     /// Barycentric coordinates of the 2D point `x` in the sub-triangle `corners`.
-    fn tri_bary(&self, corners: &[Pt; 3], x: [f64; 2]) -> [f64; 3] {
+    fn tri_bary(&self, corners: &[FacePoint; 3], x: [f64; 2]) -> [f64; 3] {
         let a = self.to2d(corners[0].bary);
         let b = self.to2d(corners[1].bary);
         let c = self.to2d(corners[2].bary);
@@ -778,11 +791,11 @@ impl FaceCtx<'_, '_> {
     }
 
     /// Triangulates a polygon of face points (counter-clockwise) into pieces of `cell`.
-    fn polygon(&mut self, poly: &[Pt], cell: u32) {
+    fn polygon(&mut self, poly: &[FacePoint], cell: u32) {
         // Drop repeated consecutive points (a switch exactly at a corner).
-        let mut pts: Vec<Pt> = Vec::with_capacity(poly.len());
+        let mut pts: Vec<FacePoint> = Vec::with_capacity(poly.len());
         for p in poly {
-            if pts.last().is_none_or(|q: &Pt| q.key != p.key) {
+            if pts.last().is_none_or(|q: &FacePoint| q.key != p.key) {
                 pts.push(*p);
             }
         }
@@ -826,10 +839,17 @@ impl FaceCtx<'_, '_> {
     /// the refinement cannot follow one bisector curve from `p` to `q` (a normal to a
     /// chord that meets no `a | b` bisector inside the triangle: the two points are not
     /// on one curve there).
-    fn curve(&mut self, p: Pt, q: Pt, a: u32, b: u32, tri: &[Pt; 3]) -> Option<Vec<Pt>> {
+    fn curve(
+        &mut self,
+        p: FacePoint,
+        q: FacePoint,
+        a: u32,
+        b: u32,
+        tri: &[FacePoint; 3],
+    ) -> Option<Vec<FacePoint>> {
         let mut out = Vec::new();
         let f = self.f;
-        let end = |ctx: &mut Self, x: Pt| {
+        let end = |ctx: &mut Self, x: FacePoint| {
             ctx.ev.difference(f, x.bary, a, b);
             let y = ctx.to2d(x.bary);
             (
@@ -851,9 +871,9 @@ impl FaceCtx<'_, '_> {
         (q, tq, mq): End,
         a: u32,
         b: u32,
-        tri: &[Pt; 3],
+        tri: &[FacePoint; 3],
         depth: u32,
-        out: &mut Vec<Pt>,
+        out: &mut Vec<FacePoint>,
     ) -> bool {
         // A hyperbola arc is within tolerance of its chord after a few halvings; the caps
         // only bound the work at a kink of the curve (where two windows of a site meet).
@@ -942,7 +962,7 @@ impl FaceCtx<'_, '_> {
             return false;
         }
         let bary = self.to_bary(x);
-        out.push(Pt {
+        out.push(FacePoint {
             bary,
             key: self.face_key(bary),
         });
@@ -1093,7 +1113,12 @@ impl FaceCtx<'_, '_> {
     /// triangle. When none is, Newton runs again on each site's distance frozen as one
     /// unfolded path ([`FaceCtx::branch_frozen`]), for a site whose candidate is missing
     /// on part of the neighbourhood.
-    fn branch(&mut self, start: &[Pt], sites: &[u32], tri: &[Pt; 3]) -> Option<Pt> {
+    fn branch(
+        &mut self,
+        start: &[FacePoint],
+        sites: &[u32],
+        tri: &[FacePoint; 3],
+    ) -> Option<FacePoint> {
         let (a, b, c) = (sites[0], sites[1], sites[2]);
         let mut centroid = [0.0, 0.0];
         for s in start {
@@ -1155,8 +1180,8 @@ impl FaceCtx<'_, '_> {
         nodes: &[[f64; 2]],
         starts: &[[f64; 2]],
         sites: [u32; 3],
-        tri: &[Pt; 3],
-    ) -> Option<Pt> {
+        tri: &[FacePoint; 3],
+    ) -> Option<FacePoint> {
         let [a, b, c] = sites;
         let scale = self.scale();
         // Per site: its frozen functions at the bisector points (failing those, at the
@@ -1302,7 +1327,7 @@ impl FaceCtx<'_, '_> {
 
     /// Whether the `sites` tie at `p` as the nearest ones, within the tie tolerance (one
     /// evaluation of the candidates there).
-    fn is_tie(&mut self, p: &Pt, sites: &[u32]) -> bool {
+    fn is_tie(&mut self, p: &FacePoint, sites: &[u32]) -> bool {
         let mut all = Vec::new();
         self.ev.sites(self.f, p.bary, &mut all);
         let near = all.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
@@ -1363,7 +1388,14 @@ impl FaceCtx<'_, '_> {
 
     /// The face point at `x` if it lies in the triangle `tri` and the three sites tie
     /// there as the nearest ones.
-    fn accept_branch(&mut self, x: [f64; 2], a: u32, b: u32, c: u32, tri: &[Pt; 3]) -> Option<Pt> {
+    fn accept_branch(
+        &mut self,
+        x: [f64; 2],
+        a: u32,
+        b: u32,
+        c: u32,
+        tri: &[FacePoint; 3],
+    ) -> Option<FacePoint> {
         let tb = self.tri_bary(tri, x);
         if tb.iter().any(|&w| w < -1e-9) {
             return None;
@@ -1382,7 +1414,7 @@ impl FaceCtx<'_, '_> {
         let mut b = bary.map(|w| w.max(0.0));
         let sum: f64 = b.iter().sum();
         b.iter_mut().for_each(|w| *w /= sum);
-        Some(Pt {
+        Some(FacePoint {
             bary: b,
             key: self.face_key(b),
         })
@@ -1604,7 +1636,7 @@ fn match_switches(lab: &[(u32, u32)]) -> Vec<(Vec<Option<usize>>, Vec<usize>)> {
 }
 
 /// Points of the boundary cycle from item `i` to item `j` inclusive, going forward.
-fn cyclic(items: &[(Pt, u32, bool)], i: usize, j: usize) -> Vec<Pt> {
+fn cyclic(items: &[(FacePoint, u32, bool)], i: usize, j: usize) -> Vec<FacePoint> {
     let n = items.len();
     let mut out = vec![items[i].0];
     let mut k = i;

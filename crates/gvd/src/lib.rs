@@ -71,7 +71,7 @@ pub use adjacency::greedy_coloring;
 pub use dual::{Dual, DualProblem};
 
 use eval::Eval;
-use face::{FaceCtx, FaceOut, Key, Pt, Switch};
+use face::{FaceCtx, FaceOut, FacePoint, PointId, SiteSwitch};
 use halfedge::{EdgeId, FaceId, IntrinsicGeometry, Location, Mesh, SurfacePoint};
 use ich::DistanceField;
 use rayon::prelude::*;
@@ -512,9 +512,9 @@ fn face_outs(
             |ev, fi| {
                 let f = FaceId(fi as u32);
                 let corners_v = mesh.face_vertices(f);
-                let mut corners = [Pt {
+                let mut corners = [FacePoint {
                     bary: [0.0; 3],
-                    key: Key::Vertex(0),
+                    key: PointId::Vertex(0),
                 }; 3];
                 let labels = corners_v.map(|v| vertex_cell[v.idx()]);
                 let no_switch =
@@ -532,12 +532,12 @@ fn face_outs(
                 for k in 0..3 {
                     let mut b = [0.0; 3];
                     b[k] = 1.0;
-                    corners[k] = Pt {
+                    corners[k] = FacePoint {
                         bary: b,
-                        key: Key::Vertex(corners_v[k].0),
+                        key: PointId::Vertex(corners_v[k].0),
                     };
                 }
-                let edges: [Vec<Switch>; 3] =
+                let edges: [Vec<SiteSwitch>; 3] =
                     std::array::from_fn(|k| side_switches(mesh, f, k, edge_switches));
                 let mut ctx = FaceCtx {
                     ev,
@@ -565,12 +565,12 @@ fn side_switches(
     f: FaceId,
     k: usize,
     edge_switches: &[Vec<(f64, u32, u32)>],
-) -> Vec<Switch> {
+) -> Vec<SiteSwitch> {
     let h = f.halfedge(k);
     let e = mesh.edge(h);
     let canonical = mesh.edge_halfedge(e) == h;
     let list = &edge_switches[e.idx()];
-    let mut v: Vec<Switch> = list
+    let mut v: Vec<SiteSwitch> = list
         .iter()
         .enumerate()
         .map(|(i, &(t, before, after))| {
@@ -583,11 +583,11 @@ fn side_switches(
             } else {
                 (after, before)
             };
-            Switch {
+            SiteSwitch {
                 s,
-                pt: Pt {
+                pt: FacePoint {
                     bary,
-                    key: Key::Edge(e.0, i as u32),
+                    key: PointId::Edge(e.0, i as u32),
                 },
                 before,
                 after,

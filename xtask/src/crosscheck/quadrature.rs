@@ -193,20 +193,21 @@ impl Integrator<'_> {
     }
 }
 
-/// Max-heap key on a float.
-struct Key(f64, usize);
-impl PartialEq for Key {
+/// A leaf of the refinement (its index in `leaves`) with its score: the max-heap's entry,
+/// ordered by score, then index.
+struct ScoredLeaf(f64, usize);
+impl PartialEq for ScoredLeaf {
     fn eq(&self, o: &Self) -> bool {
         self.cmp(o) == Ordering::Equal
     }
 }
-impl Eq for Key {}
-impl PartialOrd for Key {
+impl Eq for ScoredLeaf {}
+impl PartialOrd for ScoredLeaf {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
         Some(self.cmp(o))
     }
 }
-impl Ord for Key {
+impl Ord for ScoredLeaf {
     fn cmp(&self, o: &Self) -> Ordering {
         self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))
     }
@@ -264,10 +265,10 @@ fn integrate_cell(
         let (e, m) = t.change();
         e / tol_e + m / tol_m
     };
-    let mut heap: BinaryHeap<Key> = leaves
+    let mut heap: BinaryHeap<ScoredLeaf> = leaves
         .iter()
         .enumerate()
-        .map(|(i, (_, t))| Key(score(t), i))
+        .map(|(i, (_, t))| ScoredLeaf(score(t), i))
         .collect();
     // Signed change of the integrals over all leaves (fine − own): how much the cell's
     // integrals moved from one level coarser to now.
@@ -294,7 +295,9 @@ fn integrate_cell(
         if it.evaluations >= budget {
             break;
         }
-        let Some(Key(_, i)) = heap.pop() else { break };
+        let Some(ScoredLeaf(_, i)) = heap.pop() else {
+            break;
+        };
         let (face, t) = &leaves[i];
         if t.depth >= MAX_DEPTH {
             continue; // leave it as it is
@@ -311,7 +314,7 @@ fn integrate_cell(
                 leaves.push((face, child));
                 leaves.len() - 1
             };
-            heap.push(Key(s, idx));
+            heap.push(ScoredLeaf(s, idx));
         }
     }
     for (_, t) in &leaves {
