@@ -484,6 +484,8 @@ struct Optimised {
     runs: Vec<(Method, Outcome, f64)>,
     /// Sites added by `--fix-topology`.
     added: usize,
+    /// Starting sites merged into an earlier one at the same point.
+    duplicates: Vec<cvt_opt::init::Duplicate>,
     /// Per run, `[evaluations, Q_avg, mean angle]` at every accepted iteration.
     quality: Vec<Vec<crate::plot::QualityPoint>>,
 }
@@ -545,9 +547,29 @@ fn optimise(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    if !remesh.duplicates.is_empty() {
+        let listed: Vec<String> = remesh
+            .duplicates
+            .iter()
+            .take(10)
+            .map(|d| format!("{} = {}", d.index, d.same_as))
+            .collect();
+        eprintln!(
+            "warning: {} duplicate site(s) merged into the earlier site at the same point \
+             (0-based indices of the sites given): {}{}",
+            remesh.duplicates.len(),
+            listed.join(", "),
+            if remesh.duplicates.len() > 10 {
+                ", ..."
+            } else {
+                ""
+            }
+        );
+    }
     Ok(Optimised {
         runs,
         added: remesh.sites_added,
+        duplicates: remesh.duplicates,
         quality: run_quality,
     })
 }
@@ -739,6 +761,16 @@ fn report_json(
     obj.insert("edge_length".into(), json!(args.edge_length));
     obj.insert("time_budget_s".into(), json!(args.time_budget));
     obj.insert("sites_added".into(), json!(optimised.added));
+    obj.insert(
+        "duplicates_merged".into(),
+        json!(
+            optimised
+                .duplicates
+                .iter()
+                .map(|d| [d.index, d.same_as])
+                .collect::<Vec<_>>()
+        ),
+    );
     obj.insert("quality".into(), serde_json::to_value(quality)?);
     obj.insert(
         "output".into(),
