@@ -11,7 +11,7 @@
 //! and write atomically: to a temporary file in the target's folder, renamed over the
 //! target only once complete, so a failed write never leaves a half-written file.
 
-mod gltf_io;
+mod gltf;
 mod obj;
 mod off;
 mod ply;
@@ -167,7 +167,7 @@ pub fn read_path(path: impl AsRef<Path>) -> Result<TriangleSoup, ReadError> {
         source,
     };
     if format == Format::Gltf {
-        return gltf_io::read_gltf_path(path);
+        return gltf::read_gltf_path(path);
     }
     let bytes = std::fs::read(path).map_err(io_err)?;
     read_bytes(&bytes, format)
@@ -184,7 +184,7 @@ pub fn read_bytes(bytes: &[u8], format: Format) -> Result<TriangleSoup, ReadErro
         Format::Off => off::read_off(bytes),
         Format::Ply => ply::read_ply(bytes),
         Format::Stl => stl::read_stl(bytes),
-        Format::Gltf | Format::Glb => gltf_io::read_gltf_bytes(bytes),
+        Format::Gltf | Format::Glb => gltf::read_gltf_bytes(bytes),
     }
 }
 

@@ -1,5 +1,5 @@
 //! Atomic writers: OBJ, PLY (binary little endian, with colours and scalar properties) and
-//! glTF/GLB (see `gltf_io`).
+//! glTF/GLB (see `gltf`).
 
 use super::Format;
 use glam::DVec3;
@@ -219,13 +219,8 @@ pub fn write_path(
         Format::Obj => write_atomic(path, |w| write_obj(w, positions, faces, attributes)),
         Format::Ply => write_atomic(path, |w| write_ply(w, positions, faces, attributes)),
         Format::Gltf | Format::Glb => {
-            let bytes = super::gltf_io::gltf_bytes(
-                positions,
-                faces,
-                attributes,
-                format == Format::Glb,
-                path,
-            )?;
+            let bytes =
+                super::gltf::gltf_bytes(positions, faces, attributes, format == Format::Glb, path)?;
             write_atomic(path, |w| w.write_all(&bytes))
         }
         Format::Off | Format::Stl => Err(WriteError::UnknownFormat {
