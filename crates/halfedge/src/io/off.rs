@@ -133,12 +133,51 @@ fn parse_keyword(token: &[u8]) -> Option<(bool, bool)> {
     Some((four, n_dim))
 }
 
+/// Reads an OFF file (see the module documentation).
 pub(crate) fn read_off(bytes: &[u8]) -> Result<TriangleSoup, ReadError> {
     let mut lines = Lines::new(bytes);
     let mut tokens: Vec<&[u8]> = Vec::with_capacity(16);
+    let Header { dim, nv, nf } = read_header(&mut lines, &mut tokens)?;
 
-    // Header: [keyword [BINARY]] [dim] nv nf [ne], spread over one or more lines.
-    let Some(mut line) = lines.next_line(&mut tokens) else {
+    // Capacities are hints, capped by what the file could hold.
+    let per_vertex_bytes = dim.saturating_mul(2).max(2);
+    let max_vertices = bytes.len() / per_vertex_bytes;
+    let nv_cap = usize::try_from(nv).unwrap_or(usize::MAX).min(max_vertices);
+    let nf_cap = usize::try_from(nf)
+        .unwrap_or(usize::MAX)
+        .min(bytes.len() / 8);
+    let mut coords: Vec<f64> = Vec::with_capacity(nv_cap.saturating_mul(dim));
+    let mut faces: Vec<[u32; 3]> = Vec::with_capacity(nf_cap);
+    let mut prov = Provenance {
+        unit: "line",
+        vertex_lines: Vec::with_capacity(nv_cap),
+        face_lines: Vec::with_capacity(nf_cap),
+        ..Provenance::default()
+    };
+
+    read_vertices(&mut lines, &mut tokens, dim, nv, &mut coords, &mut prov)?;
+    read_faces(&mut lines, &mut tokens, nf, &mut faces, &mut prov)?;
+    Ok(TriangleSoup {
+        dim,
+        coords,
+        faces,
+        provenance: Some(prov),
+    })
+}
+
+/// What the header announces.
+struct Header {
+    /// Coordinates per vertex.
+    dim: usize,
+    /// Vertex count.
+    nv: u64,
+    /// Face count.
+    nf: u64,
+}
+
+/// Reads the header: `[keyword [BINARY]] [dim] nv nf [ne]`, spread over one or more lines.
+fn read_header<'a>(lines: &mut Lines<'a>, tokens: &mut Vec<&'a [u8]>) -> Result<Header, ReadError> {
+    let Some(mut line) = lines.next_line(tokens) else {
         return Err(ReadError::truncated(
             lines.last_line,
             "empty file: expected an OFF header",
@@ -165,7 +204,7 @@ pub(crate) fn read_off(bytes: &[u8]) -> Result<TriangleSoup, ReadError> {
         }
         if n_dim {
             if tokens.len() <= pos {
-                line = lines.next_line(&mut tokens).ok_or_else(|| {
+                line = lines.next_line(tokens).ok_or_else(|| {
                     ReadError::truncated(lines.last_line, "expected the dimension after nOFF")
                 })?;
                 pos = 0;
@@ -185,7 +224,7 @@ pub(crate) fn read_off(bytes: &[u8]) -> Result<TriangleSoup, ReadError> {
                 .ok_or_else(|| ReadError::parse(header_line, "dimension is too large"))?;
         }
         if tokens.len() <= pos {
-            line = lines.next_line(&mut tokens).ok_or_else(|| {
+            line = lines.next_line(tokens).ok_or_else(|| {
                 ReadError::truncated(
                     lines.last_line,
                     "expected the counts `vertices faces edges`",
@@ -204,24 +243,20 @@ pub(crate) fn read_off(bytes: &[u8]) -> Result<TriangleSoup, ReadError> {
     let nv = parse_count(nv_tok, line, "vertex count")?;
     let nf = parse_count(nf_tok, line, "face count")?;
 
-    // Capacities are hints, capped by what the file could hold.
-    let per_vertex_bytes = dim.saturating_mul(2).max(2);
-    let max_vertices = bytes.len() / per_vertex_bytes;
-    let nv_cap = usize::try_from(nv).unwrap_or(usize::MAX).min(max_vertices);
-    let nf_cap = usize::try_from(nf)
-        .unwrap_or(usize::MAX)
-        .min(bytes.len() / 8);
-    let mut coords: Vec<f64> = Vec::with_capacity(nv_cap.saturating_mul(dim));
-    let mut faces: Vec<[u32; 3]> = Vec::with_capacity(nf_cap);
-    let mut prov = Provenance {
-        unit: "line",
-        vertex_lines: Vec::with_capacity(nv_cap),
-        face_lines: Vec::with_capacity(nf_cap),
-        ..Provenance::default()
-    };
+    Ok(Header { dim, nv, nf })
+}
 
+/// Reads `nv` vertex records of `dim` coordinates each.
+fn read_vertices<'a>(
+    lines: &mut Lines<'a>,
+    tokens: &mut Vec<&'a [u8]>,
+    dim: usize,
+    nv: u64,
+    coords: &mut Vec<f64>,
+    prov: &mut Provenance,
+) -> Result<(), ReadError> {
     for i in 0..nv {
-        let line = lines.next_line(&mut tokens).ok_or_else(|| {
+        let line = lines.next_line(tokens).ok_or_else(|| {
             ReadError::truncated(
                 lines.last_line,
                 format!("expected {nv} vertices, found {i}"),
@@ -245,9 +280,20 @@ pub(crate) fn read_off(bytes: &[u8]) -> Result<TriangleSoup, ReadError> {
         prov.vertex_lines.push(line_u32(line));
     }
 
+    Ok(())
+}
+
+/// Reads `nf` face records, fan-triangulating polygons.
+fn read_faces<'a>(
+    lines: &mut Lines<'a>,
+    tokens: &mut Vec<&'a [u8]>,
+    nf: u64,
+    faces: &mut Vec<[u32; 3]>,
+    prov: &mut Provenance,
+) -> Result<(), ReadError> {
     let mut corners: Vec<u32> = Vec::with_capacity(8);
     for j in 0..nf {
-        let line = lines.next_line(&mut tokens).ok_or_else(|| {
+        let line = lines.next_line(tokens).ok_or_else(|| {
             ReadError::truncated(lines.last_line, format!("expected {nf} faces, found {j}"))
         })?;
         let k = parse_count(
@@ -275,15 +321,10 @@ pub(crate) fn read_off(bytes: &[u8]) -> Result<TriangleSoup, ReadError> {
             })?;
             corners.push(parse_index(token, line)?);
         }
-        push_polygon(&mut faces, &mut prov, &corners, line_u32(line));
+        push_polygon(faces, prov, &corners, line_u32(line));
     }
 
-    Ok(TriangleSoup {
-        dim,
-        coords,
-        faces,
-        provenance: Some(prov),
-    })
+    Ok(())
 }
 
 #[cfg(test)]
