@@ -2,7 +2,8 @@
 
 use crate::input::{Loaded, load};
 use clap::Args;
-use serde_json::{Value, json};
+use halfedge::info::MeshReport;
+use serde_json::Value;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -23,7 +24,9 @@ pub struct InfoArgs {
 /// Runs `icvt info`; exit code 1 when the mesh is not valid.
 pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let loaded = load(&args.mesh, args.repair);
-    let report = report_json(&args.mesh, &loaded);
+    // Through a `serde_json::Value`, whose object keys are sorted: the report's form since
+    // before the report was typed.
+    let report = serde_json::to_value(report(&args.mesh, &loaded))?;
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -42,81 +45,19 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn report_json(path: &std::path::Path, loaded: &Loaded) -> Value {
-    let ins = &loaded.inspection;
-    let mut problems: Vec<Value> = ins
-        .problems
-        .iter()
-        .map(|p| {
-            json!({
-                "kind": p.kind.name(),
-                "severity": if p.kind.is_error() { "error" } else { "warning" },
-                "count": p.count,
-                "first": p.first,
-                "first_element": if p.kind.first_is_vertex() { "vertex" } else { "face" },
-                "line": p.line,
-                "message": p.message,
-            })
-        })
-        .collect();
-    if let Some(e) = &loaded.read_error {
-        problems.push(json!({
-            "kind": e.kind_name(),
-            "severity": "error",
-            "count": 1,
-            "first": e.line(),
-            "first_element": "line",
-            "line": e.line(),
-            "message": e.to_string(),
-        }));
+/// The typed report ([`MeshReport`]) on what [`load`] gave.
+fn report(path: &std::path::Path, loaded: &Loaded) -> MeshReport {
+    let report = MeshReport::new(
+        path.display().to_string(),
+        loaded.soup.as_ref(),
+        &loaded.inspection,
+        loaded.repair.as_ref(),
+        loaded.mesh.as_ref().map(|(_, g)| g),
+    );
+    match &loaded.read_error {
+        Some(e) => report.with_read_error(e),
+        None => report,
     }
-    let parsed = loaded.soup.is_some();
-    let opt = |v: Value| if parsed { v } else { Value::Null };
-    let bbox = ins.bbox.as_ref().map(|(lo, hi)| {
-        let diag = lo
-            .iter()
-            .zip(hi)
-            .map(|(a, b)| (b - a) * (b - a))
-            .sum::<f64>()
-            .sqrt();
-        json!({"min": lo, "max": hi, "diagonal": diag})
-    });
-    let soup = loaded.soup.as_ref();
-    let mut report = json!({
-        "file": path.display().to_string(),
-        "vertices": opt(json!(ins.vertices)),
-        "faces": opt(json!(ins.faces)),
-        "dimension": soup.map(|s| s.dim),
-        "referenced_vertices": opt(json!(ins.referenced_vertices)),
-        "edges": opt(json!(ins.edges)),
-        "boundary_edges": opt(json!(ins.boundary_edges)),
-        "components": opt(json!(ins.components.len())),
-        "boundary_loops": opt(json!(ins.boundary_loops)),
-        "euler_characteristic": opt(json!(ins.euler_characteristic)),
-        "genus": ins.genus,
-        "manifold": loaded.mesh.is_some(),
-        "component_list": ins.components.iter().map(|c| json!({
-            "vertices": c.vertices, "edges": c.edges, "faces": c.faces,
-            "boundary_edges": c.boundary_edges, "boundary_loops": c.boundary_loops,
-            "euler_characteristic": c.euler_characteristic, "genus": c.genus,
-        })).collect::<Vec<_>>(),
-        "bbox": bbox,
-        "edge_length": ins.edge_lengths.map(|l| json!({
-            "min": l.min, "median": l.median, "mean": l.mean, "max": l.max
-        })),
-        "triangulated_polygons": soup
-            .and_then(|s| s.provenance.as_ref())
-            .map(|p| p.triangulated_polygons),
-        "area": loaded.mesh.as_ref().map(|(_, g)| g.total_area()),
-        "problems": problems,
-    });
-    if let Some(r) = &loaded.repair {
-        report["repair"] = json!({
-            "changes": r.changes.len(),
-            "list": r.changes.iter().map(|c| c.to_string()).collect::<Vec<_>>(),
-        });
-    }
-    report
 }
 
 fn print_text(r: &Value) {

@@ -13,6 +13,8 @@
 //! - [`Mesh`]: connectivity (typed `u32` ids, structure-of-arrays, implicit half-edges),
 //!   and [`IntrinsicGeometry`]: edge lengths, corner angles, face areas, angle sums. The
 //!   algorithms of the later stages use only these, never positions.
+//! - [`info::MeshReport`]: the report `icvt info` prints (counts, topology, bounding box,
+//!   problems, repair changes), `serde::Serialize` with the feature `serde`.
 //! - [`SurfacePoint`]: a face and barycentric coordinates; vertex and edge points are its
 //!   special cases ([`Location`]); [`sampling`] draws them at random, uniformly by area.
 //!
@@ -36,6 +38,7 @@
 mod error;
 mod geometry;
 mod ids;
+pub mod info;
 mod mesh;
 mod point;
 mod repair;

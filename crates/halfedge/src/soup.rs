@@ -179,6 +179,7 @@ pub struct Problem {
 
 /// Topology of one component as [`inspect`] counts it.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ComponentStats {
     /// Referenced vertices.
     pub vertices: usize,
@@ -198,6 +199,7 @@ pub struct ComponentStats {
 
 /// Summary statistics of an edge length distribution.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct LengthStats {
     /// Shortest edge.
     pub min: f64,
