@@ -19,7 +19,8 @@
 //! Determinism: per-cell integrals are computed in parallel but each one sequentially over
 //! its pieces, and collected in site order; no reduction's order depends on scheduling.
 //!
-//! [`quality`] holds the triangle-mesh quality metrics of the paper's Section 5.2.
+//! [`quality`] re-exports the triangle-mesh quality metrics of the paper's Section 5.2, which
+//! live in [`halfedge::quality`].
 //!
 //! The whole remesh of `icvt remesh` is [`Remesher`]: starting sites ([`init`]: uniform by
 //! area or farthest-point), an optional density ([`density`]), one or more methods, and the

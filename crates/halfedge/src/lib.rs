@@ -15,6 +15,8 @@
 //!   algorithms of the later stages use only these, never positions.
 //! - [`info::MeshReport`]: the report `icvt info` prints (counts, topology, bounding box,
 //!   problems, repair changes), `serde::Serialize` with the feature `serde`.
+//! - [`quality`]: triangle-mesh quality (Frey–Borouchaki `Q`, smallest angles, irregular
+//!   vertices), as reported in Section 5.2 of the paper.
 //! - [`SurfacePoint`]: a face and barycentric coordinates; vertex and edge points are its
 //!   special cases ([`Location`]); [`sampling`] draws them at random, uniformly by area.
 //!
@@ -41,6 +43,7 @@ mod ids;
 pub mod info;
 mod mesh;
 mod point;
+pub mod quality;
 mod repair;
 pub mod sampling;
 mod soup;
