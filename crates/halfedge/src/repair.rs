@@ -111,68 +111,90 @@ pub struct Repair {
 }
 
 /// Applies the chosen repairs to a copy of `soup` and reports each change.
-///
-/// In order: duplicate positions welded, degenerate then duplicate faces dropped,
-/// non-manifold vertices split, unreferenced vertices dropped.
 pub fn repair(soup: &TriangleSoup, options: &RepairOptions) -> Repair {
-    let mut work = Repairing::of(soup);
-    let welded = if options.weld_duplicate_positions {
-        work.weld_duplicate_positions(soup)
-    } else {
-        vec![false; work.n_input_vertices]
+    let n_v = soup.n_vertices();
+    let mut w = Work {
+        dim: soup.dim,
+        n_v,
+        coords: soup.coords.clone(),
+        vertex_origin: (0..n_v as u32).collect(),
+        faces: soup.faces.clone(),
+        face_origin: (0..soup.faces.len() as u32).collect(),
+        welded: vec![false; n_v],
+        changes: Vec::new(),
     };
-    work.drop_faces(soup, options);
+    if options.weld_duplicate_positions {
+        w.weld(soup);
+    }
+    w.drop_faces(soup, options);
     if options.split_non_manifold_vertices {
-        work.split_non_manifold_vertices();
+        w.split_non_manifold_vertices();
     }
     if options.drop_unreferenced_vertices {
-        work.drop_unreferenced_vertices(&welded);
+        w.drop_unreferenced_vertices();
     }
-    work.finish(soup)
+    let Work {
+        dim,
+        coords,
+        vertex_origin,
+        faces,
+        face_origin,
+        changes,
+        ..
+    } = w;
+    let provenance = soup.provenance.as_ref().map(|p| Provenance {
+        vertex_lines: vertex_origin
+            .iter()
+            .map(|&v| p.vertex_lines.get(v as usize).copied().unwrap_or(0))
+            .collect(),
+        face_lines: face_origin
+            .iter()
+            .map(|&f| p.face_lines.get(f as usize).copied().unwrap_or(0))
+            .collect(),
+        triangulated_polygons: p.triangulated_polygons,
+        unit: p.unit,
+    });
+    Repair {
+        soup: TriangleSoup {
+            dim,
+            coords,
+            faces,
+            provenance,
+        },
+        changes,
+        vertex_origin,
+        face_origin,
+    }
 }
 
-/// The soup being repaired, with where each element comes from and the changes so far.
-struct Repairing {
+/// The soup being repaired, with where its elements come from.
+struct Work {
     dim: usize,
-    /// The input's number of vertices.
-    n_input_vertices: usize,
+    /// Vertices in the input.
+    n_v: usize,
     coords: Vec<f64>,
-    /// For each vertex, the input vertex it comes from.
+    /// For each current vertex, the input vertex it comes from.
     vertex_origin: Vec<u32>,
     faces: Vec<[u32; 3]>,
-    /// For each face, the input face it comes from.
+    /// For each current face, the input face it comes from.
     face_origin: Vec<u32>,
+    /// Which input vertices were welded into another.
+    welded: Vec<bool>,
     changes: Vec<RepairChange>,
 }
 
-impl Repairing {
-    /// A copy of `soup`, unchanged.
-    fn of(soup: &TriangleSoup) -> Repairing {
-        let n_v = soup.n_vertices();
-        Repairing {
-            dim: soup.dim,
-            n_input_vertices: n_v,
-            coords: soup.coords.clone(),
-            vertex_origin: (0..n_v as u32).collect(),
-            faces: soup.faces.clone(),
-            face_origin: (0..soup.faces.len() as u32).collect(),
-            changes: Vec::new(),
-        }
-    }
-
-    /// Every vertex at the same position (bit-identical) as an earlier one replaced in the
-    /// faces by that one; returns, per input vertex, whether it was.
-    fn weld_duplicate_positions(&mut self, soup: &TriangleSoup) -> Vec<bool> {
-        let n_v = self.n_input_vertices;
-        let mut welded = vec![false; n_v];
+impl Work {
+    /// Merges each vertex into the first at its bit-identical position.
+    fn weld(&mut self, soup: &TriangleSoup) {
+        let n_v = self.n_v;
         let mut first: HashMap<Vec<u64>, u32> = HashMap::with_capacity(n_v);
         let mut map: Vec<u32> = (0..n_v as u32).collect();
-        for v in 0..n_v {
+        for (v, slot) in map.iter_mut().enumerate() {
             let key = position_key(soup.vertex(v));
             let into = *first.entry(key).or_insert(v as u32);
             if into != v as u32 {
-                map[v] = into;
-                welded[v] = true;
+                *slot = into;
+                self.welded[v] = true;
                 self.changes.push(RepairChange::WeldedVertex {
                     vertex: v as u32,
                     into,
@@ -186,53 +208,16 @@ impl Repairing {
                 }
             }
         }
-        welded
     }
 
-    /// Degenerate faces (index out of range, repeated index, zero area) and then faces
-    /// with the same vertex set as an earlier kept one dropped, as `options` asks.
+    /// Drops the degenerate and the duplicate faces, as the options say.
     fn drop_faces(&mut self, soup: &TriangleSoup, options: &RepairOptions) {
-        let (n_v, dim) = (self.n_input_vertices, self.dim);
-        let line_of = |f: u32| soup.face_line(f as usize);
         let mut keep = vec![true; self.faces.len()];
         if options.drop_degenerate_faces {
-            for (f, face) in self.faces.iter().enumerate() {
-                let reason = if face.iter().any(|&v| v as usize >= n_v) {
-                    Some("index_out_of_range")
-                } else if has_repeated_index(face) {
-                    Some("repeated_index")
-                } else {
-                    let p = face.map(|v| &self.coords[v as usize * dim..(v as usize + 1) * dim]);
-                    let finite = p.iter().all(|c| c.iter().all(|x| x.is_finite()));
-                    (finite && has_zero_area(p[0], p[1], p[2])).then_some("zero_area")
-                };
-                if let Some(reason) = reason {
-                    keep[f] = false;
-                    self.changes.push(RepairChange::DroppedFace {
-                        face: self.face_origin[f],
-                        line: line_of(self.face_origin[f]),
-                        reason,
-                    });
-                }
-            }
+            self.mark_degenerate_faces(soup, &mut keep);
         }
         if options.drop_duplicate_faces {
-            let mut seen: HashMap<[u32; 3], u32> = HashMap::new();
-            for (f, face) in self.faces.iter().enumerate() {
-                if !keep[f] {
-                    continue;
-                }
-                let mut k = *face;
-                k.sort_unstable();
-                if seen.insert(k, f as u32).is_some() {
-                    keep[f] = false;
-                    self.changes.push(RepairChange::DroppedFace {
-                        face: self.face_origin[f],
-                        line: line_of(self.face_origin[f]),
-                        reason: "duplicate_face",
-                    });
-                }
-            }
+            self.mark_duplicate_faces(soup, &mut keep);
         }
         let mut kept_faces = Vec::with_capacity(self.faces.len());
         let mut kept_origin = Vec::with_capacity(self.faces.len());
@@ -246,28 +231,71 @@ impl Repairing {
         self.face_origin = kept_origin;
     }
 
-    /// Every vertex whose corners form more than one fan split: the first fan keeps the
-    /// vertex, each other fan gets a copy of it (appended after the input's vertices).
+    /// Clears `keep` for faces with an out-of-range or repeated index or zero area.
+    fn mark_degenerate_faces(&mut self, soup: &TriangleSoup, keep: &mut [bool]) {
+        let (n_v, dim) = (self.n_v, self.dim);
+        for (f, face) in self.faces.iter().enumerate() {
+            let reason = if face.iter().any(|&v| v as usize >= n_v) {
+                Some("index_out_of_range")
+            } else if has_repeated_index(face) {
+                Some("repeated_index")
+            } else {
+                let p = face.map(|v| &self.coords[v as usize * dim..(v as usize + 1) * dim]);
+                let finite = p.iter().all(|c| c.iter().all(|x| x.is_finite()));
+                (finite && has_zero_area(p[0], p[1], p[2])).then_some("zero_area")
+            };
+            if let Some(reason) = reason {
+                keep[f] = false;
+                self.changes.push(RepairChange::DroppedFace {
+                    face: self.face_origin[f],
+                    line: soup.face_line(self.face_origin[f] as usize),
+                    reason,
+                });
+            }
+        }
+    }
+
+    /// Clears `keep` for kept faces with the same vertex set as an earlier kept face.
+    fn mark_duplicate_faces(&mut self, soup: &TriangleSoup, keep: &mut [bool]) {
+        let mut seen: HashMap<[u32; 3], u32> = HashMap::new();
+        for (f, face) in self.faces.iter().enumerate() {
+            if !keep[f] {
+                continue;
+            }
+            let mut k = *face;
+            k.sort_unstable();
+            if seen.insert(k, f as u32).is_some() {
+                keep[f] = false;
+                self.changes.push(RepairChange::DroppedFace {
+                    face: self.face_origin[f],
+                    line: soup.face_line(self.face_origin[f] as usize),
+                    reason: "duplicate_face",
+                });
+            }
+        }
+    }
+
+    /// Gives each fan of a vertex but its first a copy of the vertex.
     fn split_non_manifold_vertices(&mut self) {
-        let (n_v, dim) = (self.n_input_vertices, self.dim);
-        let faces = &mut self.faces;
-        let usable: Vec<bool> = faces
+        let (n_v, dim) = (self.n_v, self.dim);
+        let usable: Vec<bool> = self
+            .faces
             .iter()
             .map(|f| f.iter().all(|&v| (v as usize) < n_v))
             .collect();
-        let hes = sorted_halfedges(faces, &usable);
-        let fans = corner_fans(faces, &usable, &hes);
+        let hes = sorted_halfedges(&self.faces, &usable);
+        let fans = corner_fans(&self.faces, &usable, &hes);
         // Per vertex: fan representative -> vertex index (the first fan keeps the vertex).
         let mut fan_vertex: HashMap<(u32, u32), u32> = HashMap::new();
         let mut first_fan: Vec<u32> = vec![u32::MAX; n_v];
         let mut moved: Vec<usize> = Vec::new();
         let mut split_of: Vec<u32> = Vec::new();
-        for f in 0..faces.len() {
+        for f in 0..self.faces.len() {
             if !usable[f] {
                 continue;
             }
             for c in 0..3 {
-                let v = faces[f][c];
+                let v = self.faces[f][c];
                 let r = fans[3 * f + c];
                 if first_fan[v as usize] == u32::MAX {
                     first_fan[v as usize] = r;
@@ -286,7 +314,7 @@ impl Repairing {
                     copy
                 });
                 moved[(copy as usize) - n_v] += 1;
-                faces[f][c] = copy;
+                self.faces[f][c] = copy;
             }
         }
         for (k, &v) in split_of.iter().enumerate() {
@@ -298,10 +326,10 @@ impl Repairing {
         }
     }
 
-    /// Vertices no face uses dropped and the rest renumbered in order; an input vertex
-    /// dropped that was not `welded` is reported.
-    fn drop_unreferenced_vertices(&mut self, welded: &[bool]) {
-        let (n_v, dim) = (self.n_input_vertices, self.dim);
+    /// Removes the vertices no face uses, renumbering the rest in order; welded vertices
+    /// go without a change of their own.
+    fn drop_unreferenced_vertices(&mut self) {
+        let (n_v, dim) = (self.n_v, self.dim);
         let total = self.vertex_origin.len();
         let mut used = vec![false; total];
         for face in &self.faces {
@@ -311,58 +339,30 @@ impl Repairing {
                 }
             }
         }
-        if used.iter().any(|u| !u) {
-            let mut new_index = vec![u32::MAX; total];
-            let mut new_coords = Vec::with_capacity(self.coords.len());
-            let mut new_origin = Vec::with_capacity(total);
-            for v in 0..total {
-                if used[v] {
-                    new_index[v] = new_origin.len() as u32;
-                    new_origin.push(self.vertex_origin[v]);
-                    new_coords.extend_from_slice(&self.coords[v * dim..(v + 1) * dim]);
-                } else if v < n_v && !welded[v] {
-                    self.changes
-                        .push(RepairChange::DroppedVertex { vertex: v as u32 });
+        if !used.iter().any(|u| !u) {
+            return;
+        }
+        let mut new_index = vec![u32::MAX; total];
+        let mut new_coords = Vec::with_capacity(self.coords.len());
+        let mut new_origin = Vec::with_capacity(total);
+        for v in 0..total {
+            if used[v] {
+                new_index[v] = new_origin.len() as u32;
+                new_origin.push(self.vertex_origin[v]);
+                new_coords.extend_from_slice(&self.coords[v * dim..(v + 1) * dim]);
+            } else if v < n_v && !self.welded[v] {
+                self.changes
+                    .push(RepairChange::DroppedVertex { vertex: v as u32 });
+            }
+        }
+        for face in &mut self.faces {
+            for v in face.iter_mut() {
+                if (*v as usize) < total {
+                    *v = new_index[*v as usize];
                 }
             }
-            for face in &mut self.faces {
-                for v in face.iter_mut() {
-                    if (*v as usize) < total {
-                        *v = new_index[*v as usize];
-                    }
-                }
-            }
-            self.coords = new_coords;
-            self.vertex_origin = new_origin;
         }
-    }
-
-    /// The repaired soup, its elements' file lines taken from their origins in `soup`.
-    fn finish(self, soup: &TriangleSoup) -> Repair {
-        let provenance = soup.provenance.as_ref().map(|p| Provenance {
-            vertex_lines: self
-                .vertex_origin
-                .iter()
-                .map(|&v| p.vertex_lines.get(v as usize).copied().unwrap_or(0))
-                .collect(),
-            face_lines: self
-                .face_origin
-                .iter()
-                .map(|&f| p.face_lines.get(f as usize).copied().unwrap_or(0))
-                .collect(),
-            triangulated_polygons: p.triangulated_polygons,
-            unit: p.unit,
-        });
-        Repair {
-            soup: TriangleSoup {
-                dim: self.dim,
-                coords: self.coords,
-                faces: self.faces,
-                provenance,
-            },
-            changes: self.changes,
-            vertex_origin: self.vertex_origin,
-            face_origin: self.face_origin,
-        }
+        self.coords = new_coords;
+        self.vertex_origin = new_origin;
     }
 }
