@@ -24,7 +24,22 @@
 //!
 //! The whole remesh of `icvt remesh` is [`Remesher`]: starting sites ([`init`]: uniform by
 //! area or farthest-point), an optional density ([`density`]), one or more methods, and the
-//! closed-ball repair that adds sites until the dual is a valid manifold.
+//! closed-ball repair that adds sites until the dual is a valid manifold. A remesh of the
+//! torus fixture, as `icvt remesh torus.obj --sites 200 --method lbfgs --fix-topology` does:
+//!
+//! ```
+//! use cvt_opt::{Method, Options, Remesher, init::{Init, starting_sites}};
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/torus.obj");
+//! let (mesh, geometry) = halfedge::io::read_path(path)?.to_mesh()?;
+//! let start = starting_sites(&mesh, &geometry, 200, Init::Random, 0)?;
+//! let options = Options { method: Method::Lbfgs, max_iterations: 40, ..Options::default() };
+//! let remesh = Remesher::new(&mesh, &geometry).options(options).fix_topology(true).run(&start)?;
+//! let (outcome, dual) = (remesh.outcome(), remesh.outcome().last.diagram.dual());
+//! assert!(dual.problems.is_empty()); // a closed manifold of genus 1: two triangles a site
+//! assert_eq!(dual.triangles.len(), 2 * outcome.sites.len());
+//! println!("{:?} after {} iterations", outcome.stop, outcome.iterations.len() - 1);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod density;
 pub mod energy;
