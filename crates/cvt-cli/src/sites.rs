@@ -80,49 +80,38 @@ pub(crate) fn parse_sites_arg(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use halfedge::{FaceId, TriangleSoup};
+    use halfedge::FaceId;
 
-    fn square() -> (Mesh, IntrinsicGeometry) {
-        // A 3 x 1 rectangle in two faces of area 0.5 and one quad-half of area 1.
-        TriangleSoup::from_positions(
-            &[
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0],
-                [1.0, 1.0, 0.0],
-                [3.0, 0.0, 0.0],
-            ],
-            vec![[0, 1, 3], [0, 3, 2], [1, 4, 3]],
-        )
-        .to_mesh()
-        .unwrap()
+    /// The L-shape fixture (a few dozen faces; the line-level rules are tested in
+    /// `halfedge::io::sites`, here the file handling and the messages through `icvt`).
+    fn mesh() -> Mesh {
+        test_support::fixture("l_shape.obj").0
     }
 
     #[test]
-    fn sites_file_lines_header_blank_and_normalisation() {
-        let (mesh, _) = square();
+    fn a_sites_file_is_read_with_its_header_comments_and_normalisation() {
+        let mesh = mesh();
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("s.csv");
         std::fs::write(
             &p,
-            "face,b0,b1,b2\n\n0,1,0,0\n# comment\n 2 , 0.2, 0.3 ,0.5000000001\n1,-0,0.5,0.5\n",
+            "face,b0,b1,b2\n\n0,1,0,0\n# comment\n 2 , 0.2, 0.3 ,0.5000000001\n",
         )
         .unwrap();
         let s = parse_sites_file(&p, &mesh).unwrap();
-        assert_eq!(s.len(), 3);
-        assert_eq!(s[0].bary, [1.0, 0.0, 0.0]);
+        assert_eq!(s.len(), 2);
         assert_eq!(s[1].face, FaceId(2));
         assert!((s[1].bary.iter().sum::<f64>() - 1.0).abs() < 1e-15);
     }
 
     #[test]
     fn bad_sites_files_name_the_line_and_problem() {
-        let (mesh, _) = square();
+        let mesh = mesh();
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("s.csv");
         for (body, line, what) in [
             ("0,1,0,0\n0,x,0,0\n", 2, "not a number"),
-            ("0,1,0,0\n\n7,1,0,0\n", 3, "face 7 does not exist"),
+            ("0,1,0,0\n\n70000,1,0,0\n", 3, "face 70000 does not exist"),
             ("-1,1,0,0\n", 1, "not a whole number"),
             ("0,1.5,-0.5,0\n", 1, "negative"),
             ("0,NaN,0,0\n", 1, "finite"),
