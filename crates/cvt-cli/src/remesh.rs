@@ -107,6 +107,11 @@ pub struct RemeshArgs {
     /// way is finished.
     #[arg(long = "time-budget", value_name = "SECONDS")]
     pub time_budget: Option<f64>,
+    /// Memory guard in MB: no iteration starts once the process's resident size passes it,
+    /// and the sites so far are the result (stop_reason "memory limit", a warning, exit
+    /// code 0). Default: 90% of the machine's memory (Linux; no limit elsewhere).
+    #[arg(long = "max-memory", value_name = "MB")]
+    pub max_memory: Option<f64>,
     /// Density: a file with one value per vertex (one per line, file order), or
     /// `curvature[:EXP]`: (1 + |K|/mean|K|)^EXP with K the discrete Gaussian curvature
     /// (angle defect over a third of the incident area), EXP 1 by default.
@@ -327,6 +332,13 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     if !args.quiet {
         print_summary(out, &output, &quality, total);
     }
+    if out.stop == cvt_opt::StopReason::MemoryLimit {
+        eprintln!(
+            "warning: stopped at the memory limit (resident size above {} MB): the result is \
+             the sites so far",
+            memory_limit(args).map_or(f64::INFINITY, |b| b as f64 / 1e6)
+        );
+    }
     Ok(if out.stop == cvt_opt::StopReason::Cancelled {
         ExitCode::from(130)
     } else if output.triangulation {
@@ -334,6 +346,15 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(3)
     })
+}
+
+/// The resident-size limit in bytes that `--max-memory` (or its default, 90% of the
+/// machine's memory) sets; `None` where the machine's memory cannot be read.
+fn memory_limit(args: &RemeshArgs) -> Option<u64> {
+    match args.max_memory {
+        Some(mb) => Some((mb * 1e6) as u64),
+        None => cvt_opt::memory::total_memory_bytes().map(|t| t / 10 * 9),
+    }
 }
 
 /// Checks the names of the pictures asked for (`--preview`, `--plot`) before any work.
@@ -374,6 +395,12 @@ fn check_numbers(args: &RemeshArgs) -> anyhow::Result<()> {
         anyhow::ensure!(
             t.is_finite() && t >= 0.0,
             "--time-budget {t}: must be a finite number of seconds >= 0"
+        );
+    }
+    if let Some(mb) = args.max_memory {
+        anyhow::ensure!(
+            mb.is_finite() && mb > 0.0 && mb <= 1e12,
+            "--max-memory {mb}: must be a number of megabytes > 0"
         );
     }
     Ok(())
@@ -446,6 +473,7 @@ fn optimiser_options(args: &RemeshArgs, methods: &[Method], density: Option<Vec<
         plateau: (args.plateau > 0.0).then_some(args.plateau),
         coarse_chord: (args.coarse_chord > 0.0).then_some(args.coarse_chord),
         time_budget: args.time_budget.map(std::time::Duration::from_secs_f64),
+        max_resident: memory_limit(args),
         cancel: Some(ctrl_c_token()),
         density,
         ..Options::default()

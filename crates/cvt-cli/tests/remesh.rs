@@ -251,6 +251,8 @@ fn remesh_errors_name_the_problem_and_write_nothing() {
         (vec!["--edge-length=-1"], "--edge-length"),
         (vec!["--edge-length", "1e9"], "at least 2"),
         (vec!["--sites", "10", "--time-budget=-1"], "--time-budget"),
+        (vec!["--sites", "10", "--max-memory=-1"], "--max-memory"),
+        (vec!["--sites", "10", "--max-memory=0"], "--max-memory"),
         (vec!["--sites", "10", "--plateau=inf"], "--plateau"),
         (
             vec!["--sites", "10", "--density", "curvature:x"],
@@ -586,6 +588,35 @@ fn a_spent_time_budget_ends_the_run_after_the_start_with_its_reason() {
     assert_eq!(r["stop_reason"], "time budget");
     assert_eq!(r["iterations"], 0);
     assert_eq!(r["time_budget_s"], 0.0);
+    assert!(out.exists());
+}
+
+#[test]
+fn a_memory_limit_below_the_resident_size_ends_the_run_after_the_start_with_a_warning() {
+    if !cfg!(target_os = "linux") {
+        eprintln!("skipped: the resident size is read from Linux's /proc");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("t.obj"), dir.path().join("r.json"));
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        fixture_path("torus.obj").to_str().unwrap(),
+        "--sites",
+        "100",
+        "--max-memory",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(code == 0 || code == 3, "{stderr}");
+    assert!(stderr.contains("memory limit"), "{stderr}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["stop_reason"], "memory limit");
+    assert_eq!(r["iterations"], 0);
     assert!(out.exists());
 }
 

@@ -44,6 +44,7 @@
 pub mod density;
 pub mod energy;
 pub mod init;
+pub mod memory;
 mod optimize;
 pub mod quality;
 mod remesh;

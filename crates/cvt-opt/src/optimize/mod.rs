@@ -70,6 +70,12 @@ pub struct Options {
     /// iteration starts after it was, and the run ends with the sites so far
     /// ([`StopReason::Cancelled`]). Lloyd and L-BFGS only.
     pub cancel: Option<Cancel>,
+    /// Memory guard: no iteration starts once the process's resident set size
+    /// ([`crate::memory::resident_bytes`], read before each iteration) exceeds this many
+    /// bytes, and the run ends with the sites so far ([`StopReason::MemoryLimit`]). `None`
+    /// for no limit; never triggers where the resident size cannot be read. Lloyd and
+    /// L-BFGS only.
+    pub max_resident: Option<u64>,
     /// Per-vertex density (linear on faces); `None` for uniform.
     pub density: Option<Vec<f64>>,
     /// L-BFGS memory (stored pairs).
@@ -94,13 +100,19 @@ pub struct Options {
 
 impl Options {
     /// Why work that began at `started` must not start another step: the token was
-    /// triggered ([`StopReason::Cancelled`]) or the time budget ran out
-    /// ([`StopReason::TimeBudget`]).
+    /// triggered ([`StopReason::Cancelled`]), the time budget ran out
+    /// ([`StopReason::TimeBudget`]) or the resident size passed its limit
+    /// ([`StopReason::MemoryLimit`]).
     pub(crate) fn interruption(&self, started: std::time::Instant) -> Option<StopReason> {
         if self.cancel.as_ref().is_some_and(Cancel::is_cancelled) {
             Some(StopReason::Cancelled)
         } else if self.time_budget.is_some_and(|b| started.elapsed() >= b) {
             Some(StopReason::TimeBudget)
+        } else if self
+            .max_resident
+            .is_some_and(|limit| crate::memory::resident_bytes().is_some_and(|rss| rss > limit))
+        {
+            Some(StopReason::MemoryLimit)
         } else {
             None
         }
@@ -117,6 +129,7 @@ impl Default for Options {
             plateau: Some(DEFAULT_PLATEAU),
             time_budget: None,
             cancel: None,
+            max_resident: None,
             density: None,
             memory: 7,
             diagram: gvd::Options::default(),
@@ -156,6 +169,8 @@ pub enum StopReason {
     TimeBudget,
     /// [`Options::cancel`] was triggered.
     Cancelled,
+    /// The resident size passed [`Options::max_resident`].
+    MemoryLimit,
 }
 
 /// A cancellation token: cheap to clone (all clones are the same token), safe to trigger
@@ -198,6 +213,7 @@ impl StopReason {
             StopReason::EnergyPlateau => "energy plateau",
             StopReason::TimeBudget => "time budget",
             StopReason::Cancelled => "cancelled",
+            StopReason::MemoryLimit => "memory limit",
         }
     }
 }
@@ -335,7 +351,10 @@ pub(crate) fn optimize_with(
         state.phase_start = last;
         if !matches!(
             stop,
-            StopReason::IterationCap | StopReason::TimeBudget | StopReason::Cancelled
+            StopReason::IterationCap
+                | StopReason::TimeBudget
+                | StopReason::Cancelled
+                | StopReason::MemoryLimit
         ) {
             stop = run_method(&ctx, &mut state, &mut progress)?;
         }
