@@ -1,22 +1,25 @@
-//! Starting sites: uniform by area ([`halfedge::sampling::random_sites`]) or farthest-point
-//! sampling by exact geodesic distance ([`farthest_point_sites`]).
+//! Starting sites: uniform by area ([`halfedge::sampling::random_sites`], shared out over
+//! the components by [`component_shares`]) or farthest-point sampling by exact geodesic
+//! distance ([`farthest_point_sites`]); [`merge_duplicates`] for sites given by the caller.
 
 use crate::Error;
-use halfedge::sampling::random_sites;
-use halfedge::{IntrinsicGeometry, Location, Mesh, SurfacePoint};
+use halfedge::sampling::{SplitMix64, random_sites};
+use halfedge::{FaceId, IntrinsicGeometry, Location, Mesh, SurfacePoint};
 use std::collections::HashMap;
 
 /// How the starting sites of a remesh are drawn ([`starting_sites`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Init {
-    /// Uniform by area ([`halfedge::sampling::random_sites`]).
+    /// Uniform by area ([`halfedge::sampling::random_sites`]); on a mesh of several
+    /// components, uniform over each with [`component_shares`] sites.
     #[default]
     Random,
     /// Farthest-point sampling ([`farthest_point_sites`]).
     FarthestPoint,
 }
 
-/// `n` starting sites drawn by `init` from `seed` (deterministic).
+/// `n` starting sites drawn by `init` from `seed` (deterministic); with [`Init::Random`]
+/// on a mesh of many small closed components, more ([`component_shares`]).
 ///
 /// # Errors
 /// As [`farthest_point_sites`] for [`Init::FarthestPoint`].
@@ -28,9 +31,89 @@ pub fn starting_sites(
     seed: u64,
 ) -> Result<Vec<SurfacePoint>, Error> {
     match init {
-        Init::Random => Ok(random_sites(mesh, geometry, n, seed)),
+        Init::Random => Ok(random_sites_by_component(mesh, geometry, n, seed)),
         Init::FarthestPoint => farthest_point_sites(mesh, geometry, n, seed),
     }
+}
+
+/// The fewest sites a closed component gets from [`component_shares`]: four, the vertices
+/// of the smallest closed triangulation (a tetrahedron).
+pub const MIN_SITES_PER_CLOSED_COMPONENT: usize = 4;
+
+/// How many of `n` sites each connected component gets (in the order of
+/// [`Mesh::components`]): a share proportional to its area (largest remainders), raised to
+/// [`MIN_SITES_PER_CLOSED_COMPONENT`] for a closed component and to 1 for an open one, so
+/// the total can exceed `n` when there are many small components.
+pub fn component_shares(mesh: &Mesh, geometry: &IntrinsicGeometry, n: usize) -> Vec<usize> {
+    let comps = mesh.components();
+    let topo = mesh.topology();
+    let mut area = vec![0.0; comps.count];
+    for f in mesh.faces() {
+        area[comps.face_component[f.idx()] as usize] += geometry.face_area(f);
+    }
+    let total: f64 = area.iter().sum();
+    let exact: Vec<f64> = area.iter().map(|a| n as f64 * a / total).collect();
+    let mut shares: Vec<usize> = exact.iter().map(|e| e.floor() as usize).collect();
+    let mut order: Vec<usize> = (0..comps.count).collect();
+    order.sort_by(|&a, &b| {
+        let (ra, rb) = (exact[a] - exact[a].floor(), exact[b] - exact[b].floor());
+        rb.total_cmp(&ra).then(a.cmp(&b))
+    });
+    let left = n.saturating_sub(shares.iter().sum());
+    for &c in order.iter().take(left) {
+        shares[c] += 1;
+    }
+    for (share, t) in shares.iter_mut().zip(&topo) {
+        let least = if t.boundary_loops == 0 {
+            MIN_SITES_PER_CLOSED_COMPONENT
+        } else {
+            1
+        };
+        *share = (*share).max(least);
+    }
+    shares
+}
+
+/// Uniform sites by area over each component, [`component_shares`] of them: on a connected
+/// mesh exactly [`random_sites`].
+fn random_sites_by_component(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    n: usize,
+    seed: u64,
+) -> Vec<SurfacePoint> {
+    let comps = mesh.components();
+    if comps.count <= 1 || n == 0 {
+        return random_sites(mesh, geometry, n, seed);
+    }
+    let shares = component_shares(mesh, geometry, n);
+    let mut faces: Vec<Vec<FaceId>> = vec![Vec::new(); comps.count];
+    for f in mesh.faces() {
+        faces[comps.face_component[f.idx()] as usize].push(f);
+    }
+    let mut rng = SplitMix64::new(seed);
+    let mut sites = Vec::with_capacity(shares.iter().sum());
+    for (faces, &share) in faces.iter().zip(&shares) {
+        let mut cumulative = Vec::with_capacity(faces.len());
+        let mut total = 0.0;
+        for &f in faces {
+            total += geometry.face_area(f);
+            cumulative.push(total);
+        }
+        for _ in 0..share {
+            let target = rng.next_f64() * total;
+            let k = cumulative
+                .partition_point(|&c| c <= target)
+                .min(faces.len() - 1);
+            let r = rng.next_f64().sqrt();
+            let v = rng.next_f64();
+            sites.push(SurfacePoint {
+                face: faces[k],
+                bary: [1.0 - r, r * (1.0 - v), r * v],
+            });
+        }
+    }
+    sites
 }
 
 /// Farthest-point sampling: the first site is [`random_sites`]' first for `seed`; each
@@ -131,7 +214,7 @@ pub fn merge_duplicates(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use halfedge::{FaceId, TriangleSoup};
+    use halfedge::TriangleSoup;
 
     #[test]
     fn duplicates_are_the_same_vertex_edge_point_or_face_point_from_any_face() {

@@ -243,3 +243,59 @@ fn duplicate_sites_are_merged_and_listed() {
     );
     assert_eq!(remesh.outcome().sites.len(), 31);
 }
+
+#[test]
+fn a_mesh_of_a_thousand_closed_components_gets_at_least_four_sites_in_each() {
+    // 1000 octahedra of radii 0.01..10 (areas over six orders of magnitude), apart.
+    let mut positions = Vec::new();
+    let mut faces = Vec::new();
+    let octa = [
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    for c in 0..1000u32 {
+        let r = 0.01 * 1000f64.powf(f64::from(c) / 999.0);
+        let x = 30.0 * f64::from(c);
+        for p in [
+            [r, 0.0, 0.0],
+            [-r, 0.0, 0.0],
+            [0.0, r, 0.0],
+            [0.0, -r, 0.0],
+            [0.0, 0.0, r],
+            [0.0, 0.0, -r],
+        ] {
+            positions.push([p[0] + x, p[1], p[2]]);
+        }
+        faces.extend(octa.iter().map(|f| f.map(|v| v + 6 * c)));
+    }
+    let (mesh, geometry) = build(&positions, faces);
+    let n = 3000;
+    let shares = cvt_opt::init::component_shares(&mesh, &geometry, n);
+    assert_eq!(shares.len(), 1000);
+    assert!(shares.iter().all(|&s| s >= 4), "{shares:?}");
+    // The biggest octahedra hold most of the area and get more than the minimum.
+    assert!(shares[999] > 4 && shares[999] >= shares[0]);
+    let start =
+        cvt_opt::init::starting_sites(&mesh, &geometry, n, cvt_opt::init::Init::Random, 0).unwrap();
+    assert_eq!(start.len(), shares.iter().sum::<usize>());
+    let comps = mesh.components();
+    let mut per = vec![0usize; comps.count];
+    for s in &start {
+        per[comps.face_component[s.face.idx()] as usize] += 1;
+    }
+    assert_eq!(per, shares);
+    remesh_and_check(
+        "1000 components",
+        &mesh,
+        &geometry,
+        &start,
+        Method::Lloyd,
+        3,
+    );
+}

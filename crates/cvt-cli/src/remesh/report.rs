@@ -88,6 +88,15 @@ pub(super) fn report_json(
     obj.insert("edge_length".into(), json!(args.edge_length));
     obj.insert("time_budget_s".into(), json!(args.time_budget));
     obj.insert("sites_added".into(), json!(optimised.added));
+    let comps = mesh.components();
+    if comps.count > 1 {
+        // How many sites each component holds, in the order of its first face.
+        let mut per = vec![0usize; comps.count];
+        for s in &out.sites {
+            per[comps.face_component[s.face.idx()] as usize] += 1;
+        }
+        obj.insert("sites_per_component".into(), json!(per));
+    }
     obj.insert(
         "duplicates_merged".into(),
         json!(
