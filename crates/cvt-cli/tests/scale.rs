@@ -1,4 +1,5 @@
-//! Extreme but finite scales: a mesh multiplied by 1e±100 or 1e±150 gives the unit-scale
+//! Extreme but finite scales: a mesh multiplied by any tenth power from 1e-150 to 1e150
+//! (geodesics), or by 1e±100 and 2^±332 (Voronoi areas, remeshes), gives the unit-scale
 //! answer, scaled — never a silently wrong one (geodesic distances, Voronoi areas, remesh
 //! quality and topology).
 
@@ -44,7 +45,7 @@ fn report(path: &Path) -> Value {
 }
 
 #[test]
-fn geodesics_at_1e100_and_1e_minus150_are_the_unit_answer_scaled() {
+fn geodesics_at_every_tenth_power_from_1e_minus150_to_1e150_are_the_unit_answer_scaled() {
     let dir = tempfile::tempdir().unwrap();
     let geodesic = |mesh: &Path| {
         json(&[
@@ -60,7 +61,8 @@ fn geodesics_at_1e100_and_1e_minus150_are_the_unit_answer_scaled() {
         ])
     };
     let unit = geodesic(&scaled_torus(dir.path(), 1.0));
-    for s in [1e100, 1e-100, 1e150, 1e-150] {
+    for k in (-150..=150).step_by(10) {
+        let s = format!("1e{k}").parse::<f64>().unwrap();
         let r = geodesic(&scaled_torus(dir.path(), s));
         assert_eq!(r["unreached_vertices"], 0, "scale {s:e}");
         let (a, b) = (
