@@ -1,5 +1,6 @@
 //! Extreme but finite scales: a mesh multiplied by any tenth power from 1e-150 to 1e150
-//! (geodesics), or by 1e±100 and 2^±332 (Voronoi areas, remeshes), gives the unit-scale
+//! (geodesics), by any 2^(50 k) from 2^-450 to 2^450 (remeshes, to the bit) or by 1e±100
+//! (Voronoi areas, remeshes), gives the unit-scale
 //! answer, scaled — never a silently wrong one (geodesic distances, Voronoi areas, remesh
 //! quality and topology).
 
@@ -105,13 +106,11 @@ fn remesh_and_voronoi_at_extreme_scales_match_the_unit_run() {
         report(&rep)
     };
     let unit = remesh(&scaled_torus(dir.path(), 1.0), "unit");
-    // Power-of-two scales are exact: the same run to the bit.
-    // 2^30 too: computed at that scale, not on a scaled copy.
-    for (s, tag) in [
-        (2f64.powi(332), "big2"),
-        (2f64.powi(30), "mid2"),
-        (2f64.powi(-332), "small2"),
-    ] {
+    // Power-of-two scales are exact: the same run to the bit, from 2^-450 to 2^450 (those
+    // within 2^±60 are computed at their scale, the others on a copy scaled back).
+    for k in (-450..=450).step_by(50).chain([30, 332, -332]) {
+        let (s, tag) = (2f64.powi(k), format!("two_to_{k}"));
+        let tag = tag.as_str();
         let r = remesh(&scaled_torus(dir.path(), s), tag);
         assert_eq!(r["energy"], unit["energy"], "{tag}");
         assert_eq!(r["quality"]["q_avg"], unit["quality"]["q_avg"], "{tag}");
