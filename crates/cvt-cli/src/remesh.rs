@@ -276,8 +276,9 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         .transpose()?;
     let bar = progress_bar(args);
     let methods = methods(args.method);
+    let limit = memory_limit(args);
     let remesher = Remesher::new(&mesh, &geometry)
-        .options(optimiser_options(args, &methods, density))
+        .options(optimiser_options(args, &methods, density, limit))
         .methods(&methods)
         .fix_topology(args.fix_topology);
     let plot_positions = args.plot.as_ref().map(|_| soup.positions());
@@ -336,7 +337,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         eprintln!(
             "warning: stopped at the memory limit (resident size above {} MB): the result is \
              the sites so far",
-            memory_limit(args).map_or(f64::INFINITY, |b| b as f64 / 1e6)
+            limit.map_or(f64::INFINITY, |b| b as f64 / 1e6)
         );
     }
     Ok(if out.stop == cvt_opt::StopReason::Cancelled {
@@ -460,8 +461,14 @@ fn methods(method: MethodArg) -> Vec<Method> {
     }
 }
 
-/// The optimiser's options from the arguments, with the Ctrl-C token installed.
-fn optimiser_options(args: &RemeshArgs, methods: &[Method], density: Option<Vec<f64>>) -> Options {
+/// The optimiser's options from the arguments, with the Ctrl-C token and the resident-size
+/// `limit` installed.
+fn optimiser_options(
+    args: &RemeshArgs,
+    methods: &[Method],
+    density: Option<Vec<f64>>,
+    limit: Option<u64>,
+) -> Options {
     Options {
         method: methods[methods.len() - 1],
         center: match args.center {
@@ -473,7 +480,7 @@ fn optimiser_options(args: &RemeshArgs, methods: &[Method], density: Option<Vec<
         plateau: (args.plateau > 0.0).then_some(args.plateau),
         coarse_chord: (args.coarse_chord > 0.0).then_some(args.coarse_chord),
         time_budget: args.time_budget.map(std::time::Duration::from_secs_f64),
-        max_resident: memory_limit(args),
+        max_resident: limit,
         cancel: Some(ctrl_c_token()),
         density,
         ..Options::default()

@@ -566,29 +566,34 @@ fn edge_length_sets_the_site_count_and_the_output_edges_come_out_near_it() {
     assert_eq!(code, 2, "{stderr}");
 }
 
-#[test]
-fn a_spent_time_budget_ends_the_run_after_the_start_with_its_reason() {
+/// `icvt remesh` of the torus with 100 sites and `extra` options: its exit code, stderr
+/// and report; the output must exist.
+fn torus_remesh_with(extra: &[&str]) -> (i32, String, Value) {
     let dir = tempfile::tempdir().unwrap();
     let (out, report) = (dir.path().join("t.obj"), dir.path().join("r.json"));
-    let (code, _, stderr) = icvt(&[
-        "remesh",
-        fixture_path("torus.obj").to_str().unwrap(),
-        "--sites",
-        "100",
-        "--time-budget",
-        "0",
+    let torus = fixture_path("torus.obj");
+    let mut args = vec!["remesh", torus.to_str().unwrap(), "--sites", "100"];
+    args.extend_from_slice(extra);
+    args.extend([
         "--out",
         out.to_str().unwrap(),
         "--report",
         report.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(code == 0 || code == 3, "{stderr}");
+    let (code, _, stderr) = icvt(&args);
     let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert!(out.exists(), "{stderr}");
+    (code, stderr, r)
+}
+
+#[test]
+fn a_spent_time_budget_ends_the_run_after_the_start_with_its_reason() {
+    let (code, stderr, r) = torus_remesh_with(&["--time-budget", "0"]);
+    assert!(code == 0 || code == 3, "{stderr}");
     assert_eq!(r["stop_reason"], "time budget");
     assert_eq!(r["iterations"], 0);
     assert_eq!(r["time_budget_s"], 0.0);
-    assert!(out.exists());
 }
 
 #[test]
@@ -597,27 +602,11 @@ fn a_memory_limit_below_the_resident_size_ends_the_run_after_the_start_with_a_wa
         eprintln!("skipped: the resident size is read from Linux's /proc");
         return;
     }
-    let dir = tempfile::tempdir().unwrap();
-    let (out, report) = (dir.path().join("t.obj"), dir.path().join("r.json"));
-    let (code, _, stderr) = icvt(&[
-        "remesh",
-        fixture_path("torus.obj").to_str().unwrap(),
-        "--sites",
-        "100",
-        "--max-memory",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-        "--report",
-        report.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let (code, stderr, r) = torus_remesh_with(&["--max-memory", "1"]);
     assert!(code == 0 || code == 3, "{stderr}");
     assert!(stderr.contains("memory limit"), "{stderr}");
-    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert_eq!(r["stop_reason"], "memory limit");
     assert_eq!(r["iterations"], 0);
-    assert!(out.exists());
 }
 
 #[cfg(unix)]

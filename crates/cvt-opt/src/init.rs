@@ -3,8 +3,8 @@
 //! distance ([`farthest_point_sites`]); [`merge_duplicates`] for sites given by the caller.
 
 use crate::Error;
-use halfedge::sampling::{SplitMix64, random_sites};
-use halfedge::{FaceId, IntrinsicGeometry, Location, Mesh, SurfacePoint};
+use halfedge::sampling::{SplitMix64, random_sites, random_sites_in};
+use halfedge::{Components, FaceId, IntrinsicGeometry, Location, Mesh, SurfacePoint};
 use std::collections::HashMap;
 
 /// How the starting sites of a remesh are drawn ([`starting_sites`]).
@@ -45,11 +45,19 @@ pub const MIN_SITES_PER_CLOSED_COMPONENT: usize = 4;
 /// [`MIN_SITES_PER_CLOSED_COMPONENT`] for a closed component and to 1 for an open one, so
 /// the total can exceed `n` when there are many small components.
 pub fn component_shares(mesh: &Mesh, geometry: &IntrinsicGeometry, n: usize) -> Vec<usize> {
-    let comps = mesh.components();
-    let topo = mesh.topology();
+    shares(mesh, geometry, &mesh.components(), n)
+}
+
+/// [`component_shares`] for the mesh's `comps`.
+fn shares(mesh: &Mesh, geometry: &IntrinsicGeometry, comps: &Components, n: usize) -> Vec<usize> {
     let mut area = vec![0.0; comps.count];
+    let mut closed = vec![true; comps.count];
     for f in mesh.faces() {
-        area[comps.face_component[f.idx()] as usize] += geometry.face_area(f);
+        let c = comps.face_component[f.idx()] as usize;
+        area[c] += geometry.face_area(f);
+        if (0..3).any(|k| mesh.twin(f.halfedge(k)).is_none()) {
+            closed[c] = false;
+        }
     }
     let total: f64 = area.iter().sum();
     let exact: Vec<f64> = area.iter().map(|a| n as f64 * a / total).collect();
@@ -63,8 +71,8 @@ pub fn component_shares(mesh: &Mesh, geometry: &IntrinsicGeometry, n: usize) -> 
     for &c in order.iter().take(left) {
         shares[c] += 1;
     }
-    for (share, t) in shares.iter_mut().zip(&topo) {
-        let least = if t.boundary_loops == 0 {
+    for (share, &closed) in shares.iter_mut().zip(&closed) {
+        let least = if closed {
             MIN_SITES_PER_CLOSED_COMPONENT
         } else {
             1
@@ -74,8 +82,8 @@ pub fn component_shares(mesh: &Mesh, geometry: &IntrinsicGeometry, n: usize) -> 
     shares
 }
 
-/// Uniform sites by area over each component, [`component_shares`] of them: on a connected
-/// mesh exactly [`random_sites`].
+/// Uniform sites by area over each component, [`component_shares`] of them, from one
+/// stream: on a connected mesh exactly [`random_sites`].
 fn random_sites_by_component(
     mesh: &Mesh,
     geometry: &IntrinsicGeometry,
@@ -86,7 +94,7 @@ fn random_sites_by_component(
     if comps.count <= 1 || n == 0 {
         return random_sites(mesh, geometry, n, seed);
     }
-    let shares = component_shares(mesh, geometry, n);
+    let shares = shares(mesh, geometry, &comps, n);
     let mut faces: Vec<Vec<FaceId>> = vec![Vec::new(); comps.count];
     for f in mesh.faces() {
         faces[comps.face_component[f.idx()] as usize].push(f);
@@ -94,24 +102,7 @@ fn random_sites_by_component(
     let mut rng = SplitMix64::new(seed);
     let mut sites = Vec::with_capacity(shares.iter().sum());
     for (faces, &share) in faces.iter().zip(&shares) {
-        let mut cumulative = Vec::with_capacity(faces.len());
-        let mut total = 0.0;
-        for &f in faces {
-            total += geometry.face_area(f);
-            cumulative.push(total);
-        }
-        for _ in 0..share {
-            let target = rng.next_f64() * total;
-            let k = cumulative
-                .partition_point(|&c| c <= target)
-                .min(faces.len() - 1);
-            let r = rng.next_f64().sqrt();
-            let v = rng.next_f64();
-            sites.push(SurfacePoint {
-                face: faces[k],
-                bary: [1.0 - r, r * (1.0 - v), r * v],
-            });
-        }
+        random_sites_in(geometry, faces, share, &mut rng, &mut sites);
     }
     sites
 }

@@ -79,13 +79,28 @@ pub fn random_sites(
     n: usize,
     seed: u64,
 ) -> Vec<SurfacePoint> {
-    let n_faces = mesh.n_faces();
-    if n_faces == 0 {
-        return Vec::new();
+    let faces: Vec<FaceId> = mesh.faces().collect();
+    let mut sites = Vec::with_capacity(n);
+    random_sites_in(geometry, &faces, n, &mut SplitMix64::new(seed), &mut sites);
+    sites
+}
+
+/// Appends to `out` `n` sites drawn uniformly by area over `faces` from `rng`, as
+/// [`random_sites`] draws over all of a mesh's faces (three numbers of `rng` per site; faces
+/// of zero or non-finite area never chosen, unless all are). No sites for no faces.
+pub fn random_sites_in(
+    geometry: &IntrinsicGeometry,
+    faces: &[FaceId],
+    n: usize,
+    rng: &mut SplitMix64,
+    out: &mut Vec<SurfacePoint>,
+) {
+    if faces.is_empty() {
+        return;
     }
-    let mut cumulative = Vec::with_capacity(n_faces);
+    let mut cumulative = Vec::with_capacity(faces.len());
     let mut total = 0.0;
-    for f in mesh.faces() {
+    for &f in faces {
         let a = geometry.face_area(f);
         if a.is_finite() && a > 0.0 {
             total += a;
@@ -93,27 +108,24 @@ pub fn random_sites(
         cumulative.push(total);
     }
     let by_area = total.is_finite() && total > 0.0;
-    let mut rng = SplitMix64::new(seed);
-    (0..n)
-        .map(|_| {
-            let pick = rng.next_f64();
-            let f = if by_area {
-                let target = pick * total;
-                // The first face whose cumulative area exceeds the target; faces of zero
-                // area (equal cumulative values) are never chosen.
-                cumulative.partition_point(|&c| c <= target)
-            } else {
-                (pick * n_faces as f64) as usize
-            }
-            .min(n_faces - 1);
-            let r = rng.next_f64().sqrt();
-            let v = rng.next_f64();
-            SurfacePoint {
-                face: FaceId(f as u32),
-                bary: [1.0 - r, r * (1.0 - v), r * v],
-            }
-        })
-        .collect()
+    out.extend((0..n).map(|_| {
+        let pick = rng.next_f64();
+        let k = if by_area {
+            let target = pick * total;
+            // The first face whose cumulative area exceeds the target; faces of zero
+            // area (equal cumulative values) are never chosen.
+            cumulative.partition_point(|&c| c <= target)
+        } else {
+            (pick * faces.len() as f64) as usize
+        }
+        .min(faces.len() - 1);
+        let r = rng.next_f64().sqrt();
+        let v = rng.next_f64();
+        SurfacePoint {
+            face: faces[k],
+            bary: [1.0 - r, r * (1.0 - v), r * v],
+        }
+    }));
 }
 
 #[cfg(test)]
