@@ -4,7 +4,8 @@
 //! Prints the split of each evaluation and the energy (which must not change between
 //! builds that claim to be behaviour-free). The environment variable `CHORD` sets the
 //! diagram's chord tolerance (relative to the mean edge length; default 1e-6); `CELLS`
-//! prints the diagram's stats and every cell's mass and energy on stderr.
+//! prints the diagram's stats, its sizes (pieces, points, bisector polylines and their
+//! points) and every cell's mass and energy on stderr.
 
 use ich::GeodesicSolver;
 use std::path::Path;
@@ -31,6 +32,14 @@ fn main() {
             .expect("evaluates");
         if std::env::var("CELLS").is_ok() {
             eprintln!("stats {:?}", e.diagram.stats);
+            let curve_points: usize = e.diagram.bisectors.iter().map(|b| b.points.len()).sum();
+            eprintln!(
+                "pieces {} points {} bisectors {} bisector points {}",
+                e.diagram.pieces.len(),
+                e.diagram.points.len(),
+                e.diagram.bisectors.len(),
+                curve_points
+            );
             for (i, c) in e.cells.iter().enumerate() {
                 eprintln!("cell {i} {:.15e} {:.15e}", c.mass, c.energy);
             }

@@ -189,15 +189,14 @@ fn moments(
                 }
                 None => 1.0,
             };
-            let Some(l) = view.log(mesh, geometry, bary) else {
+            let Some((distance, u)) = view.log_vector(mesh, geometry, bary) else {
                 continue;
             };
-            let u = l.vector();
             let wr = w * rho;
             m.mass += wr;
             m.moment[0] += wr * u[0];
             m.moment[1] += wr * u[1];
-            m.energy += wr * l.distance * l.distance;
+            m.energy += wr * distance * distance;
         }
     }
     m

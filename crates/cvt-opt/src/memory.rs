@@ -40,7 +40,8 @@ mod tests {
         let (rss, total) = (resident_bytes().unwrap(), total_memory_bytes().unwrap());
         assert!(rss > 0 && rss < total, "{rss} of {total}");
         // Touching 64 MiB raises the resident size by about that much.
-        let block = vec![1u8; 64 << 20];
+        // black_box: an optimised build would otherwise drop the unused block.
+        let block = std::hint::black_box(vec![1u8; 64 << 20]);
         let after = resident_bytes().unwrap();
         assert!(after >= rss + (48 << 20), "{rss} -> {after}");
         drop(block);

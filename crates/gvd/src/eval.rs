@@ -90,6 +90,12 @@ impl<'a> Eval<'a> {
         (da - self.last_min).abs() <= tol && (db - self.last_min).abs() <= tol
     }
 
+    /// The two distances of the last `difference` call (`+∞` for a site without a
+    /// candidate there).
+    pub fn last_pair_distances(&self) -> (f64, f64) {
+        self.last_pair
+    }
+
     /// The unit tangent of the `a | b` bisector at the last evaluated point (normal to the
     /// difference of the two sites' distance gradients), if both reach it and their
     /// gradients differ.

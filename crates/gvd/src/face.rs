@@ -248,6 +248,12 @@ fn lerp(a: [f64; 3], b: [f64; 3], s: f64) -> [f64; 3] {
     ]
 }
 
+/// The length of `(x, y)`: `sqrt(x² + y²)`, several times cheaper than `f64::hypot`, as
+/// `ich` computes its distances (squares overflow only for coordinates beyond 1e150).
+fn norm(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
@@ -287,7 +293,7 @@ impl FaceCtx<'_, '_> {
     ) -> Vec<SiteSwitch> {
         let n = self.samples.max(1);
         let (pa, pb) = (self.to2d(a.bary), self.to2d(b.bary));
-        let length = (pb[0] - pa[0]).hypot(pb[1] - pa[1]);
+        let length = norm(pb[0] - pa[0], pb[1] - pa[1]);
         let ts: Vec<f64> = (1..n).map(|i| i as f64 / n as f64).collect();
         let f = self.f;
         let ev = &mut *self.ev;
@@ -554,7 +560,7 @@ impl FaceCtx<'_, '_> {
             for w in pts.windows(2) {
                 let (u, v) = (self.to2d(w[0].bary), self.to2d(w[1].bary));
                 let d = [v[0] - u[0], v[1] - u[1]];
-                let len = d[0].hypot(d[1]);
+                let len = norm(d[0], d[1]);
                 if !(len > 0.0) {
                     continue;
                 }
@@ -882,11 +888,28 @@ impl FaceCtx<'_, '_> {
         }
         let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
         let d = [q[0] - p[0], q[1] - p[1]];
-        let len = d[0].hypot(d[1]);
+        let len = norm(d[0], d[1]);
         // A chord no longer than the tolerance is within it of anything between its ends
         // (and too short for a normal search: switches a rounding apart at a corner).
         if !(len > self.chord_tol) {
             return true;
+        }
+        if let (Some(mp), Some(mq)) = (mp, mq)
+            && let Some(k) = self.kink((a, b), p, mp, q, mq, len, tri)
+        {
+            // The curve is the bisector of the paths winning at p up to the kink, and of
+            // those winning at q after it: each side is refined on its own model.
+            let bary = self.to_bary(k.x);
+            let kp = (k.x, Some(k.tangents[0]), Some(k.models[0]));
+            let kq = (k.x, Some(k.tangents[1]), Some(k.models[1]));
+            if !self.refine((p, tp, Some(mp)), kp, a, b, tri, depth + 1, out) {
+                return false;
+            }
+            out.push(FacePoint {
+                bary,
+                key: self.face_key(bary),
+            });
+            return self.refine(kq, (q, tq, Some(mq)), a, b, tri, depth + 1, out);
         }
         let n = [-d[1] / len, d[0] / len];
         // Where the normal line through m leaves the triangle.
@@ -967,6 +990,112 @@ impl FaceCtx<'_, '_> {
             key: self.face_key(bary),
         });
         self.refine((x, tx, mx), (q, tq, mq), a, b, tri, depth + 1, out)
+    }
+
+    /// Where the `a | b` bisector between the chord ends `p` and `q` bends because one
+    /// site's winning path changes there: `mp` and `mq` are the paths winning at the two
+    /// ends, and when exactly one site's differs, the curve's corner is the tie of the
+    /// three paths (that site's two and the other site's one), solved in closed form by
+    /// Newton on the three frozen paths. Accepted only inside the triangle, between the
+    /// ends along the chord and within a chord's length of it, where one evaluation finds
+    /// both sites' candidate distances equal to the three paths' common value (so no
+    /// other path of either site is shorter there), the two sites nearest, and the curve
+    /// on either side of the corner running from `p` towards `q`; `None` otherwise (the
+    /// caller refines at the chord's midpoint as for any chord).
+    #[allow(clippy::too_many_arguments)]
+    fn kink(
+        &mut self,
+        (a, b): (u32, u32),
+        p: [f64; 2],
+        mp: PairModel,
+        q: [f64; 2],
+        mq: PairModel,
+        len: f64,
+        tri: &[FacePoint; 3],
+    ) -> Option<Kink> {
+        let scale = self.scale();
+        let same = |x: ([f64; 2], f64), y: ([f64; 2], f64)| {
+            (x.1 - y.1).abs() <= 1e-12 * scale
+                && norm(x.0[0] - y.0[0], x.0[1] - y.0[1]) <= 1e-12 * scale
+        };
+        let frozen = |(s, sigma): ([f64; 2], f64)| Frozen { s, sigma };
+        // The changing site's two paths first, then the other site's.
+        let (fz, a_changes) = match (same(mp.a, mq.a), same(mp.b, mq.b)) {
+            (false, true) => ([frozen(mp.a), frozen(mq.a), frozen(mp.b)], true),
+            (true, false) => ([frozen(mp.b), frozen(mq.b), frozen(mp.a)], false),
+            _ => return None,
+        };
+        let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+        let x = if fz
+            .iter()
+            .all(|f| (f.sigma - fz[0].sigma).abs() <= 1e-12 * scale)
+        {
+            // Three paths with the same offset tie at their sources' circumcentre.
+            circumcentre(fz.map(|f| f.s))?
+        } else {
+            frozen_newton(&fz, m, len)?
+        };
+        let u = [(q[0] - p[0]) / len, (q[1] - p[1]) / len];
+        let r = [x[0] - p[0], x[1] - p[1]];
+        let along = r[0] * u[0] + r[1] * u[1];
+        if !(along > 0.0 && along < len && cross2(u, r).abs() <= len) {
+            return None;
+        }
+        if self.tri_bary(tri, x).iter().any(|&w| w < -1e-9) {
+            return None;
+        }
+        let bary = self.to_bary(x);
+        if bary.iter().any(|&w| w < -1e-12) {
+            return None;
+        }
+        // One evaluation: both sites' candidates are the three paths' common value.
+        let value = fz[0].at(x).0;
+        self.ev.difference(self.f, bary, a, b);
+        let (da, db) = self.ev.last_pair_distances();
+        let tol = self.tie_tol;
+        if !((da - value).abs() <= tol && (db - value).abs() <= tol && self.ev.last_is_tie(tol)) {
+            return None;
+        }
+        // The curve's tangent on each side (normal to the difference of the winning
+        // paths' gradients, `a` on its left), both running from p towards q.
+        let tangent = |ga: [f64; 2], gb: [f64; 2]| {
+            let n = [ga[0] - gb[0], ga[1] - gb[1]];
+            let l = norm(n[0], n[1]);
+            (l > 0.0).then(|| [-n[1] / l, n[0] / l])
+        };
+        let g: [[f64; 2]; 3] = std::array::from_fn(|i| fz[i].at(x).1);
+        let (before, after) = if a_changes {
+            (tangent(g[0], g[2])?, tangent(g[1], g[2])?)
+        } else {
+            (tangent(g[2], g[0])?, tangent(g[2], g[1])?)
+        };
+        let forward = |t: [f64; 2]| t[0] * u[0] + t[1] * u[1] > 0.0;
+        if !(forward(before) && forward(after)) {
+            return None;
+        }
+        // A chord tolerance back along the curve and on along it, the paths that win at
+        // p and at q must win (a window's light cone can end between p and the corner
+        // without any tie: another path of the site takes over there, and the three paths'
+        // tie alone would not show it). A stretch shorter than that moves the curve by
+        // less than the tolerance.
+        let step = self.chord_tol;
+        for (t, sign, model) in [(before, -1.0, mp), (after, 1.0, mq)] {
+            let y = [x[0] + sign * step * t[0], x[1] + sign * step * t[1]];
+            let by = self.to_bary(y);
+            if by.iter().any(|&w| w < -1e-12) {
+                return None;
+            }
+            self.ev.difference(self.f, by, a, b);
+            let here = self.ev.last_pair_model(a, b, y)?;
+            if !(same(here.a, model.a) && same(here.b, model.b) && self.ev.last_is_tie(tol)) {
+                return None;
+            }
+        }
+        Some(Kink {
+            x,
+            tangents: [before, after],
+            models: [mp, mq],
+        })
     }
 
     /// The `a | b` bisector point on the line `m + s·n` for `s` in `range` (which holds
@@ -1140,7 +1269,7 @@ impl FaceCtx<'_, '_> {
             .iter()
             .filter_map(|&x| {
                 let v = self.residual(x, a, b, c)?;
-                Some((v.0[0].hypot(v.0[1]), x, v))
+                Some((norm(v.0[0], v.0[1]), x, v))
             })
             .collect();
         ranked.sort_by(|p, q| p.0.total_cmp(&q.0));
@@ -1196,7 +1325,7 @@ impl FaceCtx<'_, '_> {
                     };
                     let same = |o: &(f64, Frozen)| {
                         (o.1.sigma - fz.sigma).abs() <= 1e-9 * scale
-                            && (o.1.s[0] - fz.s[0]).hypot(o.1.s[1] - fz.s[1]) <= 1e-9 * scale
+                            && norm(o.1.s[0] - fz.s[0], o.1.s[1] - fz.s[1]) <= 1e-9 * scale
                     };
                     match opts.iter_mut().find(|o| same(o)) {
                         Some(o) => o.0 = o.0.min(gap),
@@ -1222,7 +1351,7 @@ impl FaceCtx<'_, '_> {
                         .iter()
                         .map(|&x| {
                             let r = frozen_residual(&fz, x).0;
-                            (r[0].hypot(r[1]), x)
+                            (norm(r[0], r[1]), x)
                         })
                         .filter(|e| e.0.is_finite())
                         .min_by(|p, q| p.0.total_cmp(&q.0))
@@ -1261,7 +1390,7 @@ impl FaceCtx<'_, '_> {
 
     /// The size of the face: its longest side from corner 0.
     fn scale(&self) -> f64 {
-        self.layout[1][0].max(self.layout[2][0].hypot(self.layout[2][1]))
+        self.layout[1][0].max(norm(self.layout[2][0], self.layout[2][1]))
     }
 
     /// Site `k`'s candidate at `x` (face layout) as one straight unfolded path, with the
@@ -1376,10 +1505,10 @@ impl FaceCtx<'_, '_> {
             let Step::Moved(xn, vn) = step else {
                 break;
             };
-            let moved = (xn[0] - x[0]).hypot(xn[1] - x[1]);
+            let moved = norm(xn[0] - x[0], xn[1] - x[1]);
             x = xn;
             v = vn;
-            if moved <= 1e-15 * scale || v.0[0].hypot(v.0[1]) == 0.0 {
+            if moved <= 1e-15 * scale || norm(v.0[0], v.0[1]) == 0.0 {
                 break;
             }
         }
@@ -1437,7 +1566,7 @@ impl Frozen {
     /// The distance at `x` and its gradient (zero at `s`).
     fn at(&self, x: [f64; 2]) -> (f64, [f64; 2]) {
         let r = [x[0] - self.s[0], x[1] - self.s[1]];
-        let l = r[0].hypot(r[1]);
+        let l = norm(r[0], r[1]);
         let g = if l > 0.0 {
             [r[0] / l, r[1] / l]
         } else {
@@ -1467,7 +1596,7 @@ fn frozen_newton(f: &[Frozen; 3], mut x: [f64; 2], scale: f64) -> Option<[f64; 2
     let x0 = x;
     let mut v = frozen_residual(f, x);
     for _ in 0..100 {
-        if v.0[0].hypot(v.0[1]) == 0.0 {
+        if norm(v.0[0], v.0[1]) == 0.0 {
             break;
         }
         let (xn, vn) = match damped_step(x, v, 50, 0.0, |xn| Some(frozen_residual(f, xn))) {
@@ -1475,10 +1604,10 @@ fn frozen_newton(f: &[Frozen; 3], mut x: [f64; 2], scale: f64) -> Option<[f64; 2
             Step::Stalled => break,
             Step::Moved(xn, vn) => (xn, vn),
         };
-        let moved = (xn[0] - x[0]).hypot(xn[1] - x[1]);
+        let moved = norm(xn[0] - x[0], xn[1] - x[1]);
         x = xn;
         v = vn;
-        if (x[0] - x0[0]).hypot(x[1] - x0[1]) > 4.0 * scale {
+        if norm(x[0] - x0[0], x[1] - x0[1]) > 4.0 * scale {
             return None;
         }
         if moved <= 1e-16 * scale {
@@ -1486,6 +1615,15 @@ fn frozen_newton(f: &[Frozen; 3], mut x: [f64; 2], scale: f64) -> Option<[f64; 2
         }
     }
     (x[0].is_finite() && x[1].is_finite()).then_some(x)
+}
+
+/// The centre of the circle through three points, if they are not collinear.
+fn circumcentre([a, b, c]: [[f64; 2]; 3]) -> Option<[f64; 2]> {
+    let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+    let d = 2.0 * cross2(u, v);
+    let (uu, vv) = (u[0] * u[0] + u[1] * u[1], v[0] * v[0] + v[1] * v[1]);
+    let x = [(v[1] * uu - u[1] * vv) / d, (u[0] * vv - v[0] * uu) / d];
+    (x[0].is_finite() && x[1].is_finite()).then(|| [a[0] + x[0], a[1] + x[1]])
 }
 
 /// What one damped Newton step did.
@@ -1517,18 +1655,29 @@ fn damped_step(
     if !(dx.is_finite() && dy.is_finite()) {
         return Step::Singular;
     }
-    let norm = r[0].hypot(r[1]);
+    let r_norm = norm(r[0], r[1]);
     let mut lambda = 1.0;
     for _ in 0..halvings {
         let xn = [x[0] - lambda * dx, x[1] - lambda * dy];
         if let Some(v) = at(xn)
-            && (v.0[0].hypot(v.0[1]) < norm || lambda * dx.hypot(dy) <= tiny)
+            && (norm(v.0[0], v.0[1]) < r_norm || lambda * norm(dx, dy) <= tiny)
         {
             return Step::Moved(xn, v);
         }
         lambda *= 0.5;
     }
     Step::Stalled
+}
+
+/// A corner of a bisector curve where one site's winning path changes
+/// ([`FaceCtx::kink`]).
+struct Kink {
+    /// The corner, in the face layout.
+    x: [f64; 2],
+    /// The curve's unit tangents just before and just after it.
+    tangents: [[f64; 2]; 2],
+    /// The winning paths before and after it.
+    models: [PairModel; 2],
 }
 
 /// Two sites' distances near a point as the paths that win there: `σ + |y − c|` each.

@@ -320,6 +320,20 @@ impl Angles {
     }
 
     /// [`Angles::window_angle`] with only what a query has at hand.
+    /// For a window whose chain starts at the source itself (no pseudo-source on the
+    /// way), the rotation from its frame to the source's tangent frame as `(cos, sin)`:
+    /// the log map over its light cone is then that rotation of `x − s` for `s` its
+    /// unfolded source. `None` for other windows (their angle depends on the
+    /// pseudo-source).
+    pub(crate) fn direct_rotation(&self, windows: &[Window], wi: u32) -> Option<[f64; 2]> {
+        let r = *self.root.get(wi as usize)?;
+        if r == NONE || windows[r as usize].pseudo != NONE {
+            return None;
+        }
+        let (s, c) = self.rel[wi as usize].sin_cos();
+        Some([c, s])
+    }
+
     pub(crate) fn window_angle_in(
         &self,
         mesh: &Mesh,

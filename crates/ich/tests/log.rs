@@ -168,3 +168,54 @@ fn cone_apex_log_map_rescales_the_unrolled_angle_to_a_full_circle() {
     }
     eprintln!("cone apex: worst log-angle error {worst:.2e} rad");
 }
+
+/// `FaceLog::log_vector` (a rotation per window and face, no angle) against
+/// `FaceLog::log` then `LogQuery::vector` (an angle per point) at random points of every
+/// face, for every site whose paths reach the face: the same vector to rounding, on
+/// curved meshes with saddles (pseudo-sources) and on the cone (its apex a source vertex).
+#[test]
+fn log_vector_equals_the_log_query_vector_on_curved_meshes() {
+    for name in ["torus.obj", "double_torus.obj", "spring.obj", "cone.obj"] {
+        let (mesh, geom) = test_support::fixture(name);
+        let edge = geom.mean_edge_length();
+        let sites = test_support::uniform_by_area(&mesh, &geom, 40, 7);
+        let mut solver = GeodesicSolver::new(&mesh, &geom);
+        let options = Options {
+            keep_windows: true,
+            ..Options::default()
+        };
+        let field = solver.solve(&sites, &options).unwrap();
+        let mut rng = SplitMix64::new(3);
+        let (mut worst, mut checked) = (0.0f64, 0usize);
+        let mut near = Vec::new();
+        for f in mesh.faces() {
+            field.face_candidate_sources(&mesh, f, &mut near);
+            for &k in &near {
+                let view = field.face_log(&mesh, &geom, f, k).unwrap();
+                for _ in 0..4 {
+                    let (u, v) = (rng.next_f64(), rng.next_f64());
+                    let (u, v) = if u + v > 1.0 {
+                        (1.0 - u, 1.0 - v)
+                    } else {
+                        (u, v)
+                    };
+                    let bary = [1.0 - u - v, u, v];
+                    let Some(l) = view.log(&mesh, &geom, bary) else {
+                        assert!(view.log_vector(&mesh, &geom, bary).is_none());
+                        continue;
+                    };
+                    let (d, got) = view.log_vector(&mesh, &geom, bary).unwrap();
+                    let want = l.vector();
+                    assert_eq!(d, l.distance, "{name}: face {f:?} site {k}");
+                    worst = worst.max((got[0] - want[0]).hypot(got[1] - want[1]) / edge);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 1000, "{name}: only {checked} points checked");
+        assert!(
+            worst <= 1e-12,
+            "{name}: log vectors differ by {worst:e} mean edges"
+        );
+    }
+}

@@ -31,6 +31,9 @@ pub struct FaceLog<'a> {
     field: &'a DistanceField,
     view: FaceView,
     source: u32,
+    /// Per window of the view: its [`crate::angles::Angles::direct_rotation`], computed
+    /// once per face for [`FaceLog::log_vector`].
+    rotations: Vec<Option<[f64; 2]>>,
 }
 
 impl FaceLog<'_> {
@@ -48,7 +51,44 @@ impl FaceLog<'_> {
         }
         self.field
             .face_view_into(mesh, geometry, f, Some(self.source), &mut self.view);
+        self.field.rotations_into(&self.view, &mut self.rotations);
         true
+    }
+
+    /// The log map of this source at the point of barycentric coordinates `bary` of the
+    /// face as a tangent vector at the source, with its length (the distance): the same
+    /// as [`FaceLog::log`] and [`LogQuery::vector`] up to rounding, without an angle. On a
+    /// window reached straight from the source, the vector is the window's rotation (one
+    /// per face) applied to the point's offset from the unfolded source.
+    pub fn log_vector(
+        &self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        bary: [f64; 3],
+    ) -> Option<(f64, [f64; 2])> {
+        let field = self.field;
+        let (distance, _, _, how, x, c) =
+            field.best_in_view(&self.view, bary, Some(self.source))?;
+        if let Best::Window(wi, _) = how
+            && let Some(j) = self.view.windows.iter().position(|w| w.0 == wi)
+            && let Some(Some([cr, sr])) = self.rotations.get(j)
+        {
+            let w = &field.windows[wi as usize];
+            let i = HalfedgeId(w.he).corner();
+            let xl = to_frame(x, c[i], c[(i + 1) % 3]);
+            let d = [xl[0] - w.sx, xl[1].max(0.0) - w.sy];
+            let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            if !(len > 0.0) {
+                return Some((distance, [0.0, 0.0]));
+            }
+            let k = distance / len;
+            return Some((
+                distance,
+                [k * (cr * d[0] - sr * d[1]), k * (sr * d[0] + cr * d[1])],
+            ));
+        }
+        let l = field.log_in_view(mesh, geometry, &self.view, bary, Some(self.source))?;
+        Some((l.distance, l.vector()))
     }
 
     /// [`DistanceField::log_from`] of this source at the point of barycentric coordinates
@@ -116,11 +156,25 @@ impl DistanceField {
             return None;
         }
         let source = source as u32;
+        let view = self.face_view(mesh, geometry, f, Some(source));
+        let mut rotations = Vec::new();
+        self.rotations_into(&view, &mut rotations);
         Some(FaceLog {
             field: self,
-            view: self.face_view(mesh, geometry, f, Some(source)),
+            view,
             source,
+            rotations,
         })
+    }
+
+    /// Per window of `view`, its direct rotation ([`FaceLog::log_vector`]), into `out`.
+    fn rotations_into(&self, view: &FaceView, out: &mut Vec<Option<[f64; 2]>>) {
+        out.clear();
+        out.extend(
+            view.windows
+                .iter()
+                .map(|w| self.angles.direct_rotation(&self.windows, w.0)),
+        );
     }
 
     fn log_filtered(
