@@ -46,6 +46,10 @@ pub(crate) struct SiteSwitch {
     pub after: u32,
 }
 
+/// Largest sagitta, over its chord's length, of an arc whose points
+/// [`FaceCtx::arc`] places from the winning paths alone.
+const ARC_SAGITTA: f64 = 0.05;
+
 /// Most extra samples one segment may get from [`samples`].
 const MAX_EXTRA_SAMPLES: usize = 96;
 
@@ -554,10 +558,17 @@ impl FaceCtx<'_, '_> {
             let Some(c) = self.curve(p, q, left, right, corners) else {
                 return false;
             };
-            let mut pts = vec![p];
-            pts.extend(c.iter().copied());
+            let mut pts = Vec::with_capacity(c.pts.len() + 2);
+            pts.push(p);
+            pts.extend(c.pts.iter().copied());
             pts.push(q);
-            for w in pts.windows(2) {
+            // Segments inside an arc were checked with it.
+            let mut runs = c.checked.iter().peekable();
+            for (i, w) in pts.windows(2).enumerate() {
+                while runs.next_if(|r| r.1 <= i).is_some() {}
+                if runs.peek().is_some_and(|r| r.0 <= i) {
+                    continue;
+                }
                 let (u, v) = (self.to2d(w[0].bary), self.to2d(w[1].bary));
                 let d = [v[0] - u[0], v[1] - u[1]];
                 let len = norm(d[0], d[1]);
@@ -577,7 +588,7 @@ impl FaceCtx<'_, '_> {
                 }
             }
             curves.push(RawCurve { left, right, pts });
-            traced.push(c);
+            traced.push(c.pts);
         }
         self.out.curves.extend(curves);
         // The curve at each switch.
@@ -852,8 +863,8 @@ impl FaceCtx<'_, '_> {
         a: u32,
         b: u32,
         tri: &[FacePoint; 3],
-    ) -> Option<Vec<FacePoint>> {
-        let mut out = Vec::new();
+    ) -> Option<Trace> {
+        let mut out = Trace::default();
         let f = self.f;
         let end = |ctx: &mut Self, x: FacePoint| {
             ctx.ev.difference(f, x.bary, a, b);
@@ -879,11 +890,11 @@ impl FaceCtx<'_, '_> {
         b: u32,
         tri: &[FacePoint; 3],
         depth: u32,
-        out: &mut Vec<FacePoint>,
+        out: &mut Trace,
     ) -> bool {
         // A hyperbola arc is within tolerance of its chord after a few halvings; the caps
         // only bound the work at a kink of the curve (where two windows of a site meet).
-        if depth > 16 || out.len() > 512 {
+        if depth > 16 || out.pts.len() > 512 {
             return true;
         }
         let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
@@ -905,7 +916,7 @@ impl FaceCtx<'_, '_> {
             if !self.refine((p, tp, Some(mp)), kp, a, b, tri, depth + 1, out) {
                 return false;
             }
-            out.push(FacePoint {
+            out.pts.push(FacePoint {
                 bary,
                 key: self.face_key(bary),
             });
@@ -981,15 +992,124 @@ impl FaceCtx<'_, '_> {
                 return true;
             }
         }
+        if let (Some(m0), Some(m1), Some(m2)) = (mp, mq, mx)
+            && s.abs() <= ARC_SAGITTA * len
+            && [m1, m2].iter().all(|o| {
+                let scale = self.scale();
+                same_path(o.a, m0.a, scale) && same_path(o.b, m0.b, scale)
+            })
+            && self.arc((a, b), (p, x, q), m0, tri, out)
+        {
+            return true;
+        }
         if !self.refine((p, tp, mp), (x, tx, mx), a, b, tri, depth + 1, out) {
             return false;
         }
         let bary = self.to_bary(x);
-        out.push(FacePoint {
+        out.pts.push(FacePoint {
             bary,
             key: self.face_key(bary),
         });
         self.refine((x, tx, mx), (q, tq, mq), a, b, tri, depth + 1, out)
+    }
+
+    /// The `a | b` bisector from `p` through `x` to `q` where the same two paths win at
+    /// all three (`model`): the curve is that pair's tie (a line or a hyperbola branch),
+    /// so its points to the chord tolerance are roots of the model on normals to chords,
+    /// found without evaluating the field; each is then checked by one evaluation (the
+    /// model's difference vanishes on the true candidates there and the two sites tie as
+    /// the nearest), and the sides at `x` by the labels a little off the curve, as every
+    /// chord is checked ([`FaceCtx::curves_and_branch`]), once for the whole arc. `false`,
+    /// adding nothing, when a point fails (another path of a site wins somewhere along
+    /// it, or the arc leaves the triangle): the caller refines as for any chord.
+    fn arc(
+        &mut self,
+        (a, b): (u32, u32),
+        (p, x, q): ([f64; 2], [f64; 2], [f64; 2]),
+        model: PairModel,
+        tri: &[FacePoint; 3],
+        out: &mut Trace,
+    ) -> bool {
+        let mut pts: Vec<[f64; 2]> = Vec::new();
+        if !(self.densify(model, p, x, 0, &mut pts) && {
+            pts.push(x);
+            self.densify(model, x, q, 0, &mut pts)
+        }) {
+            return false;
+        }
+        // The model's roots are exact to rounding, so the true candidates' difference there
+        // is rounding too, which grows with the distances: far below the ties' tolerance.
+        let ftol = 1e-3 * self.tie_tol;
+        for &y in &pts {
+            if self.tri_bary(tri, y).iter().any(|&w| w < -1e-12) {
+                return false;
+            }
+            let by = self.to_bary(y);
+            if by.iter().any(|&w| w < -1e-12) {
+                return false;
+            }
+            let g = self.ev.difference(self.f, by, a, b);
+            if !(g.abs() <= ftol && self.ev.last_is_tie(self.tie_tol)) {
+                return false;
+            }
+        }
+        // The sides, just off the curve at x across the chord p -> q.
+        let d = [q[0] - p[0], q[1] - p[1]];
+        let len = norm(d[0], d[1]);
+        let off = (1e-3 * len).max(4.0 * self.chord_tol);
+        let nl = [x[0] - d[1] / len * off, x[1] + d[0] / len * off];
+        let nr = [x[0] + d[1] / len * off, x[1] - d[0] / len * off];
+        let (bl, br) = (self.to_bary(nl), self.to_bary(nr));
+        if !bl.iter().chain(&br).any(|&w| w < 0.0) && (self.label(bl) == b || self.label(br) == a) {
+            return false;
+        }
+        // Indices in the curve's points (its start first): p is the last point so far.
+        let first = out.pts.len();
+        for y in pts {
+            let by = self.to_bary(y);
+            out.pts.push(FacePoint {
+                bary: by,
+                key: self.face_key(by),
+            });
+        }
+        out.checked.push((first, out.pts.len() + 1));
+        true
+    }
+
+    /// The model's curve between its points `u` and `v`: the root on the normal through the
+    /// chord's midpoint, then both halves, until the curve is within the chord tolerance
+    /// of the midpoint; the interior points into `pts` in order. `false` where the normal
+    /// meets no root within half a chord or the halving goes deeper than 24 levels.
+    fn densify(
+        &self,
+        model: PairModel,
+        u: [f64; 2],
+        v: [f64; 2],
+        depth: u32,
+        pts: &mut Vec<[f64; 2]>,
+    ) -> bool {
+        let d = [v[0] - u[0], v[1] - u[1]];
+        let len = norm(d[0], d[1]);
+        if !(len > self.chord_tol) {
+            return true;
+        }
+        if depth > 24 {
+            return false;
+        }
+        let m = [0.5 * (u[0] + v[0]), 0.5 * (u[1] + v[1])];
+        let n = [-d[1] / len, d[0] / len];
+        let Some(s) = model.root_on_line(m, n, -0.5 * len, 0.5 * len) else {
+            return false;
+        };
+        if s.abs() <= self.chord_tol {
+            return true;
+        }
+        let y = [m[0] + n[0] * s, m[1] + n[1] * s];
+        if !self.densify(model, u, y, depth + 1, pts) {
+            return false;
+        }
+        pts.push(y);
+        self.densify(model, y, v, depth + 1, pts)
     }
 
     /// Where the `a | b` bisector between the chord ends `p` and `q` bends because one
@@ -1014,10 +1134,7 @@ impl FaceCtx<'_, '_> {
         tri: &[FacePoint; 3],
     ) -> Option<Kink> {
         let scale = self.scale();
-        let same = |x: ([f64; 2], f64), y: ([f64; 2], f64)| {
-            (x.1 - y.1).abs() <= 1e-12 * scale
-                && norm(x.0[0] - y.0[0], x.0[1] - y.0[1]) <= 1e-12 * scale
-        };
+        let same = |x: ([f64; 2], f64), y: ([f64; 2], f64)| same_path(x, y, scale);
         let frozen = |(s, sigma): ([f64; 2], f64)| Frozen { s, sigma };
         // The changing site's two paths first, then the other site's.
         let (fz, a_changes) = match (same(mp.a, mq.a), same(mp.b, mq.b)) {
@@ -1032,6 +1149,17 @@ impl FaceCtx<'_, '_> {
         {
             // Three paths with the same offset tie at their sources' circumcentre.
             circumcentre(fz.map(|f| f.s))?
+        } else if let Some(ray) = continuation(fz[0], fz[1], scale) {
+            // One path goes on straight through the other's origin: they tie all along
+            // the ray beyond it (a tangency, where Newton crawls), so the corner is where
+            // the ray meets the bisector.
+            let model = PairModel {
+                a: (fz[0].s, fz[0].sigma),
+                b: (fz[2].s, fz[2].sigma),
+            };
+            let reach = norm(m[0] - ray.0[0], m[1] - ray.0[1]) + 2.0 * len;
+            let t = model.root_on_line(ray.0, ray.1, 0.0, reach)?;
+            [ray.0[0] + t * ray.1[0], ray.0[1] + t * ray.1[1]]
         } else {
             frozen_newton(&fz, m, len)?
         };
@@ -1617,6 +1745,18 @@ fn frozen_newton(f: &[Frozen; 3], mut x: [f64; 2], scale: f64) -> Option<[f64; 2
     (x[0].is_finite() && x[1].is_finite()).then_some(x)
 }
 
+/// Where two paths of one site tie along a ray: when the path with the larger offset
+/// starts at a point of the other's straight path (its origin lies at the offsets'
+/// difference from the other's origin), the two are equal exactly on the ray from that
+/// origin away from the other's. The ray's start and unit direction.
+fn continuation(f: Frozen, g: Frozen, scale: f64) -> Option<([f64; 2], [f64; 2])> {
+    let (near, far) = if f.sigma <= g.sigma { (f, g) } else { (g, f) };
+    let gap = far.sigma - near.sigma;
+    let d = [far.s[0] - near.s[0], far.s[1] - near.s[1]];
+    let l = norm(d[0], d[1]);
+    (gap > 1e-9 * scale && (l - gap).abs() <= 1e-9 * scale).then(|| (far.s, [d[0] / l, d[1] / l]))
+}
+
 /// The centre of the circle through three points, if they are not collinear.
 fn circumcentre([a, b, c]: [[f64; 2]; 3]) -> Option<[f64; 2]> {
     let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
@@ -1667,6 +1807,20 @@ fn damped_step(
         lambda *= 0.5;
     }
     Step::Stalled
+}
+
+/// The interior points of a curve being traced, with the runs of its segments already
+/// checked as one arc ([`FaceCtx::arc`]): `(first, last)` indices into the curve's points
+/// with both ends (so `pts[i - 1]` is the `i`-th point of the curve after its start).
+#[derive(Default)]
+struct Trace {
+    pts: Vec<FacePoint>,
+    checked: Vec<(usize, usize)>,
+}
+
+/// Whether two paths (unfolded source, offset) are the same, to rounding at `scale`.
+fn same_path(x: ([f64; 2], f64), y: ([f64; 2], f64), scale: f64) -> bool {
+    (x.1 - y.1).abs() <= 1e-12 * scale && norm(x.0[0] - y.0[0], x.0[1] - y.0[1]) <= 1e-12 * scale
 }
 
 /// A corner of a bisector curve where one site's winning path changes
@@ -2045,6 +2199,48 @@ mod tests {
         let three = match_switches(&[(0, 1), (1, 2), (2, 0)]);
         assert_eq!(three.len(), 1);
         assert_eq!(three[0].1, vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn circumcentre_is_equidistant_from_three_points_and_none_for_collinear_ones() {
+        let pts = [[0.3, -1.2], [2.5, 0.7], [-0.4, 1.9]];
+        let c = circumcentre(pts).unwrap();
+        let d: Vec<f64> = pts.iter().map(|p| norm(p[0] - c[0], p[1] - c[1])).collect();
+        assert!(
+            (d[0] - d[1]).abs() < 1e-14 && (d[0] - d[2]).abs() < 1e-14,
+            "{d:?}"
+        );
+        assert!(circumcentre([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]).is_none());
+    }
+
+    #[test]
+    fn continuation_is_the_ray_where_a_path_through_another_origin_ties_with_it() {
+        // A path from the origin, and one from (3, 4) at offset 5: it goes on straight
+        // through the first one's line, so the two tie on the ray beyond (3, 4).
+        let near = Frozen {
+            s: [0.0, 0.0],
+            sigma: 0.0,
+        };
+        let far = Frozen {
+            s: [3.0, 4.0],
+            sigma: 5.0,
+        };
+        let (start, dir) = continuation(near, far, 1.0).unwrap();
+        assert_eq!(start, [3.0, 4.0]);
+        assert!((dir[0] - 0.6).abs() < 1e-15 && (dir[1] - 0.8).abs() < 1e-15);
+        for t in [0.5, 2.0, 7.0] {
+            let x = [start[0] + t * dir[0], start[1] + t * dir[1]];
+            assert!((near.at(x).0 - far.at(x).0).abs() < 1e-14);
+        }
+        // Off the ray the farther path is longer; and an offset that does not match the
+        // origins' distance is no continuation.
+        assert!(far.at([5.0, 0.0]).0 > near.at([5.0, 0.0]).0);
+        let off = Frozen {
+            s: [3.0, 4.0],
+            sigma: 4.0,
+        };
+        assert!(continuation(near, off, 1.0).is_none());
+        assert_eq!(continuation(far, near, 1.0).map(|r| r.0), Some([3.0, 4.0]));
     }
 
     #[test]
