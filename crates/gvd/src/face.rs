@@ -905,23 +905,6 @@ impl FaceCtx<'_, '_> {
         if !(len > self.chord_tol) {
             return true;
         }
-        if let (Some(mp), Some(mq)) = (mp, mq)
-            && let Some(k) = self.kink((a, b), p, mp, q, mq, len, tri)
-        {
-            // The curve is the bisector of the paths winning at p up to the kink, and of
-            // those winning at q after it: each side is refined on its own model.
-            let bary = self.to_bary(k.x);
-            let kp = (k.x, Some(k.tangents[0]), Some(k.models[0]));
-            let kq = (k.x, Some(k.tangents[1]), Some(k.models[1]));
-            if !self.refine((p, tp, Some(mp)), kp, a, b, tri, depth + 1, out) {
-                return false;
-            }
-            out.pts.push(FacePoint {
-                bary,
-                key: self.face_key(bary),
-            });
-            return self.refine(kq, (q, tq, Some(mq)), a, b, tri, depth + 1, out);
-        }
         let n = [-d[1] / len, d[0] / len];
         // Where the normal line through m leaves the triangle.
         let (mut s0, mut s1) = (f64::NEG_INFINITY, f64::INFINITY);
@@ -991,6 +974,24 @@ impl FaceCtx<'_, '_> {
             if within(tx, 4.0) && within(tp, 8.0) && within(tq, 8.0) {
                 return true;
             }
+        }
+        if let (Some(mp), Some(mq)) = (mp, mq)
+            && let Some(k) = self.kink((a, b), p, mp, q, mq, len, tri)
+        {
+            // The chord needs refining, and one site's winning path differs between its
+            // ends: the curve is the bisector of the paths winning at p up to the corner,
+            // and of those winning at q after it, each side refined on its own paths.
+            let bary = self.to_bary(k.x);
+            let kp = (k.x, Some(k.tangents[0]), Some(k.models[0]));
+            let kq = (k.x, Some(k.tangents[1]), Some(k.models[1]));
+            if !self.refine((p, tp, Some(mp)), kp, a, b, tri, depth + 1, out) {
+                return false;
+            }
+            out.pts.push(FacePoint {
+                bary,
+                key: self.face_key(bary),
+            });
+            return self.refine(kq, (q, tq, Some(mq)), a, b, tri, depth + 1, out);
         }
         if let (Some(m0), Some(m1), Some(m2)) = (mp, mq, mx)
             && s.abs() <= ARC_SAGITTA * len
