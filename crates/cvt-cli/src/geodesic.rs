@@ -49,16 +49,26 @@ pub struct GeodesicArgs {
     /// repaired mesh.
     #[arg(long)]
     pub repair: bool,
+    /// Wall-time limit in seconds, counted from the start of the command: a propagation
+    /// still running then is given up, with an error (exit code 1) and nothing written.
+    #[arg(long = "max-time", value_name = "SECONDS")]
+    pub max_time: Option<f64>,
 }
 
 /// Runs `icvt geodesic`: options checked, mesh and points loaded, distances propagated,
 /// the files written, then the report and the exit code.
 pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
+    let deadline = crate::input::deadline(args.max_time, std::time::Instant::now())?;
     let view = check_options(args)?;
     let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
     let sources = parse_points(&mesh, &args.sources)?;
     let at = parse_points(&mesh, &args.at)?;
-    let solved = solve(args, &mesh, &geometry, unit, &sources, &at)?;
+    let solved = solve(args, &mesh, &geometry, unit, &sources, &at, deadline).map_err(|e| {
+        match crate::input::out_of_time(&e, args.max_time, "the propagation") {
+            Some(message) => anyhow::anyhow!(message),
+            None => e,
+        }
+    })?;
     let distances = &solved.distances;
     if let Some(out) = &args.out {
         write_distances(out, &soup, &mesh, &solved)?;
@@ -143,12 +153,14 @@ fn solve(
     unit: f64,
     sources: &[SurfacePoint],
     at: &[SurfacePoint],
+    deadline: Option<std::time::Instant>,
 ) -> anyhow::Result<Solved> {
     let start = std::time::Instant::now();
     let mut solver = GeodesicSolver::new(mesh, geometry);
     let options = Options {
         keep_windows: !at.is_empty(),
         parts: args.parts,
+        deadline,
         ..Options::default()
     };
     let field = solver.solve(sources, &options)?;

@@ -223,3 +223,36 @@ pub fn parse_point(mesh: &Mesh, spec: &str) -> anyhow::Result<halfedge::SurfaceP
     }
     anyhow::bail!("`{spec}`: a point is `v:INDEX` or `f:FACE:B0,B1,B2`")
 }
+
+/// `--max-time SECONDS` of `icvt geodesic` and `icvt voronoi`: the instant, counted from
+/// `start`, at which the computation gives up (`None`: no limit; a limit too far away to
+/// represent is none either).
+pub fn deadline(
+    max_time: Option<f64>,
+    start: std::time::Instant,
+) -> anyhow::Result<Option<std::time::Instant>> {
+    let Some(t) = max_time else {
+        return Ok(None);
+    };
+    anyhow::ensure!(
+        t.is_finite() && t > 0.0,
+        "--max-time {t}: must be a finite number of seconds > 0"
+    );
+    Ok(std::time::Duration::try_from_secs_f64(t)
+        .ok()
+        .and_then(|d| start.checked_add(d)))
+}
+
+/// The message of a computation stopped by `--max-time` in `stage`, if `error` is that stop.
+pub fn out_of_time(error: &anyhow::Error, max_time: Option<f64>, stage: &str) -> Option<String> {
+    let stopped = error.chain().any(|e| {
+        matches!(e.downcast_ref::<ich::Error>(), Some(ich::Error::Deadline))
+            || matches!(e.downcast_ref::<gvd::Error>(), Some(gvd::Error::Deadline))
+    });
+    stopped.then(|| {
+        format!(
+            "--max-time {} s reached during {stage}; nothing written",
+            max_time.unwrap_or(f64::NAN)
+        )
+    })
+}

@@ -50,6 +50,11 @@ pub struct VoronoiArgs {
     /// then refer to the repaired mesh.
     #[arg(long)]
     pub repair: bool,
+    /// Wall-time limit in seconds, counted from the start of the command: a propagation
+    /// or diagram still running then is given up, with an error (exit code 1) and nothing
+    /// written.
+    #[arg(long = "max-time", value_name = "SECONDS")]
+    pub max_time: Option<f64>,
 }
 
 /// Twelve well-separated colours for the cells (Tableau 10 without its grey, and two of
@@ -274,10 +279,17 @@ pub(crate) fn write_cells(
 /// Runs `icvt voronoi`: options checked, mesh and sites loaded, the diagram computed,
 /// the files written, then the report (JSON or text) and the exit code.
 pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
+    let deadline = crate::input::deadline(args.max_time, std::time::Instant::now())?;
     let view = check_options(args)?;
     let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
     let sites = parse_sites_arg(&args.sites, &mesh, &geometry, args.seed)?;
-    let (diagram, times) = compute_diagram(&mesh, &geometry, &sites)?;
+    let (diagram, times) = compute_diagram(&mesh, &geometry, &sites, deadline).map_err(|e| {
+        let stage = "the propagation or the diagram";
+        match crate::input::out_of_time(&e, args.max_time, stage) {
+            Some(message) => anyhow::anyhow!(message),
+            None => e,
+        }
+    })?;
     let dual = diagram.dual();
     let positions = soup.positions();
     let written = write_outputs(args, &view, &mesh, &positions, &diagram, &dual)?;
@@ -343,17 +355,23 @@ fn compute_diagram(
     mesh: &Mesh,
     geometry: &halfedge::IntrinsicGeometry,
     sites: &[halfedge::SurfacePoint],
+    deadline: Option<std::time::Instant>,
 ) -> anyhow::Result<(gvd::Diagram, Times)> {
     let start = std::time::Instant::now();
     let options = ich::Options {
         keep_windows: true,
+        deadline,
         ..Default::default()
     };
     let field = ich::GeodesicSolver::new(mesh, geometry)
         .solve(sites, &options)
         .context("propagating distances from the sites")?;
     let propagation = start.elapsed().as_secs_f64();
-    let diagram = gvd::compute(mesh, geometry, &field, &gvd::Options::default())
+    let diagram_options = gvd::Options {
+        deadline,
+        ..gvd::Options::default()
+    };
+    let diagram = gvd::compute(mesh, geometry, &field, &diagram_options)
         .context("extracting the Voronoi diagram")?;
     let total = start.elapsed().as_secs_f64();
     drop(field);

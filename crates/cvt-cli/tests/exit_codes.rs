@@ -191,3 +191,69 @@ fn a_reader_closing_standard_output_early_ends_the_command_quietly_with_141() {
         assert!(stderr.is_empty(), "{args:?}: {stderr}");
     }
 }
+
+/// `--max-time` of `geodesic` and `voronoi`: a limit the computation cannot meet ends it
+/// with exit code 1, a message naming the flag and no output; a generous one (even one too
+/// large to represent as an instant) changes nothing; zero, negative or NaN limits are
+/// refused before any work.
+#[test]
+fn max_time_stops_geodesic_and_voronoi_with_1_and_nothing_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let spring = fixture("spring.obj");
+    let cells = dir.path().join("cells.ply");
+    let (c, stderr) = code(&[
+        "voronoi",
+        &spring,
+        "--sites",
+        "3000",
+        "--max-time",
+        "1e-6",
+        "--out",
+        s(&cells),
+    ]);
+    assert_eq!(c, 1, "{stderr}");
+    assert!(stderr.contains("--max-time"), "{stderr}");
+    assert!(!cells.exists());
+    let dist = dir.path().join("d.csv");
+    let (c, stderr) = code(&[
+        "geodesic",
+        &spring,
+        "--source",
+        "v:0",
+        "--at",
+        "f:0:0.2,0.3,0.5",
+        "--max-time",
+        "1e-6",
+        "--out",
+        s(&dist),
+    ]);
+    assert_eq!(c, 1, "{stderr}");
+    assert!(stderr.contains("--max-time"), "{stderr}");
+    assert!(!dist.exists());
+    for generous in ["600", "1e300"] {
+        let (c, stderr) = code(&[
+            "voronoi",
+            &spring,
+            "--sites",
+            "300",
+            "--max-time",
+            generous,
+            "--out",
+            s(&cells),
+        ]);
+        assert_eq!(c, 0, "{generous}: {stderr}");
+    }
+    for bad in ["0", "-1", "NaN", "inf"] {
+        let (c, stderr) = code(&[
+            "voronoi",
+            &spring,
+            "--sites",
+            "300",
+            &format!("--max-time={bad}"),
+            "--out",
+            s(&cells),
+        ]);
+        assert_eq!(c, 1, "{bad}: {stderr}");
+        assert!(stderr.contains("--max-time"), "{bad}: {stderr}");
+    }
+}

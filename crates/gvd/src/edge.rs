@@ -17,7 +17,13 @@ pub(crate) struct Scratch {
     sites: Vec<usize>,
     /// Per site of a cut: its least piece's (distance, slope) at the cut's start.
     values: Vec<((f64, f64), usize)>,
+    /// Give up (leaving the output empty) once this instant has passed: the caller then
+    /// discards the whole diagram. Checked every few thousand steps.
+    pub deadline: Option<std::time::Instant>,
 }
+
+/// Steps of [`switches`] between two looks at the clock.
+const DEADLINE_STRIDE: usize = 4096;
 
 /// Appends to `out` the site changes `(s, before, after)` of the lower envelope of `paths`
 /// along an edge of length `length`, `s` the arc length over `length` (in `[0, 1]`), in
@@ -56,7 +62,18 @@ pub(crate) fn switches(
         active,
         sites,
         values,
+        deadline,
     } = scratch;
+    let deadline = *deadline;
+    let mut steps = 0usize;
+    // Counts one step; true once the deadline has passed (looked at every few thousand).
+    let mut late = move || match deadline {
+        None => false,
+        Some(d) => {
+            steps += 1;
+            steps.is_multiple_of(DEADLINE_STRIDE) && std::time::Instant::now() >= d
+        }
+    };
     // An upper bound of the envelope: the least whole-edge piece at each end, continued
     // 1-Lipschitz towards the other.
     let whole = |p: &EdgePath| p.lo <= 0.0 && p.hi >= length;
@@ -111,6 +128,10 @@ pub(crate) fn switches(
     events.clear();
     for i in 0..pieces.len() {
         for j in i + 1..pieces.len() {
+            if late() {
+                out.clear();
+                return;
+            }
             let (a, b) = (&pieces[i], &pieces[j]);
             if a.source == b.source {
                 continue;
@@ -150,6 +171,10 @@ pub(crate) fn switches(
     };
     let mut e = 0;
     for w in 0..breaks.len() - 1 {
+        if late() {
+            out.clear();
+            return;
+        }
         let (t0, t1) = (breaks[w], breaks[w + 1]);
         while e < events.len() && events[e].0 <= t0 {
             e += 1;
@@ -177,8 +202,21 @@ pub(crate) fn switches(
         // The least site just after t0: least distance, then the one falling fastest, each
         // to rounding; among sites tied on both the current label (no change where two
         // cells run along the edge together), then the smaller index.
+        // One pass over the active pieces (the same values as `site_min` per site, whose
+        // ties it breaks in the same order).
         values.clear();
-        values.extend(sites.iter().map(|&k| (site_min(k, t0), k)));
+        values.extend(sites.iter().map(|&k| ((f64::INFINITY, f64::INFINITY), k)));
+        for &k in active.iter() {
+            let p = &pieces[k];
+            let Ok(at) = sites.binary_search(&p.source) else {
+                continue;
+            };
+            let v = distance_and_slope(p, t0);
+            let best = &mut values[at].0;
+            if v.0 < best.0 || (v.0 == best.0 && v.1 < best.1) {
+                *best = v;
+            }
+        }
         let Some(low) = values.iter().map(|(v, _)| v.0).min_by(f64::total_cmp) else {
             change(&mut label, t0, unreached, out);
             continue;

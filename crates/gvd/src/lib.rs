@@ -94,6 +94,9 @@ pub struct Options {
     /// How many times a face may be split at a centroid before its remaining triangles are
     /// labelled by their centroid (counted in [`Stats::approximate_triangles`]).
     pub max_depth: u32,
+    /// Give up at this instant with [`Error::Deadline`] (checked before each edge and
+    /// face): a bound on the work of one call. `None` (the default): no limit.
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl Default for Options {
@@ -102,6 +105,7 @@ impl Default for Options {
             chord_tolerance: 1e-6,
             edge_samples: 7,
             max_depth: 6,
+            deadline: None,
         }
     }
 }
@@ -125,6 +129,10 @@ pub enum Error {
         /// The value given.
         max_depth: u32,
     },
+    /// The extraction reached [`Options::deadline`] before it was complete (nothing is
+    /// returned).
+    #[error("stopped at the deadline before the diagram was complete")]
+    Deadline,
 }
 
 /// A triangle inside one face and one cell: the unit the later stages integrate over.
@@ -300,9 +308,16 @@ pub fn compute(
         mixed: &mixed,
         located: &located,
         tolerances,
+        deadline: options.deadline,
     };
     let edge_switches = edge_switches(&input);
+    if input.past_deadline() {
+        return Err(Error::Deadline);
+    }
     let outs = face_outs(&input, &edge_switches, options.max_depth);
+    if input.past_deadline() {
+        return Err(Error::Deadline);
+    }
 
     let switch_counts: Vec<usize> = edge_switches.iter().map(Vec::len).collect();
     let assemble::Assembled {
@@ -424,12 +439,21 @@ struct Input<'a> {
     mixed: &'a [bool],
     located: &'a SitesOnSimplices,
     tolerances: Tolerances,
+    /// [`Options::deadline`].
+    deadline: Option<std::time::Instant>,
 }
 
 impl<'a> Input<'a> {
     /// A fresh evaluator of the field.
     fn evaluator(&self) -> Eval<'a> {
         Eval::new(self.mesh, self.geometry, self.field)
+    }
+
+    /// Whether the deadline has passed (the edges and faces left are then skipped, and
+    /// `compute` gives up).
+    fn past_deadline(&self) -> bool {
+        self.deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
     }
 }
 
@@ -447,15 +471,23 @@ fn edge_switches(input: &Input<'_>) -> Vec<Vec<(f64, u32, u32)>> {
         mixed,
         located,
         tolerances,
+        ..
     } = *input;
     (0..mesh.n_edges())
         .into_par_iter()
         .map_init(
-            || (input.evaluator(), Vec::new(), edge::Scratch::default()),
+            || {
+                let mut scratch = edge::Scratch::default();
+                scratch.deadline = input.deadline;
+                (input.evaluator(), Vec::new(), scratch)
+            },
             |(ev, paths, scratch), e| {
                 let e = EdgeId(e as u32);
                 let h = mesh.edge_halfedge(e);
                 let twin = mesh.twin(h);
+                if input.past_deadline() {
+                    return Vec::new();
+                }
                 let any_mixed =
                     mixed[h.face().idx()] || twin.is_some_and(|t| mixed[t.face().idx()]);
                 if !any_mixed {
@@ -511,6 +543,9 @@ fn face_outs(
             || input.evaluator(),
             |ev, fi| {
                 let f = FaceId(fi as u32);
+                if input.past_deadline() {
+                    return FaceOut::default();
+                }
                 let corners_v = mesh.face_vertices(f);
                 let mut corners = [FacePoint {
                     bary: [0.0; 3],

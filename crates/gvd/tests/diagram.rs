@@ -218,3 +218,34 @@ fn too_few_sites_on_genus_three_name_the_non_disk_cells() {
         );
     }
 }
+
+/// `Options::deadline`: an instant already past gives `Error::Deadline` and no diagram;
+/// one far away gives the same diagram as none.
+#[test]
+fn a_past_deadline_gives_no_diagram_and_a_far_one_the_same_diagram() {
+    let (mesh, geom) = test_support::fixture("spring.obj");
+    let sites = test_support::uniform_by_area(&mesh, &geom, 300, 5);
+    let options = ich::Options {
+        keep_windows: true,
+        ..ich::Options::default()
+    };
+    let field = ich::GeodesicSolver::new(&mesh, &geom)
+        .solve(&sites, &options)
+        .unwrap();
+    let past = gvd::Options {
+        deadline: Some(std::time::Instant::now()),
+        ..gvd::Options::default()
+    };
+    assert_eq!(
+        gvd::compute(&mesh, &geom, &field, &past).err(),
+        Some(gvd::Error::Deadline)
+    );
+    let far = gvd::Options {
+        deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(3600)),
+        ..gvd::Options::default()
+    };
+    let a = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
+    let b = gvd::compute(&mesh, &geom, &field, &far).unwrap();
+    assert_eq!(a.pieces, b.pieces);
+    assert_eq!(a.branch_points, b.branch_points);
+}

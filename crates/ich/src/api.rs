@@ -40,6 +40,10 @@ pub enum Error {
         /// How many vertices the mesh has.
         vertices: usize,
     },
+    /// The run reached [`Options::deadline`] before it was complete (nothing is returned:
+    /// a partial field would hold upper bounds only).
+    #[error("stopped at the deadline before the propagation was complete")]
+    Deadline,
 }
 
 /// Options of one propagation.
@@ -74,6 +78,10 @@ pub struct Options {
     ///
     /// [`GeodesicSolver::solve`]: crate::GeodesicSolver::solve
     pub parts: usize,
+    /// Give up at this instant with [`Error::Deadline`] (checked every few thousand
+    /// windows, so a run overruns it by a few milliseconds at most): a bound on the work
+    /// of one call, for callers that must answer in time. `None` (the default): no limit.
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// Parts that [`Options::parts`] = 0 splits a run into: measured best on two cores
@@ -101,6 +109,7 @@ impl Default for Options {
             targets: Vec::new(),
             target_faces: Vec::new(),
             parts: 0,
+            deadline: None,
         }
     }
 }

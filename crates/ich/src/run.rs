@@ -36,7 +36,7 @@ pub(crate) fn run_part(
     own: &[u32],
     bound: Option<&[f64]>,
     options: &Options,
-) -> DistanceField {
+) -> Option<DistanceField> {
     let mesh = tables.mesh;
     work.heap.reset(mesh.n_halfedges() + mesh.n_vertices());
     work.scratch.prepare(mesh.n_vertices(), mesh.n_halfedges());
@@ -70,12 +70,30 @@ pub(crate) fn run_part(
             }
         }
     }
-    for &k in own {
+    // Every this many seeds or popped windows the deadline is checked.
+    const DEADLINE_STRIDE: usize = 4096;
+    let past_deadline = || {
+        options
+            .deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+    };
+    let mut late = false;
+    for (i, &k) in own.iter().enumerate() {
+        if i % DEADLINE_STRIDE == DEADLINE_STRIDE - 1 && past_deadline() {
+            late = true;
+            break;
+        }
         run.seed(k, &sources[k as usize]);
     }
     let mut remaining_targets: Vec<VertexId> = options.targets.clone();
     let n_halfedges = mesh.n_halfedges() as u32;
-    while let Some((prio, id)) = run.heap.pop() {
+    let mut popped = 0usize;
+    while !late && let Some((prio, id)) = run.heap.pop() {
+        popped += 1;
+        if popped.is_multiple_of(DEADLINE_STRIDE) && past_deadline() {
+            late = true;
+            break;
+        }
         // Every key still queued, or queued from now on, is at least this (a bucket
         // below the popped one, so that rounding in the bucketing cannot matter).
         let key = (prio as f64 - 1.0).max(0.0) * run.tables.bucket;
@@ -114,7 +132,7 @@ pub(crate) fn run_part(
     }
     let (field, scratch) = run.finish(sources.to_vec());
     work.scratch = scratch;
-    field
+    (!late).then_some(field)
 }
 
 /// One propagation's state: the mesh tables and the part's queue, the vertex and window

@@ -301,25 +301,26 @@ impl<'a> GeodesicSolver<'a> {
         }
         if parts <= 1 {
             let own: Vec<u32> = (0..checked.len() as u32).collect();
-            let field = run_part(
+            return run_part(
                 &self.tables,
                 &mut self.work[0],
                 &checked,
                 &own,
                 None,
                 options,
-            );
-            return Ok(field);
+            )
+            .ok_or(Error::Deadline);
         }
         let (bound, groups) =
             split::split_sources(&self.tables, &mut self.work[0].buckets, &checked, parts);
         let tables = &self.tables;
         use rayon::prelude::*;
-        let fields: Vec<DistanceField> = self.work[..groups.len()]
+        let fields: Option<Vec<DistanceField>> = self.work[..groups.len()]
             .par_iter_mut()
             .zip(groups.par_iter())
             .map(|(work, own)| run_part(tables, work, &checked, own, Some(&bound), options))
             .collect();
+        let fields = fields.ok_or(Error::Deadline)?;
         Ok(DistanceField::nearest_of(mesh, checked, fields))
     }
 }

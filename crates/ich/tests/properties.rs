@@ -208,3 +208,36 @@ fn distances_are_one_lipschitz_along_every_edge() {
         }
     }
 }
+
+/// `Options::deadline`: an instant already past stops the run with `Error::Deadline`
+/// (unsplit and split, windows kept or not), and one far away changes nothing (the same
+/// distances to the bit as without a deadline).
+#[test]
+fn a_past_deadline_stops_the_run_and_a_far_one_changes_nothing() {
+    let (mesh, geom) = test_support::fixture("spring.obj");
+    let sites = test_support::uniform_by_area(&mesh, &geom, 300, 5);
+    let mut solver = ich::GeodesicSolver::new(&mesh, &geom);
+    for (keep, parts) in [(false, 1), (true, 1), (true, 2)] {
+        let plain = ich::Options {
+            keep_windows: keep,
+            parts,
+            ..ich::Options::default()
+        };
+        let past = ich::Options {
+            deadline: Some(std::time::Instant::now()),
+            ..plain.clone()
+        };
+        assert_eq!(
+            solver.solve(&sites, &past).err(),
+            Some(ich::Error::Deadline),
+            "keep {keep}, parts {parts}"
+        );
+        let far = ich::Options {
+            deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(3600)),
+            ..plain.clone()
+        };
+        let a = solver.solve(&sites, &plain).unwrap();
+        let b = solver.solve(&sites, &far).unwrap();
+        assert_eq!(a.distances(), b.distances(), "keep {keep}, parts {parts}");
+    }
+}
