@@ -102,9 +102,10 @@ pub struct RemeshArgs {
     /// throughout.
     #[arg(long = "coarse-chord", value_name = "TOL", default_value_t = cvt_opt::DEFAULT_COARSE_CHORD)]
     pub coarse_chord: f64,
-    /// Wall-time budget of the optimisation in seconds: no iteration starts after it, and
-    /// the sites so far are the result (stop_reason "time budget"); the iteration under
-    /// way is finished.
+    /// Wall-time budget of the optimisation in seconds: no iteration starts after it, an
+    /// evaluation under way is given up, and the sites so far are the result (stop_reason
+    /// "time budget"); the first evaluation and the exact one after the coarse phase are
+    /// always finished.
     #[arg(long = "time-budget", value_name = "SECONDS")]
     pub time_budget: Option<f64>,
     /// Memory guard in MB: no iteration starts once the process's resident size passes it,

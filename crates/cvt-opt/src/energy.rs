@@ -105,10 +105,12 @@ const RULE: [[f64; 3]; 3] = [
     [1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
 ];
 
-/// Evaluates the energy of `sites`.
+/// Evaluates the energy of `sites`. `diagram_options.deadline` bounds the propagation as
+/// well as the diagram.
 ///
 /// # Errors
-/// Propagation or diagram errors, as text.
+/// Propagation or diagram errors (`Error::Geodesic`, `Error::Diagram`), among them the
+/// deadline passed ([`crate::Error::is_deadline`]).
 pub fn evaluate(
     mesh: &Mesh,
     geometry: &IntrinsicGeometry,
@@ -120,6 +122,7 @@ pub fn evaluate(
     let t0 = Instant::now();
     let options = ich::Options {
         keep_windows: true,
+        deadline: diagram_options.deadline,
         ..ich::Options::default()
     };
     let field = solver

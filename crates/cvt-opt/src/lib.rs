@@ -126,3 +126,14 @@ pub enum Error {
         energy: f64,
     },
 }
+
+impl Error {
+    /// Whether this is an evaluation given up at its deadline (`ich::Error::Deadline` or
+    /// `gvd::Error::Deadline`), not a failure.
+    pub fn is_deadline(&self) -> bool {
+        matches!(
+            self,
+            Error::Geodesic(ich::Error::Deadline) | Error::Diagram(gvd::Error::Deadline)
+        )
+    }
+}

@@ -547,3 +547,37 @@ fn degree_two_energy_rule_agrees_with_a_refined_integration_of_the_exact_cells()
         assert!(rel < tol, "{name}: {rel:e}");
     }
 }
+
+/// An evaluation whose deadline (`gvd::Options::deadline`, which bounds the propagation
+/// too) has passed is given up with an error that `Error::is_deadline` tells from a
+/// failure; one whose deadline is far gives the same energy and cells as none. This is how
+/// a run's time budget cuts an evaluation under way.
+#[test]
+fn an_evaluation_past_its_deadline_is_given_up_and_a_far_deadline_changes_nothing() {
+    let (mesh, geom) = fixture("spring.obj");
+    let sites = test_support::uniform_by_area(&mesh, &geom, 300, 9);
+    let mut solver = ich::GeodesicSolver::new(&mesh, &geom);
+    let past = gvd::Options {
+        deadline: Some(std::time::Instant::now()),
+        ..gvd::Options::default()
+    };
+    let err = cvt_opt::evaluate(&mesh, &geom, &mut solver, &sites, None, &past).unwrap_err();
+    assert!(err.is_deadline(), "{err:?}");
+    assert!(!cvt_opt::Error::NoSites.is_deadline());
+    let far = gvd::Options {
+        deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(3600)),
+        ..gvd::Options::default()
+    };
+    let a = cvt_opt::evaluate(
+        &mesh,
+        &geom,
+        &mut solver,
+        &sites,
+        None,
+        &gvd::Options::default(),
+    )
+    .unwrap();
+    let b = cvt_opt::evaluate(&mesh, &geom, &mut solver, &sites, None, &far).unwrap();
+    assert_eq!(a.energy.to_bits(), b.energy.to_bits());
+    assert_eq!(a.diagram.pieces, b.diagram.pieces);
+}

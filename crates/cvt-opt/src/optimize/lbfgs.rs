@@ -69,7 +69,9 @@ pub(super) fn run<'a>(
                 .map(|(s, u)| exp_map(mesh, geometry, s, [alpha * u[0], alpha * u[1]]))
                 .collect();
             let trial: Vec<SurfacePoint> = traces.iter().map(|t| t.end).collect();
-            let ev2 = ctx.evaluate(state.solver, &trial)?;
+            let Some(ev2) = ctx.step_evaluate(state.solver, &trial)? else {
+                return Ok(StopReason::TimeBudget);
+            };
             state.evaluations += 1;
             time += ev2.time;
             if ev2.energy <= state.ev.energy + 1e-4 * alpha * slope {

@@ -30,7 +30,7 @@ pub(super) fn run<'a>(
             return Ok(stop);
         }
         let sites = &state.sites;
-        state.sites = match ctx.options.center {
+        let moved: Vec<SurfacePoint> = match ctx.options.center {
             Center::Area => sites
                 .iter()
                 .zip(&centers)
@@ -44,7 +44,11 @@ pub(super) fn run<'a>(
                 })
                 .collect(),
         };
-        state.ev = ctx.evaluate(state.solver, &state.sites)?;
+        let Some(ev) = ctx.step_evaluate(state.solver, &moved)? else {
+            return Ok(StopReason::TimeBudget);
+        };
+        state.sites = moved;
+        state.ev = ev;
         state.evaluations += 1;
         let it = ctx.record(&state.ev, mean, state.evaluations, state.ev.time);
         progress(&it, &state.sites, &state.ev);

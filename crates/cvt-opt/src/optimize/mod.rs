@@ -61,10 +61,11 @@ pub struct Options {
     /// off (the run then ends by the tolerance or the cap). Default [`DEFAULT_PLATEAU`].
     /// Lloyd and L-BFGS only; L-BFGS-B keeps its own tests.
     pub plateau: Option<f64>,
-    /// Wall-time budget of the run: no iteration starts after it has passed, and the run
-    /// ends with the sites so far ([`StopReason::TimeBudget`]). An iteration under way
-    /// (with its line search) is finished, so a run can overrun by one iteration. `None`
-    /// for no budget. Lloyd and L-BFGS only.
+    /// Wall-time budget of the run: no iteration starts after it has passed, an
+    /// evaluation under way then is given up (its step dropped), and the run ends with
+    /// the sites so far ([`StopReason::TimeBudget`]). The first evaluation and the exact
+    /// one after the coarse phase are always finished (the result needs them), so a run
+    /// can overrun by those. `None` for no budget. Lloyd and L-BFGS only.
     pub time_budget: Option<std::time::Duration>,
     /// A token another thread (a Ctrl-C handler, a GUI, a Python caller) can trigger: no
     /// iteration starts after it was, and the run ends with the sites so far
@@ -493,6 +494,45 @@ impl<'a> Context<'a> {
             self.options.density.as_deref(),
             diagram,
         )
+    }
+
+    /// [`Context::evaluate`] for a step of a method, bounded by the time budget: `None`
+    /// when the budget ran out during it (the step is dropped, and the run ends with the
+    /// sites so far, [`StopReason::TimeBudget`]). The first evaluation and the exact one
+    /// after the coarse phase are never cut: the run's result needs them.
+    fn step_evaluate(
+        &self,
+        solver: &mut GeodesicSolver<'_>,
+        sites: &[SurfacePoint],
+    ) -> Result<Option<Evaluation>, Error> {
+        let Some(deadline) = self
+            .options
+            .time_budget
+            .and_then(|b| self.started.checked_add(b))
+        else {
+            return self.evaluate(solver, sites).map(Some);
+        };
+        let coarse = self
+            .is_coarse()
+            .then_some(self.options.coarse_chord)
+            .flatten();
+        let diagram = gvd::Options {
+            chord_tolerance: coarse.unwrap_or(self.options.diagram.chord_tolerance),
+            deadline: Some(deadline),
+            ..self.options.diagram.clone()
+        };
+        match evaluate(
+            self.mesh,
+            self.geometry,
+            solver,
+            sites,
+            self.options.density.as_deref(),
+            &diagram,
+        ) {
+            Ok(ev) => Ok(Some(ev)),
+            Err(e) if e.is_deadline() => Ok(None),
+            Err(e) => Err(e),
+        }
     }
 
     /// The scale-free record of an accepted iteration.
