@@ -40,6 +40,12 @@ pub struct FaceCandidates {
     /// Kept windows lighting the face: the edge they enter through, the window, its
     /// unfolded source in the layout, and its interval widened by [`Window::sees`]'s slack.
     windows: Vec<(u8, Window, [f64; 2], [f64; 2])>,
+    /// Every source with a path into the face, sorted: the candidates' order.
+    ids: Vec<u32>,
+    /// The position in `ids` of each entry of `sources`, `corners` and `windows`, in that
+    /// order ([`NONE`] for a corner without a source), so that a point's candidates take
+    /// one pass over the paths, with no search.
+    slots: Vec<u32>,
 }
 
 impl FaceCandidates {
@@ -55,35 +61,38 @@ impl FaceCandidates {
         out.clear();
         let c = &self.layout;
         let x = point_in_layout(c, bary);
-        // Keeps, per source, the first strictly shortest offer; `direction` holds the
-        // path's last start point (`origin`) until the end.
-        let mut offer = |d: f64, k: u32, from: [f64; 2]| {
-            if k == NONE || !d.is_finite() {
+        // One entry per source, in source order; each keeps its first strictly shortest
+        // offer. `direction` holds the path's last start point (`origin`) until the end.
+        out.extend(self.ids.iter().map(|&k| Candidate {
+            source: k as usize,
+            distance: f64::INFINITY,
+            direction: [0.0; 2],
+            origin: [0.0; 2],
+        }));
+        let mut slots = self.slots.iter();
+        let mut offer = |d: f64, slot: Option<&u32>, from: [f64; 2]| {
+            let Some(&slot) = slot else { return };
+            if slot == NONE || !d.is_finite() {
                 return;
             }
-            match out.iter_mut().find(|e| e.source == k as usize) {
-                Some(e) => {
-                    if d < e.distance {
-                        e.distance = d;
-                        e.direction = from;
-                        e.origin = from;
-                    }
-                }
-                None => out.push(Candidate {
-                    source: k as usize,
-                    distance: d,
-                    direction: from,
-                    origin: from,
-                }),
+            let e = &mut out[slot as usize];
+            if d < e.distance {
+                e.distance = d;
+                e.direction = from;
+                e.origin = from;
             }
         };
-        for &(k, s) in &self.sources {
-            offer(crate::window::norm2d(x[0] - s[0], x[1] - s[1]), k, s);
+        for &(_, s) in &self.sources {
+            offer(
+                crate::window::norm2d(x[0] - s[0], x[1] - s[1]),
+                slots.next(),
+                s,
+            );
         }
-        for (i, &(dv, k)) in self.corners.iter().enumerate() {
+        for (i, &(dv, _)) in self.corners.iter().enumerate() {
             offer(
                 dv + crate::window::norm2d(x[0] - c[i][0], x[1] - c[i][1]),
-                k,
+                slots.next(),
                 c[i],
             );
         }
@@ -98,17 +107,38 @@ impl FaceCandidates {
                 ]
             });
             for (corner, w, s, [lo, hi]) in &self.windows {
+                let slot = slots.next();
                 let p = xl[*corner as usize];
                 if w.crosses_within(p[0], p[1], *lo, *hi) {
-                    offer(w.distance_at(p[0], p[1]), w.source, *s);
+                    offer(w.distance_at(p[0], p[1]), slot, *s);
                 }
             }
         }
-        out.sort_unstable_by_key(|e| e.source);
+        out.retain(|e| e.distance.is_finite());
         for e in out.iter_mut() {
             let from = e.direction;
             e.direction = normalized([x[0] - from[0], x[1] - from[1]]);
         }
+    }
+
+    /// Numbers the sources with a path into the face (`ids`, `slots`), after the paths
+    /// were gathered.
+    fn number_sources(&mut self) {
+        self.ids.clear();
+        self.ids.extend(self.sources.iter().map(|e| e.0));
+        self.ids
+            .extend(self.corners.iter().map(|e| e.1).filter(|&k| k != NONE));
+        self.ids.extend(self.windows.iter().map(|w| w.1.source));
+        self.ids.retain(|&k| k != NONE);
+        self.ids.sort_unstable();
+        self.ids.dedup();
+        let ids = &self.ids;
+        let slot = |k: u32| ids.binary_search(&k).map_or(NONE, |i| i as u32);
+        self.slots.clear();
+        self.slots.extend(self.sources.iter().map(|e| slot(e.0)));
+        self.slots.extend(self.corners.iter().map(|e| slot(e.1)));
+        self.slots
+            .extend(self.windows.iter().map(|w| slot(w.1.source)));
     }
 
     /// Per source, the least of its paths' distance functions into the face (the sources
@@ -188,6 +218,8 @@ impl DistanceField {
             sources: Vec::new(),
             corners: [(f64::INFINITY, NONE); 3],
             windows: Vec::new(),
+            ids: Vec::new(),
+            slots: Vec::new(),
         };
         self.face_candidates_into(mesh, geometry, f, &mut fc);
         fc
@@ -208,6 +240,8 @@ impl DistanceField {
         fc.sources.clear();
         fc.corners = [(f64::INFINITY, NONE); 3];
         fc.windows.clear();
+        fc.ids.clear();
+        fc.slots.clear();
         if f.idx() >= mesh.n_faces() {
             return;
         }
@@ -234,6 +268,7 @@ impl DistanceField {
                     .push((corner as u8, w, s, [w.b0 - slack, w.b1 + slack]));
             }
         }
+        fc.number_sources();
     }
 
     /// Every source with a candidate path to some point of face `f` (its corners'
