@@ -63,12 +63,8 @@ pub fn run(args: &GeodesicArgs) -> anyhow::Result<ExitCode> {
     let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
     let sources = parse_points(&mesh, &args.sources)?;
     let at = parse_points(&mesh, &args.at)?;
-    let solved = solve(args, &mesh, &geometry, unit, &sources, &at, deadline).map_err(|e| {
-        match crate::input::out_of_time(&e, args.max_time, "the propagation") {
-            Some(message) => anyhow::anyhow!(message),
-            None => e,
-        }
-    })?;
+    let solved = solve(args, &mesh, &geometry, unit, &sources, &at, deadline)
+        .map_err(|e| crate::input::explain_max_time(e, args.max_time, "the propagation"))?;
     let distances = &solved.distances;
     if let Some(out) = &args.out {
         write_distances(out, &soup, &mesh, &solved)?;

@@ -243,16 +243,18 @@ pub fn deadline(
         .and_then(|d| start.checked_add(d)))
 }
 
-/// The message of a computation stopped by `--max-time` in `stage`, if `error` is that stop.
-pub fn out_of_time(error: &anyhow::Error, max_time: Option<f64>, stage: &str) -> Option<String> {
+/// `error` as the user should read it: a computation stopped by `--max-time` during `stage`
+/// says so (and that nothing was written); any other error is left as it is.
+pub fn explain_max_time(error: anyhow::Error, max_time: Option<f64>, stage: &str) -> anyhow::Error {
     let stopped = error.chain().any(|e| {
         matches!(e.downcast_ref::<ich::Error>(), Some(ich::Error::Deadline))
             || matches!(e.downcast_ref::<gvd::Error>(), Some(gvd::Error::Deadline))
     });
-    stopped.then(|| {
-        format!(
-            "--max-time {} s reached during {stage}; nothing written",
-            max_time.unwrap_or(f64::NAN)
-        )
-    })
+    if !stopped {
+        return error;
+    }
+    anyhow::anyhow!(
+        "--max-time {} s reached during {stage}; nothing written",
+        max_time.unwrap_or(f64::NAN)
+    )
 }

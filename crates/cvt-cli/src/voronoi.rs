@@ -284,11 +284,7 @@ pub fn run(args: &VoronoiArgs) -> anyhow::Result<ExitCode> {
     let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
     let sites = parse_sites_arg(&args.sites, &mesh, &geometry, args.seed)?;
     let (diagram, times) = compute_diagram(&mesh, &geometry, &sites, deadline).map_err(|e| {
-        let stage = "the propagation or the diagram";
-        match crate::input::out_of_time(&e, args.max_time, stage) {
-            Some(message) => anyhow::anyhow!(message),
-            None => e,
-        }
+        crate::input::explain_max_time(e, args.max_time, "the propagation or the diagram")
     })?;
     let dual = diagram.dual();
     let positions = soup.positions();

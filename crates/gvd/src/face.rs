@@ -576,14 +576,7 @@ impl FaceCtx<'_, '_> {
                     continue;
                 }
                 let mid = [0.5 * (u[0] + v[0]), 0.5 * (u[1] + v[1])];
-                let off = (1e-3 * len).max(4.0 * self.chord_tol);
-                let nl = [mid[0] - d[1] / len * off, mid[1] + d[0] / len * off];
-                let nr = [mid[0] + d[1] / len * off, mid[1] - d[0] / len * off];
-                let (bl, br) = (self.to_bary(nl), self.to_bary(nr));
-                if bl.iter().chain(&br).any(|&x| x < 0.0) {
-                    continue;
-                }
-                if self.label(bl) == right || self.label(br) == left {
+                if !self.sides_hold(mid, d, len, left, right) {
                     return false;
                 }
             }
@@ -995,10 +988,8 @@ impl FaceCtx<'_, '_> {
         }
         if let (Some(m0), Some(m1), Some(m2)) = (mp, mq, mx)
             && s.abs() <= ARC_SAGITTA * len
-            && [m1, m2].iter().all(|o| {
-                let scale = self.scale();
-                same_path(o.a, m0.a, scale) && same_path(o.b, m0.b, scale)
-            })
+            && m1.same_as(&m0, self.scale())
+            && m2.same_as(&m0, self.scale())
             && self.arc((a, b), (p, x, q), m0, tri, out)
         {
             return true;
@@ -1012,6 +1003,22 @@ impl FaceCtx<'_, '_> {
             key: self.face_key(bary),
         });
         self.refine((x, tx, mx), (q, tq, mq), a, b, tri, depth + 1, out)
+    }
+
+    /// The check of every chord (direction `d`, length `len`) of a curve with cell `left` on its left and
+    /// `right` on its right, at `at` (the chord's midpoint, or the curve's point over it):
+    /// just left of it, by a thousandth of the chord's length and at least 4 chord
+    /// tolerances, the nearest site must not be `right`, nor `left` just right of it.
+    /// Points outside the face are not checked.
+    fn sides_hold(&mut self, at: [f64; 2], d: [f64; 2], len: f64, left: u32, right: u32) -> bool {
+        let off = (1e-3 * len).max(4.0 * self.chord_tol);
+        let nl = [at[0] - d[1] / len * off, at[1] + d[0] / len * off];
+        let nr = [at[0] + d[1] / len * off, at[1] - d[0] / len * off];
+        let (bl, br) = (self.to_bary(nl), self.to_bary(nr));
+        if bl.iter().chain(&br).any(|&w| w < 0.0) {
+            return true;
+        }
+        !(self.label(bl) == right || self.label(br) == left)
     }
 
     /// The `a | b` bisector from `p` through `x` to `q` where the same two paths win at
@@ -1041,6 +1048,7 @@ impl FaceCtx<'_, '_> {
         // The model's roots are exact to rounding, so the true candidates' difference there
         // is rounding too, which grows with the distances: far below the ties' tolerance.
         let ftol = 1e-3 * self.tie_tol;
+        let mut barys = Vec::with_capacity(pts.len());
         for &y in &pts {
             if self.tri_bary(tri, y).iter().any(|&w| w < -1e-12) {
                 return false;
@@ -1053,21 +1061,16 @@ impl FaceCtx<'_, '_> {
             if !(g.abs() <= ftol && self.ev.last_is_tie(self.tie_tol)) {
                 return false;
             }
+            barys.push(by);
         }
         // The sides, just off the curve at x across the chord p -> q.
         let d = [q[0] - p[0], q[1] - p[1]];
-        let len = norm(d[0], d[1]);
-        let off = (1e-3 * len).max(4.0 * self.chord_tol);
-        let nl = [x[0] - d[1] / len * off, x[1] + d[0] / len * off];
-        let nr = [x[0] + d[1] / len * off, x[1] - d[0] / len * off];
-        let (bl, br) = (self.to_bary(nl), self.to_bary(nr));
-        if !bl.iter().chain(&br).any(|&w| w < 0.0) && (self.label(bl) == b || self.label(br) == a) {
+        if !self.sides_hold(x, d, norm(d[0], d[1]), a, b) {
             return false;
         }
         // Indices in the curve's points (its start first): p is the last point so far.
         let first = out.pts.len();
-        for y in pts {
-            let by = self.to_bary(y);
+        for by in barys {
             out.pts.push(FacePoint {
                 bary: by,
                 key: self.face_key(by),
@@ -1216,7 +1219,7 @@ impl FaceCtx<'_, '_> {
             }
             self.ev.difference(self.f, by, a, b);
             let here = self.ev.last_pair_model(a, b, y)?;
-            if !(same(here.a, model.a) && same(here.b, model.b) && self.ev.last_is_tie(tol)) {
+            if !(here.same_as(&model, scale) && self.ev.last_is_tie(tol)) {
                 return None;
             }
         }
@@ -1843,6 +1846,11 @@ pub(crate) struct PairModel {
 }
 
 impl PairModel {
+    /// Whether both sites' paths are the same as `other`'s, to rounding at `scale`.
+    fn same_as(&self, other: &PairModel, scale: f64) -> bool {
+        same_path(self.a, other.a, scale) && same_path(self.b, other.b, scale)
+    }
+
     /// `d_a − d_b` by the model at `y`, and its derivative along `n`.
     fn at(&self, y: [f64; 2], n: [f64; 2]) -> (f64, f64) {
         let part = |(c, sigma): ([f64; 2], f64)| {

@@ -475,16 +475,24 @@ impl<'a> Context<'a> {
         solver: &mut GeodesicSolver<'_>,
         sites: &[SurfacePoint],
     ) -> Result<Evaluation, Error> {
-        let coarse;
-        let diagram = match self.options.coarse_chord {
-            Some(c) if self.is_coarse() => {
-                coarse = gvd::Options {
-                    chord_tolerance: c,
-                    ..self.options.diagram.clone()
-                };
-                &coarse
-            }
-            _ => &self.options.diagram,
+        self.evaluate_until(solver, sites, None)
+    }
+
+    /// [`Context::evaluate`] given up at `deadline` (`None`: the diagram options' own).
+    fn evaluate_until(
+        &self,
+        solver: &mut GeodesicSolver<'_>,
+        sites: &[SurfacePoint],
+        deadline: Option<std::time::Instant>,
+    ) -> Result<Evaluation, Error> {
+        let chord_tolerance = match self.options.coarse_chord {
+            Some(c) if self.is_coarse() => c,
+            _ => self.options.diagram.chord_tolerance,
+        };
+        let diagram = gvd::Options {
+            chord_tolerance,
+            deadline: deadline.or(self.options.diagram.deadline),
+            ..self.options.diagram.clone()
         };
         evaluate(
             self.mesh,
@@ -492,7 +500,7 @@ impl<'a> Context<'a> {
             solver,
             sites,
             self.options.density.as_deref(),
-            diagram,
+            &diagram,
         )
     }
 
@@ -512,23 +520,7 @@ impl<'a> Context<'a> {
         else {
             return self.evaluate(solver, sites).map(Some);
         };
-        let coarse = self
-            .is_coarse()
-            .then_some(self.options.coarse_chord)
-            .flatten();
-        let diagram = gvd::Options {
-            chord_tolerance: coarse.unwrap_or(self.options.diagram.chord_tolerance),
-            deadline: Some(deadline),
-            ..self.options.diagram.clone()
-        };
-        match evaluate(
-            self.mesh,
-            self.geometry,
-            solver,
-            sites,
-            self.options.density.as_deref(),
-            &diagram,
-        ) {
+        match self.evaluate_until(solver, sites, Some(deadline)) {
             Ok(ev) => Ok(Some(ev)),
             Err(e) if e.is_deadline() => Ok(None),
             Err(e) => Err(e),
