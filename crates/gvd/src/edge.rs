@@ -290,25 +290,16 @@ pub(crate) fn switches(
 }
 
 /// A piece's distance and its derivative along the edge at `t`, with one square root (the
-/// values of `EdgePath::distance_at` and [`slope`]).
+/// value of `EdgePath::distance_at` and its derivative).
 fn distance_and_slope(p: &EdgePath, t: f64) -> (f64, f64) {
     let d = t - p.p;
     let r = (d * d + p.q * p.q).sqrt();
     (p.sigma + r, if r > 0.0 { d / r } else { 0.0 })
 }
 
-/// The derivative of a piece's distance along the edge at `t`.
-fn slope(p: &EdgePath, t: f64) -> f64 {
-    let d = t - p.p;
-    let r = (d * d + p.q * p.q).sqrt();
-    if r > 0.0 { d / r } else { 0.0 }
-}
-
 /// The arc lengths where pieces `c` and `j` are equal (to `tol`): at most two, `NaN` for
 /// none.
 fn roots(c: &EdgePath, j: &EdgePath, tol: f64) -> [f64; 2] {
-    let h = |x: f64| j.distance_at(x) - c.distance_at(x);
-    let dh = |x: f64| slope(j, x) - slope(c, x);
     let mut roots = [f64::NAN; 2];
     // sqrt(Rj) = Δ + sqrt(Rc) with Δ = σc − σj; Rj − Rc = a1·x + a0 is linear, so
     // (a1·x + a0 − Δ²)² = 4Δ²·Rc is a quadratic A·x² + B·x + C = 0.
@@ -355,7 +346,8 @@ fn roots(c: &EdgePath, j: &EdgePath, tol: f64) -> [f64; 2] {
         // Newton on the unsquared difference (the squared equation's roots include
         // spurious ones, where sqrt(Rj) = Δ − sqrt(Rc)).
         for _ in 0..4 {
-            let (v, s) = (h(*x), dh(*x));
+            let ((vj, sj), (vc, sc)) = (distance_and_slope(j, *x), distance_and_slope(c, *x));
+            let (v, s) = (vj - vc, sj - sc);
             if v == 0.0 || s == 0.0 || !s.is_finite() {
                 break;
             }
@@ -367,8 +359,9 @@ fn roots(c: &EdgePath, j: &EdgePath, tol: f64) -> [f64; 2] {
         }
         // A root to rounding (Newton converges to a few ulps at a crossing; a near touch
         // that is no crossing stalls farther from 0).
-        let size = c.distance_at(*x).abs() + (*x).abs();
-        if !(h(*x).abs() <= (1e-14 * size).min(tol)) {
+        let (vc, vj) = (c.distance_at(*x), j.distance_at(*x));
+        let size = vc.abs() + (*x).abs();
+        if !((vj - vc).abs() <= (1e-14 * size).min(tol)) {
             *x = f64::NAN;
         }
     }
