@@ -90,10 +90,6 @@ pub fn load(path: &Path, with_repair: bool) -> Loaded {
     }
 }
 
-/// Bounding-box diagonals outside `[2^-NORMAL_SCALE, 2^NORMAL_SCALE]` (about 1e-18 to 1e18)
-/// are computed on a copy of the mesh scaled by a power of two ([`load_valid`]).
-const NORMAL_SCALE: i32 = 60;
-
 /// A valid mesh for the commands that compute on it: the soup as read (positions in the
 /// file's units), the mesh, and its geometry in units of `unit` (see [`load_valid`]).
 pub struct Valid {
@@ -120,37 +116,33 @@ impl Valid {
 /// The metric is scale-free, but a product of four lengths (an area by Heron's formula,
 /// a CVT energy) overflows or underflows a double for edges beyond about 1e±75. So a mesh
 /// whose bounding-box diagonal lies outside `[2^-60, 2^60]` gets its geometry from a copy
-/// scaled by the power of two that brings the diagonal into `[1, 2)`: exact (only the
-/// exponents move), so every result is the unit-scale one, and `unit` scales lengths back.
+/// scaled by the power of two that brings the diagonal into `[1, 2)`
+/// ([`halfedge::Inspection::working_unit`], [`halfedge::TriangleSoup::scaled`]): exact
+/// (only the exponents move), so every result is the unit-scale one, and `unit` scales
+/// lengths back.
 pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
     let loaded = load(path, with_repair);
     let lines = loaded.error_lines();
-    let bbox = loaded.inspection.bbox.clone();
+    let unit = loaded.inspection.working_unit();
     match (loaded.soup, loaded.mesh) {
         (Some(soup), Some((mesh, geometry))) => {
-            let exponent = bbox.map_or(0, |(lo, hi)| diagonal_exponent(&lo, &hi));
-            if exponent.abs() <= NORMAL_SCALE {
+            if unit == 1.0 {
                 return Ok(Valid {
                     soup,
                     mesh,
                     geometry,
-                    unit: 1.0,
+                    unit,
                 });
             }
-            // Every coordinate (the geometry uses all `dim` of them) times 2^-exponent.
-            let down = 2f64.powi(-exponent);
-            let scaled = TriangleSoup {
-                coords: soup.coords.iter().map(|x| x * down).collect(),
-                ..soup.clone()
-            };
-            let (mesh, geometry) = scaled.to_mesh().map_err(|e| {
-                anyhow::anyhow!("{}: scaled by 2^{}: {e}", path.display(), -exponent)
-            })?;
+            let (mesh, geometry) = soup
+                .scaled(unit)
+                .to_mesh()
+                .map_err(|e| anyhow::anyhow!("{}: scaled by 1/{unit:e}: {e}", path.display()))?;
             Ok(Valid {
                 soup,
                 mesh,
                 geometry,
-                unit: 2f64.powi(exponent),
+                unit,
             })
         }
         _ => anyhow::bail!(
@@ -160,23 +152,6 @@ pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
             lines.join("\n  "),
             path.display()
         ),
-    }
-}
-
-/// `⌊log2⌋` of the diagonal of the box from `lo` to `hi` (any number of coordinates),
-/// computed without overflow (the largest extent times the norm of the extents divided by
-/// it); 0 for an empty, flat-to-a-point or non-finite box.
-fn diagonal_exponent(lo: &[f64], hi: &[f64]) -> i32 {
-    let extent: Vec<f64> = hi.iter().zip(lo).map(|(h, l)| h - l).collect();
-    let m = extent.iter().copied().fold(0.0, f64::max);
-    if !(m > 0.0 && m.is_finite()) {
-        return 0;
-    }
-    let diagonal = m * extent.iter().map(|e| (e / m) * (e / m)).sum::<f64>().sqrt();
-    if diagonal.is_finite() {
-        diagonal.log2().floor() as i32
-    } else {
-        0
     }
 }
 

@@ -169,8 +169,7 @@ fn sites_for_edge_length(l: f64, unit: f64, area: f64) -> anyhow::Result<usize> 
         l.is_finite() && l > 0.0,
         "--edge-length {l}: must be a finite length > 0"
     );
-    let lu = l / unit;
-    let n = (2.0 * area / (3f64.sqrt() * lu * lu)).round();
+    let n = cvt_opt::init::sites_for_edge_length(l / unit, area);
     let area = area * unit * unit;
     anyhow::ensure!(
         n >= 2.0,

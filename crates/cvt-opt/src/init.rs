@@ -36,6 +36,14 @@ pub fn starting_sites(
     }
 }
 
+/// The site count for a target mean output edge length `edge_length` on a surface of
+/// area `area` (same units): the area over the area per vertex of an equilateral
+/// triangulation with that edge, `√3/2 · L²`, rounded: `round(2·area / (√3·L²))`. The
+/// caller checks that the count is usable (at least 2).
+pub fn sites_for_edge_length(edge_length: f64, area: f64) -> f64 {
+    (2.0 * area / (3f64.sqrt() * edge_length * edge_length)).round()
+}
+
 /// The fewest sites a closed component gets from [`component_shares`]: four, the vertices
 /// of the smallest closed triangulation (a tetrahedron).
 pub const MIN_SITES_PER_CLOSED_COMPONENT: usize = 4;

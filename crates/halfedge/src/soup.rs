@@ -65,6 +65,15 @@ impl TriangleSoup {
     pub fn positions(&self) -> Vec<glam::DVec3> {
         (0..self.n_vertices()).map(|v| self.position(v)).collect()
     }
+    /// The soup with every coordinate divided by `unit` (exact for a power of two, as
+    /// [`Inspection::working_unit`] gives).
+    pub fn scaled(&self, unit: f64) -> TriangleSoup {
+        TriangleSoup {
+            coords: self.coords.iter().map(|x| x / unit).collect(),
+            ..self.clone()
+        }
+    }
+
     /// Builds the half-edge mesh and its intrinsic geometry.
     ///
     /// # Errors
@@ -251,6 +260,34 @@ impl Inspection {
     pub fn problem(&self, kind: ProblemKind) -> Option<&Problem> {
         self.problems.iter().find(|p| p.kind == kind)
     }
+
+    /// The unit to compute in: 1 for every mesh whose bounding-box diagonal is within
+    /// `2^±60` (the coordinates are then used as they are), else the power of two
+    /// `2^⌊log2 diagonal⌋`, by which the coordinates are divided
+    /// ([`TriangleSoup::scaled`], exact) so that squared lengths neither overflow nor
+    /// underflow. Lengths computed in it are multiplied by it to come back to the file's.
+    pub fn working_unit(&self) -> f64 {
+        /// Largest |log2 diagonal| used as it is.
+        const NORMAL_SCALE: i32 = 60;
+        let Some((lo, hi)) = &self.bbox else {
+            return 1.0;
+        };
+        let extent: Vec<f64> = hi.iter().zip(lo).map(|(h, l)| h - l).collect();
+        let m = extent.iter().copied().fold(0.0, f64::max);
+        if !(m > 0.0 && m.is_finite()) {
+            return 1.0;
+        }
+        let diagonal = m * extent.iter().map(|e| (e / m) * (e / m)).sum::<f64>().sqrt();
+        if !diagonal.is_finite() {
+            return 1.0;
+        }
+        let exponent = diagonal.log2().floor() as i32;
+        if exponent.abs() <= NORMAL_SCALE {
+            1.0
+        } else {
+            2f64.powi(exponent)
+        }
+    }
 }
 
 pub(crate) struct UnionFind(Vec<u32>);
@@ -339,4 +376,32 @@ pub(crate) fn corner_fans(faces: &[[u32; 3]], usable: &[bool], hes: &[(u64, u32)
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A unit right triangle scaled by `s`.
+    fn triangle(s: f64) -> TriangleSoup {
+        TriangleSoup::from_positions(
+            &[[0.0, 0.0, 0.0], [s, 0.0, 0.0], [0.0, s, 0.0]],
+            vec![[0, 1, 2]],
+        )
+    }
+
+    #[test]
+    fn working_unit_is_one_at_ordinary_scales_and_a_power_of_two_beyond_2_pow_60() {
+        for s in [1e-15, 1.0, 1e15] {
+            assert_eq!(crate::inspect(&triangle(s)).working_unit(), 1.0, "{s}");
+        }
+        // Diagonal sqrt(2)·2^70 and sqrt(2)·2^-70: the unit brings it into [1, 2).
+        for e in [70, -70] {
+            let soup = triangle(2f64.powi(e));
+            let unit = crate::inspect(&soup).working_unit();
+            assert_eq!(unit, 2f64.powi(e));
+            let scaled = soup.scaled(unit);
+            assert_eq!(scaled.coords, triangle(1.0).coords);
+        }
+    }
 }
