@@ -110,17 +110,23 @@ fn computation<E: std::fmt::Display>(e: E) -> PyErr {
 // Arrays in
 
 /// `obj` as a NumPy array (lists and other array-likes are converted as `numpy.asarray`
-/// does), checked to be 2-D with `cols` columns.
+/// does).
+fn as_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyUntypedArray>> {
+    obj.py()
+        .import("numpy")?
+        .getattr("asarray")?
+        .call1((obj,))?
+        .cast_into::<PyUntypedArray>()
+        .map_err(|_| ArrayError::new_err(format!("{name}: not convertible to an array")))
+}
+
+/// `obj` as a NumPy array ([`as_array`]), checked to be 2-D with `cols` columns.
 fn array2<'py>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     cols: usize,
 ) -> PyResult<Bound<'py, PyUntypedArray>> {
-    let py = obj.py();
-    let arr = py.import("numpy")?.getattr("asarray")?.call1((obj,))?;
-    let arr = arr
-        .cast_into::<PyUntypedArray>()
-        .map_err(|_| ArrayError::new_err(format!("{name}: not convertible to an array")))?;
+    let arr = as_array(obj, name)?;
     let shape = arr.shape();
     if shape.len() != 2 || shape[1] != cols {
         return Err(ArrayError::new_err(format!(
@@ -143,66 +149,66 @@ fn dtype_name(arr: &Bound<'_, PyUntypedArray>) -> String {
         .map_or_else(|_| "?".to_string(), |s| s.to_string())
 }
 
-/// Rows of a float32 or float64 `(n, cols)` array as f64.
+/// Rows of a float32 or float64 `(n, C)` array as f64.
 fn float_rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; C]>> {
-    let arr = array2(obj, name, C)?;
-    let rows = match dtype_of(&arr) {
-        (b'f', 8) => {
-            let a = arr.cast::<PyArray2<f64>>()?.readonly();
-            a.as_array()
-                .rows()
-                .into_iter()
-                .map(|r| std::array::from_fn(|k| r[k]))
-                .collect()
-        }
-        (b'f', 4) => {
-            let a = arr.cast::<PyArray2<f32>>()?.readonly();
-            a.as_array()
-                .rows()
-                .into_iter()
-                .map(|r| std::array::from_fn(|k| f64::from(r[k])))
-                .collect()
-        }
-        _ => {
-            return Err(ArrayError::new_err(format!(
-                "{name}: dtype {} (expected float32 or float64)",
-                dtype_name(&arr)
-            )));
-        }
-    };
-    Ok(rows)
+    array2(obj, name, C)?;
+    let (values, _) = flat_values::<f64, f64, f32>(obj, name, b'f', "float32 or float64")?;
+    Ok(values
+        .chunks_exact(C)
+        .map(|r| std::array::from_fn(|k| r[k]))
+        .collect())
 }
 
-/// An int32 or int64 array of any shape, flattened, as i64.
-fn int_values(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<i64>, Vec<usize>)> {
-    let py = obj.py();
-    let arr = py.import("numpy")?.getattr("asarray")?.call1((obj,))?;
-    let arr = arr
-        .cast_into::<PyUntypedArray>()
-        .map_err(|_| ArrayError::new_err(format!("{name}: not convertible to an array")))?;
+/// An array of any shape of one of two dtypes (`kind` letter, 8- and 4-byte sizes),
+/// flattened and widened to `W`, with its shape; `expected` names the dtypes for the
+/// message.
+fn flat_values<W, A, B>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    kind: u8,
+    expected: &str,
+) -> PyResult<(Vec<W>, Vec<usize>)>
+where
+    A: numpy::Element + Copy + Into<W>,
+    B: numpy::Element + Copy + Into<W>,
+{
+    let arr = as_array(obj, name)?;
     let shape = arr.shape().to_vec();
-    let flat = py
+    let flat = obj
+        .py()
         .import("numpy")?
         .getattr("ravel")?
         .call1((&arr,))?
         .cast_into::<PyUntypedArray>()?;
     let values = match dtype_of(&arr) {
-        (b'i', 8) => flat.cast::<PyArray1<i64>>()?.readonly().as_array().to_vec(),
-        (b'i', 4) => flat
-            .cast::<PyArray1<i32>>()?
-            .readonly()
-            .as_array()
-            .iter()
-            .map(|&x| i64::from(x))
-            .collect(),
+        (k, 8) if k == kind => widen::<A, W>(&flat)?,
+        (k, 4) if k == kind => widen::<B, W>(&flat)?,
         _ => {
             return Err(ArrayError::new_err(format!(
-                "{name}: dtype {} (expected int32 or int64)",
+                "{name}: dtype {} (expected {expected})",
                 dtype_name(&arr)
             )));
         }
     };
     Ok((values, shape))
+}
+
+/// The values of a 1-D array of element type `T`, widened to `W`.
+fn widen<T: numpy::Element + Copy + Into<W>, W>(
+    flat: &Bound<'_, PyUntypedArray>,
+) -> PyResult<Vec<W>> {
+    Ok(flat
+        .cast::<PyArray1<T>>()?
+        .readonly()
+        .as_array()
+        .iter()
+        .map(|&x| x.into())
+        .collect())
+}
+
+/// An int32 or int64 array of any shape, flattened, as i64, with its shape.
+fn int_values(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<i64>, Vec<usize>)> {
+    flat_values::<i64, i64, i32>(obj, name, b'i', "int32 or int64")
 }
 
 /// Face rows of an int32 or int64 `(m, 3)` array, as vertex indices.
@@ -225,6 +231,20 @@ fn face_rows(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[u32; 3]>> {
             Ok(t)
         })
         .collect()
+}
+
+/// Checks that every face uses vertices below `n` (the rows of `V`).
+fn faces_within(faces: &[[u32; 3]], n: usize) -> PyResult<()> {
+    match faces
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&i| i as usize >= n))
+    {
+        Some((row, t)) => Err(ArrayError::new_err(format!(
+            "F: row {row} {t:?} uses a vertex past the {n} of V"
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// A valid mesh built from arrays, in the unit icvt computes in.
@@ -358,34 +378,35 @@ fn surface_points(mesh: &Mesh, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<V
         .iter()
         .zip(&bary)
         .enumerate()
-        .map(|(k, (&f, &b))| {
-            let face = usize::try_from(f)
-                .ok()
-                .filter(|&f| f < mesh.n_faces())
-                .ok_or_else(|| {
-                    PointError::new_err(format!(
-                        "{name}: point {k} is on face {f}, which does not exist (the mesh has {} faces)",
-                        mesh.n_faces()
-                    ))
-                })?;
-            SurfacePoint::new(mesh, FaceId(face as u32), b)
-                .map_err(|e| PointError::new_err(format!("{name}: point {k}: {e}")))
-        })
+        .map(|(k, (&f, &b))| face_point(mesh, f, b, &format!("{name}: point {k}")))
         .collect()
+}
+
+/// The point of face `f` (checked to exist) at barycentric coordinates `b` (checked by
+/// `SurfacePoint::new`); `what` names it in the message.
+fn face_point(mesh: &Mesh, f: i64, b: [f64; 3], what: &str) -> PyResult<SurfacePoint> {
+    let face = index_below(f, mesh.n_faces(), what, "face")?;
+    SurfacePoint::new(mesh, FaceId(face), b)
+        .map_err(|e| PointError::new_err(format!("{what}: {e}")))
+}
+
+/// `i` as an index below `n` of a `kind` ("face", "vertex"), or a `PointError`.
+fn index_below(i: i64, n: usize, what: &str, kind: &str) -> PyResult<u32> {
+    usize::try_from(i)
+        .ok()
+        .filter(|&i| i < n)
+        .map(|i| i as u32)
+        .ok_or_else(|| {
+            PointError::new_err(format!(
+                "{what}: {kind} {i} does not exist (the mesh has {n} of them)"
+            ))
+        })
 }
 
 /// The surface point at vertex `v`.
 fn vertex_point(mesh: &Mesh, v: i64, name: &str) -> PyResult<SurfacePoint> {
-    let vi = usize::try_from(v)
-        .ok()
-        .filter(|&v| v < mesh.n_vertices())
-        .ok_or_else(|| {
-            PointError::new_err(format!(
-                "{name}: vertex {v} does not exist (the mesh has {} vertices)",
-                mesh.n_vertices()
-            ))
-        })?;
-    SurfacePoint::at_vertex(mesh, VertexId(vi as u32))
+    let vi = index_below(v, mesh.n_vertices(), name, "vertex")?;
+    SurfacePoint::at_vertex(mesh, VertexId(vi))
         .ok_or_else(|| PointError::new_err(format!("{name}: vertex {v} is used by no face")))
 }
 
@@ -410,17 +431,7 @@ fn one_point(mesh: &Mesh, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Surfac
             "{name}: expected a vertex id or a pair (face, (b0, b1, b2))"
         ))
     })?;
-    let face = usize::try_from(f)
-        .ok()
-        .filter(|&f| f < mesh.n_faces())
-        .ok_or_else(|| {
-            PointError::new_err(format!(
-                "{name}: face {f} does not exist (the mesh has {} faces)",
-                mesh.n_faces()
-            ))
-        })?;
-    SurfacePoint::new(mesh, FaceId(face as u32), b)
-        .map_err(|e| PointError::new_err(format!("{name}: {e}")))
+    face_point(mesh, f, b, name)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -544,16 +555,7 @@ fn write_mesh(
         .map(glam::DVec3::from_array)
         .collect();
     let faces = face_rows(F, "F")?;
-    if let Some((row, t)) = faces
-        .iter()
-        .enumerate()
-        .find(|(_, t)| t.iter().any(|&i| i as usize >= positions.len()))
-    {
-        return Err(ArrayError::new_err(format!(
-            "F: row {row} {t:?} uses a vertex past the {} of V",
-            positions.len()
-        )));
-    }
+    faces_within(&faces, positions.len())?;
     py.detach(|| {
         halfedge::io::write_path(
             &path,
@@ -604,16 +606,7 @@ fn quality<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let positions = float_rows::<3>(V, "V")?;
     let faces = face_rows(F, "F")?;
-    if let Some((row, t)) = faces
-        .iter()
-        .enumerate()
-        .find(|(_, t)| t.iter().any(|&i| i as usize >= positions.len()))
-    {
-        return Err(ArrayError::new_err(format!(
-            "F: row {row} {t:?} uses a vertex past the {} of V",
-            positions.len()
-        )));
-    }
+    faces_within(&faces, positions.len())?;
     let q = py.detach(|| halfedge::quality::mesh_quality(&positions, &faces));
     quality_dict(py, &q)
 }
@@ -986,34 +979,13 @@ fn density_of(m: &Prepared, density: Option<&Bound<'_, PyAny>>) -> PyResult<Opti
             )))
         };
     }
-    let py = d.py();
-    let arr = py.import("numpy")?.getattr("asarray")?.call1((d,))?;
-    let arr = arr
-        .cast_into::<PyUntypedArray>()
-        .map_err(|_| ArrayError::new_err("density: not convertible to an array"))?;
-    if arr.shape() != [m.mesh.n_vertices()] {
+    let (values, shape) = flat_values::<f64, f64, f32>(d, "density", b'f', "float32 or float64")?;
+    if shape != [m.mesh.n_vertices()] {
         return Err(ArrayError::new_err(format!(
-            "density: expected shape ({},) (one value per vertex), got {:?}",
+            "density: expected shape ({},) (one value per vertex), got {shape:?}",
             m.mesh.n_vertices(),
-            arr.shape()
         )));
     }
-    let values: Vec<f64> = match dtype_of(&arr) {
-        (b'f', 8) => arr.cast::<PyArray1<f64>>()?.readonly().as_array().to_vec(),
-        (b'f', 4) => arr
-            .cast::<PyArray1<f32>>()?
-            .readonly()
-            .as_array()
-            .iter()
-            .map(|&x| f64::from(x))
-            .collect(),
-        _ => {
-            return Err(ArrayError::new_err(format!(
-                "density: dtype {} (expected float32 or float64)",
-                dtype_name(&arr)
-            )));
-        }
-    };
     if let Some((i, x)) = values
         .iter()
         .enumerate()
