@@ -268,6 +268,27 @@ def test_distances_equal_the_shared_reference(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", reference_meshes())
+def test_multi_source_and_point_to_point_distances_equal_the_shared_reference(name: str) -> None:
+    ref = json.loads(shared(f"reference/geodesic/{name}.json").read_text())
+    V, F = icvt.read_mesh(shared(f"meshes/{name}.obj"))
+    solver = icvt.GeodesicSolver(V, F)
+    targets = np.array(ref["targets"])
+    multi = ref["multi_source_nearest"]
+    d, _ = solver.distance(vertices=multi["sources"])
+    expect = np.array(multi["dist"])
+    assert np.max(np.abs(d[targets] - expect) / np.maximum(expect, 1e-300)) <= 1e-9
+    checked = 0
+    for case in ref["point_to_point"]:
+        if not case["independent_codes_agreeing"]:
+            continue  # primary-only entries: no second exact code confirms them
+        solver.distance(points=(np.array([case["src_face"]]), np.array([case["src_bary"]])))
+        at, _ = solver.distance_at((np.array([case["dst_face"]]), np.array([case["dst_bary"]])))
+        assert abs(at[0] - case["dist"]) <= 1e-9 * case["dist"], (case["dist"], at[0])
+        checked += 1
+    assert checked > 0
+
+
+@pytest.mark.parametrize("name", reference_meshes())
 def test_distances_agree_with_pygeodesic(name: str) -> None:
     geodesic = pytest.importorskip("pygeodesic.geodesic")
     V, F = icvt.read_mesh(shared(f"meshes/{name}.obj"))
