@@ -155,6 +155,60 @@ pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
     }
 }
 
+/// `valid` with its holes of perimeter at most `max_perimeter` (file units) closed
+/// ([`halfedge::fill_holes`]), validated and built again as [`load_valid`] does, and the
+/// holes closed; `path` names the file in messages.
+pub fn fill_holes(
+    valid: Valid,
+    max_perimeter: f64,
+    path: &Path,
+) -> anyhow::Result<(Valid, Vec<halfedge::FilledHole>)> {
+    anyhow::ensure!(
+        max_perimeter.is_finite() && max_perimeter > 0.0,
+        "--fill-holes {max_perimeter}: must be a finite perimeter > 0"
+    );
+    let (soup, filled) = halfedge::fill_holes(
+        &valid.soup,
+        &valid.mesh,
+        &valid.geometry,
+        max_perimeter / valid.unit,
+    );
+    if filled.is_empty() {
+        return Ok((valid, filled));
+    }
+    let inspection = inspect(&soup);
+    anyhow::ensure!(
+        inspection.is_valid(),
+        "{}: closing {} hole(s) with --fill-holes gave an invalid mesh: {}",
+        path.display(),
+        filled.len(),
+        inspection
+            .problems
+            .iter()
+            .filter(|p| p.kind.is_error())
+            .map(|p| p.message.as_str())
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
+    let unit = inspection.working_unit();
+    let built = if unit == 1.0 {
+        soup.to_mesh()
+    } else {
+        soup.scaled(unit).to_mesh()
+    };
+    let (mesh, geometry) =
+        built.map_err(|e| anyhow::anyhow!("{}: after --fill-holes: {e}", path.display()))?;
+    Ok((
+        Valid {
+            soup,
+            mesh,
+            geometry,
+            unit,
+        },
+        filled,
+    ))
+}
+
 /// Parses a surface point: `v:INDEX` (a vertex) or `f:FACE:B0,B1,B2` (a face and
 /// barycentric coordinates in the order of the face's corners in the file).
 pub fn parse_point(mesh: &Mesh, spec: &str) -> anyhow::Result<halfedge::SurfacePoint> {

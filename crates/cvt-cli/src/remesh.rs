@@ -159,6 +159,12 @@ pub struct RemeshArgs {
     /// Repair the mesh first (see `icvt info --repair`).
     #[arg(long)]
     pub repair: bool,
+    /// Close every boundary loop (hole) whose perimeter is at most P (in the file's units)
+    /// before remeshing: a loop of three vertices by one triangle, a longer one by a fan
+    /// around a new vertex at its centroid. Off by default (open surfaces stay open); the
+    /// report lists the holes closed (`input.holes_filled`).
+    #[arg(long = "fill-holes", value_name = "P")]
+    pub fill_holes: Option<f64>,
 }
 
 /// The site count of `--edge-length L` (in the file's units) on a mesh of area `area` (in
@@ -266,8 +272,13 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     let t0 = Instant::now();
     let view = args.view.options()?;
     check_picture_names(args)?;
-    let (soup, mesh, geometry, unit) = load_valid(&args.mesh, args.repair)?.into_parts();
+    let valid = load_valid(&args.mesh, args.repair)?;
     check_numbers(args)?;
+    let (valid, filled) = match args.fill_holes {
+        Some(p) => crate::input::fill_holes(valid, p, &args.mesh)?,
+        None => (valid, Vec::new()),
+    };
+    let (soup, mesh, geometry, unit) = valid.into_parts();
     let sites = starting_sites(args, &mesh, &geometry, unit)?;
     let density = args
         .density
@@ -324,13 +335,30 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         triangulation: crate::voronoi::is_triangulation(&dual),
     };
     let total = t0.elapsed().as_secs_f64();
-    let report = report_json(args, &mesh, &optimised, *method, &quality, &output, total)?;
+    let mut report = report_json(args, &mesh, &optimised, *method, &quality, &output, total)?;
+    if let Some(input) = report.get_mut("input").and_then(Value::as_object_mut) {
+        input.insert(
+            "holes_filled".into(),
+            json!(
+                filled
+                    .iter()
+                    .map(|h| json!({"vertices": h.vertices.len(), "perimeter": h.perimeter * unit}))
+                    .collect::<Vec<_>>()
+            ),
+        );
+    }
     if let Some(p) = &args.report {
         let text = serde_json::to_string_pretty(&report)?;
         write_atomic(p, |w| writeln!(w, "{text}"))
             .with_context(|| format!("writing {}", p.display()))?;
     }
     if !args.quiet {
+        if args.fill_holes.is_some() {
+            eprintln!(
+                "--fill-holes: closed {} hole(s) before remeshing",
+                filled.len()
+            );
+        }
         print_summary(out, &output, &quality, total);
     }
     if out.stop == cvt_opt::StopReason::MemoryLimit {

@@ -675,3 +675,77 @@ fn a_dual_without_triangles_is_not_a_success() {
     assert_eq!(code, 3, "{stderr}");
     assert!(stderr.contains("no triangles"), "{stderr}");
 }
+
+/// The icosphere fixture without the faces around two far-apart vertices: two holes
+/// (vertex-disjoint fans of 5 or 6 faces each), written to `path`.
+fn holed_icosphere(path: &Path) {
+    let soup = read_path(fixture_path("icosphere.obj")).unwrap();
+    let pos = soup.positions();
+    // The vertex with the largest z and the one with the smallest: opposite poles.
+    let top = (0..pos.len())
+        .max_by(|&a, &b| pos[a].z.total_cmp(&pos[b].z))
+        .unwrap() as u32;
+    let bottom = (0..pos.len())
+        .min_by(|&a, &b| pos[a].z.total_cmp(&pos[b].z))
+        .unwrap() as u32;
+    let faces: Vec<[u32; 3]> = soup
+        .faces
+        .iter()
+        .copied()
+        .filter(|f| !f.contains(&top) && !f.contains(&bottom))
+        .collect();
+    assert!(faces.len() < soup.faces.len() - 8);
+    halfedge::io::write_path(path, &pos, &faces, &Default::default()).unwrap();
+}
+
+#[test]
+fn fill_holes_closes_the_holes_before_remeshing_and_the_output_is_closed() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("holed.obj");
+    holed_icosphere(&input);
+    let report = dir.path().join("r.json");
+    let out = dir.path().join("o.obj");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "remesh",
+            input.to_str().unwrap(),
+            "--sites",
+            "80",
+            "--max-iter",
+            "30",
+            "--out",
+            out.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        let (code, _, stderr) = icvt(&args);
+        let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        (code, stderr, r)
+    };
+    let (code, stderr, r) = run(&["--fill-holes", "100"]);
+    assert_eq!(code, 0, "{stderr}");
+    let holes = r["input"]["holes_filled"].as_array().unwrap();
+    assert_eq!(holes.len(), 2, "{r}");
+    assert!(holes.iter().all(|h| h["vertices"].as_u64() >= Some(5)));
+    assert_eq!(r["output"]["genus"], 0);
+    assert_eq!(r["output"]["closed"], true, "{}", r["output"]);
+    // A perimeter below both holes' closes none, and says so.
+    let (_, _, r) = run(&["--fill-holes", "1e-6"]);
+    assert_eq!(r["input"]["holes_filled"].as_array().unwrap().len(), 0);
+    assert_eq!(r["output"]["closed"], false);
+    // An impossible perimeter is refused before any work.
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        input.to_str().unwrap(),
+        "--sites",
+        "10",
+        "--out",
+        dir.path().join("never.obj").to_str().unwrap(),
+        "--fill-holes=0",
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("--fill-holes 0"), "{stderr}");
+    assert!(!dir.path().join("never.obj").exists());
+}

@@ -10,6 +10,7 @@
 //!   and first offending element, plus components, boundary loops, χ and genus, computed on
 //!   the face list alone so a broken file still gets its numbers.
 //! - [`repair()`]: opt-in fixes that report every change; nothing is repaired silently.
+//!   [`fill_holes`] closes boundary loops up to a perimeter (opt-in too).
 //! - [`Mesh`]: connectivity (typed `u32` ids, structure-of-arrays, implicit half-edges),
 //!   and [`IntrinsicGeometry`]: edge lengths, corner angles, face areas, angle sums. The
 //!   algorithms of the later stages use only these, never positions.
@@ -39,6 +40,7 @@
 
 mod error;
 mod geometry;
+mod holes;
 mod ids;
 pub mod info;
 mod mesh;
@@ -54,6 +56,7 @@ pub mod io;
 
 pub use error::{Error, PointProblem};
 pub use geometry::{IntrinsicGeometry, corner_angle, triangle_area};
+pub use holes::{FilledHole, fill_holes};
 pub use ids::{EdgeId, FaceId, HalfedgeId, VertexId};
 pub use mesh::{ComponentTopology, Components, Mesh, Outgoing};
 pub use point::{Location, SurfacePoint};
