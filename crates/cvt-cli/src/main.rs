@@ -50,7 +50,7 @@ enum Command {
     /// dual triangulation. Exit code 0 when the output is a valid manifold dual, 3 when
     /// it was written but has problems (non-disk cells, non-manifold edges: see the
     /// report), 1 on errors.
-    Remesh(remesh::RemeshArgs),
+    Remesh(Box<remesh::RemeshArgs>),
     /// A picture (PNG) of any mesh, drawn offscreen: the surface shaded with a headlight,
     /// in the file's colours (PLY vertex or face colours), or a per-vertex scalar from
     /// --scalar as a colour map with iso-lines, or plain grey; optionally its wireframe.

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod checkpoint;
 mod report;
 use report::{OutputDual, print_summary, report_json};
 
@@ -61,7 +62,7 @@ pub struct RemeshArgs {
     /// Number of sites (placed by --init), or a CSV file of `face,b0,b1,b2` lines.
     #[arg(
         long,
-        required_unless_present = "edge_length",
+        required_unless_present_any = ["edge_length", "resume"],
         conflicts_with = "edge_length"
     )]
     pub sites: Option<String>,
@@ -165,6 +166,19 @@ pub struct RemeshArgs {
     /// report lists the holes closed (`input.holes_filled`).
     #[arg(long = "fill-holes", value_name = "P")]
     pub fill_holes: Option<f64>,
+    /// Save the optimiser's state to FILE (atomically) every --checkpoint-every accepted
+    /// iterations; `--resume FILE` continues from it to the same result, bit for bit, as
+    /// the run would have reached without stopping. One method (lloyd or lbfgs), no
+    /// --fix-topology.
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
+    /// Iterations between two checkpoints.
+    #[arg(long = "checkpoint-every", value_name = "K", default_value_t = 10)]
+    pub checkpoint_every: usize,
+    /// Continue the run saved in FILE by --checkpoint (same mesh and settings; --max-iter
+    /// and --time-budget may differ). The sites come from the file: no --sites.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["sites", "edge_length", "init"])]
+    pub resume: Option<PathBuf>,
 }
 
 /// The site count of `--edge-length L` (in the file's units) on a mesh of area `area` (in
@@ -279,7 +293,15 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         None => (valid, Vec::new()),
     };
     let (soup, mesh, geometry, unit) = valid.into_parts();
-    let sites = starting_sites(args, &mesh, &geometry, unit)?;
+    let resume = args
+        .resume
+        .as_deref()
+        .map(|p| checkpoint::read(p, &mesh))
+        .transpose()?;
+    let sites = match &resume {
+        Some(c) => c.sites.clone(),
+        None => starting_sites(args, &mesh, &geometry, unit)?,
+    };
     let density = args
         .density
         .as_deref()
@@ -300,7 +322,8 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         &mesh,
         plot_positions.as_deref(),
         bar.as_ref(),
-        args.max_iter,
+        args,
+        resume.as_ref(),
     )?;
     let (method, out, _) = optimised.runs.last().context("no run")?;
     let diagram = &out.last.diagram;
@@ -530,6 +553,7 @@ struct Optimised {
 
 /// Runs the remesher (`n_runs` runs per round) from `sites`, advancing the progress bar and, when `plot_positions`
 /// (the mesh file's vertex positions) is given, measuring each accepted iteration's dual.
+#[allow(clippy::too_many_arguments)]
 fn optimise(
     remesher: &Remesher<'_>,
     n_runs: usize,
@@ -537,14 +561,27 @@ fn optimise(
     mesh: &Mesh,
     plot_positions: Option<&[glam::DVec3]>,
     bar: Option<&indicatif::ProgressBar>,
-    max_iter: usize,
+    args: &RemeshArgs,
+    resume: Option<&cvt_opt::Checkpoint>,
 ) -> anyhow::Result<Optimised> {
+    let max_iter = args.max_iter;
     // Per run, the dual's quality at every accepted iteration (only for --plot), of the
     // last repair round.
     let mut run_quality: Vec<Vec<crate::plot::QualityPoint>> = vec![Vec::new(); n_runs];
     let mut current = None;
     let mut run_start = Instant::now();
-    let remesh = remesher.run_observed(sites, |step| {
+    // Checkpoints go to --checkpoint; the first failed write is reported after the run.
+    let mut save_error: Option<anyhow::Error> = None;
+    let mut save = |c: &cvt_opt::Checkpoint| {
+        if let Some(path) = &args.checkpoint
+            && save_error.is_none()
+            && let Err(e) = checkpoint::write(path, c)
+        {
+            save_error = Some(e);
+        }
+    };
+    let every = args.checkpoint_every;
+    let observe = |step: &cvt_opt::Step<'_>| {
         if current != Some((step.round, step.run)) {
             if current.is_some_and(|(round, _)| round != step.round) {
                 run_quality.iter_mut().for_each(Vec::clear);
@@ -576,7 +613,16 @@ fn optimise(
                 run_start.elapsed().as_secs_f64()
             ));
         }
-    })?;
+    };
+    let remesh = match (resume, &args.checkpoint) {
+        (Some(c), Some(_)) => remesher.resume(c, Some((every, &mut save)), observe)?,
+        (Some(c), None) => remesher.resume(c, None, observe)?,
+        (None, Some(_)) => remesher.run_checkpointed(sites, every, observe, &mut save)?,
+        (None, None) => remesher.run_observed(sites, observe)?,
+    };
+    if let Some(e) = save_error {
+        eprintln!("warning: {e:#}");
+    }
     let runs = remesh
         .runs
         .into_iter()

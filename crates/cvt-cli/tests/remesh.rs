@@ -749,3 +749,115 @@ fn fill_holes_closes_the_holes_before_remeshing_and_the_output_is_closed() {
     assert!(stderr.contains("--fill-holes 0"), "{stderr}");
     assert!(!dir.path().join("never.obj").exists());
 }
+
+#[test]
+fn a_resumed_checkpoint_ends_where_the_uninterrupted_run_ends_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let torus = fixture_path("torus.obj").to_str().unwrap().to_string();
+    let run = |method: &str, extra: &[String]| {
+        let mut args: Vec<String> = ["remesh", &torus, "--method", method, "--quiet"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        args.extend_from_slice(extra);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        icvt(&refs)
+    };
+    let s = |v: &[&str]| -> Vec<String> { v.iter().map(|x| x.to_string()).collect() };
+    for method in ["lbfgs", "lloyd"] {
+        // Uninterrupted: 30 iterations.
+        let (code, _, stderr) = run(
+            method,
+            &s(&[
+                "--sites",
+                "120",
+                "--max-iter",
+                "30",
+                "--report",
+                &p("a.json"),
+                "--out",
+                &p("a.obj"),
+                "--sites-out",
+                &p("a.csv"),
+            ]),
+        );
+        assert_eq!(code, 0, "{stderr}");
+        // Stopped at 17 iterations with a checkpoint every 5 (the last at 15), resumed.
+        let (code, _, stderr) = run(
+            method,
+            &s(&[
+                "--sites",
+                "120",
+                "--max-iter",
+                "17",
+                "--out",
+                &p("b.obj"),
+                "--checkpoint",
+                &p("c.json"),
+                "--checkpoint-every",
+                "5",
+            ]),
+        );
+        assert_eq!(code, 0, "{stderr}");
+        let (code, _, stderr) = run(
+            method,
+            &s(&[
+                "--resume",
+                &p("c.json"),
+                "--max-iter",
+                "30",
+                "--report",
+                &p("r.json"),
+                "--out",
+                &p("r.obj"),
+                "--sites-out",
+                &p("r.csv"),
+            ]),
+        );
+        assert_eq!(code, 0, "{stderr}");
+        let read = |f: &str| std::fs::read(p(f)).unwrap();
+        assert_eq!(read("a.obj"), read("r.obj"), "{method}");
+        assert_eq!(read("a.csv"), read("r.csv"), "{method}");
+        let json = |f: &str| -> Value { serde_json::from_slice(&read(f)).unwrap() };
+        let (ja, jr) = (json("a.json"), json("r.json"));
+        for key in [
+            "energy",
+            "grad_norm",
+            "evaluations",
+            "iterations",
+            "stop_reason",
+        ] {
+            assert_eq!(ja[key], jr[key], "{method} {key}");
+        }
+    }
+    // A checkpoint of one mesh does not resume another, nor another method.
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        fixture_path("icosphere.obj").to_str().unwrap(),
+        "--resume",
+        &p("c.json"),
+        "--method",
+        "lloyd",
+        "--out",
+        &p("x.obj"),
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("--resume"), "{stderr}");
+    assert!(!dir.path().join("x.obj").exists());
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        &torus,
+        "--resume",
+        &p("c.json"),
+        "--method",
+        "lbfgs",
+        "--out",
+        &p("x.obj"),
+    ]);
+    assert_eq!(code, 1);
+    assert!(
+        stderr.contains("Lloyd") && stderr.contains("Lbfgs"),
+        "{stderr}"
+    );
+}

@@ -51,10 +51,12 @@ mod remesh;
 
 pub use energy::{CellMoments, Evaluation, StageTimes, evaluate};
 pub use optimize::{
-    Cancel, Center, DEFAULT_COARSE_CHORD, DEFAULT_PLATEAU, Iteration, Method, Options, Outcome,
-    PLATEAU_WINDOW, StopReason, optimize, optimize_observed,
+    Cancel, Center, Checkpoint, DEFAULT_COARSE_CHORD, DEFAULT_PLATEAU, Iteration, Method, Options,
+    Outcome, PLATEAU_WINDOW, Pair, StopReason, optimize, optimize_observed,
 };
-pub use remesh::{DEFAULT_FIX_ROUNDS, Remesh, Remesher, Run, Step, closed_ball_offenders};
+pub use remesh::{
+    CheckpointSink, DEFAULT_FIX_ROUNDS, Remesh, Remesher, Run, Step, closed_ball_offenders,
+};
 
 /// What is wrong with a density (see [`Error::Density`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -125,6 +127,11 @@ pub enum Error {
         /// The energy found.
         energy: f64,
     },
+    /// A [`Checkpoint`] that does not belong to this run: another mesh, other settings,
+    /// or a remesh of several methods or with the topology repair (which are not
+    /// checkpointed).
+    #[error("the checkpoint does not fit this run: {0}")]
+    CheckpointMismatch(String),
 }
 
 impl Error {

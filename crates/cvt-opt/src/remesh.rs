@@ -4,8 +4,8 @@
 //! `icvt remesh` does between reading the mesh and writing the dual.
 
 use crate::energy::Evaluation;
-use crate::optimize::optimize_with;
-use crate::{Error, Iteration, Method, Options, Outcome};
+use crate::optimize::{Saver, optimize_from};
+use crate::{Checkpoint, Error, Iteration, Method, Options, Outcome};
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use std::time::Instant;
 
@@ -41,6 +41,9 @@ pub struct Remesher<'a> {
     methods: Vec<Method>,
     fix_rounds: usize,
 }
+
+/// Where a run's checkpoints go: every so many accepted iterations, to this sink.
+pub type CheckpointSink<'f> = (usize, &'f mut dyn FnMut(&Checkpoint));
 
 /// One accepted iteration of a [`Remesher`] run, for progress reports and plots.
 #[derive(Clone, Copy, Debug)]
@@ -158,12 +161,94 @@ impl<'a> Remesher<'a> {
     pub fn run_observed(
         &self,
         start: &[SurfacePoint],
+        observer: impl FnMut(&Step<'_>),
+    ) -> Result<Remesh, Error> {
+        self.run_inner(start, None, None, observer)
+    }
+
+    /// [`Remesher::run_observed`] that also hands a [`Checkpoint`] to `save` after every
+    /// `every` accepted iterations ([`Remesher::resume`] continues from one). Only a remesh
+    /// of one method without the topology repair is checkpointed.
+    ///
+    /// # Errors
+    /// [`Error::CheckpointMismatch`] for several methods or with the repair; then as
+    /// [`crate::optimize()`].
+    pub fn run_checkpointed(
+        &self,
+        start: &[SurfacePoint],
+        every: usize,
+        observer: impl FnMut(&Step<'_>),
+        save: &mut dyn FnMut(&Checkpoint),
+    ) -> Result<Remesh, Error> {
+        self.check_checkpointable()?;
+        self.run_inner(start, None, Some((every, save)), observer)
+    }
+
+    /// Continues the run that took `checkpoint`, to the same result as if it had not
+    /// stopped (the same sites, energies and output bit for bit; only the timings and
+    /// [`Remesh::duplicates`], which the first run reported, differ), sending further
+    /// checkpoints to `save` every `every` iterations when given. The iteration cap and the
+    /// time budget may differ from the first run's; everything else must be the same.
+    ///
+    /// # Errors
+    /// [`Error::CheckpointMismatch`] when the checkpoint was taken on another mesh, with
+    /// other settings or another method, or for several methods or with the repair; then
+    /// as [`crate::optimize()`].
+    pub fn resume(
+        &self,
+        checkpoint: &Checkpoint,
+        save: Option<CheckpointSink<'_>>,
+        observer: impl FnMut(&Step<'_>),
+    ) -> Result<Remesh, Error> {
+        self.check_checkpointable()?;
+        if checkpoint.method != self.methods[0] {
+            return Err(Error::CheckpointMismatch(format!(
+                "it was taken by {:?}, this run is {:?}",
+                checkpoint.method, self.methods[0]
+            )));
+        }
+        let options = Options {
+            method: self.methods[0],
+            ..self.options.clone()
+        };
+        if Checkpoint::fingerprint(self.mesh, self.geometry, &options) != checkpoint.fingerprint {
+            return Err(Error::CheckpointMismatch(
+                "it was taken on another mesh or with other settings (method, centre, \
+                 tolerance, plateau, coarse chord, memory, density)"
+                    .to_string(),
+            ));
+        }
+        self.run_inner(&checkpoint.sites, Some(checkpoint), save, observer)
+    }
+
+    /// Checkpoints cover one method without the repair.
+    fn check_checkpointable(&self) -> Result<(), Error> {
+        if self.methods.len() != 1 || self.fix_rounds != 0 {
+            return Err(Error::CheckpointMismatch(
+                "a remesh of several methods or with the topology repair is not checkpointed"
+                    .to_string(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The remesh from `start`, or from `resume` (one method, no repair), with checkpoints
+    /// to `save` every so many iterations when given.
+    fn run_inner(
+        &self,
+        start: &[SurfacePoint],
+        resume: Option<&Checkpoint>,
+        mut save: Option<CheckpointSink<'_>>,
         mut observer: impl FnMut(&Step<'_>),
     ) -> Result<Remesh, Error> {
         let started = Instant::now();
         // One solver for every run of every round: its per-mesh tables are built once.
         let mut solver = ich::GeodesicSolver::new(self.mesh, self.geometry);
-        let (mut sites, duplicates) = crate::init::merge_duplicates(self.mesh, start);
+        let (mut sites, duplicates) = if resume.is_some() {
+            (start.to_vec(), Vec::new())
+        } else {
+            crate::init::merge_duplicates(self.mesh, start)
+        };
         let mut sites_added = 0;
         let mut round = 0;
         loop {
@@ -178,12 +263,19 @@ impl<'a> Remesher<'a> {
                         .map(|b| b.saturating_sub(started.elapsed())),
                     ..self.options.clone()
                 };
+                let saver = save.as_mut().map(|(every, f)| Saver {
+                    every: *every,
+                    save: &mut **f,
+                    fingerprint: Checkpoint::fingerprint(self.mesh, self.geometry, &options),
+                });
                 let t = Instant::now();
-                let outcome = optimize_with(
+                let outcome = optimize_from(
                     &mut solver,
                     self.mesh,
                     self.geometry,
                     &sites,
+                    resume,
+                    saver,
                     &options,
                     |iteration, now, evaluation| {
                         observer(&Step {

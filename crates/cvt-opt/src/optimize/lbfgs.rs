@@ -2,17 +2,13 @@
 //! stacked tangent gradients, steps by the exponential map, stored pairs carried by
 //! parallel transport, Armijo backtracking along the retraction.
 
-use super::{Context, Iteration, State, StopReason};
+use super::{Context, Iteration, Pair, State, StopReason};
 use crate::Error;
 use crate::StageTimes;
 use crate::energy::Evaluation;
 use expmap::{Trace, exp_map};
 use halfedge::SurfacePoint;
 use std::collections::VecDeque;
-
-/// One stored L-BFGS pair: step `s`, gradient change `y` (per-site tangent vectors) and
-/// `1 / (s · y)`.
-type Pair = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64);
 
 /// Runs Riemannian L-BFGS from `state` until the gradient norm falls below the tolerance
 /// of its first value, the line search fails from a fresh memory, or the iteration cap is
@@ -27,7 +23,8 @@ pub(super) fn run<'a>(
     let tol = options.tolerance.unwrap_or(1e-4);
     let g0 = state.first_gradient;
     let mut g: Vec<[f64; 2]> = state.ev.cells.iter().map(|c| c.gradient()).collect();
-    let mut hist: VecDeque<Pair> = VecDeque::new();
+    // Empty at a run's start; a resumed run's pairs otherwise.
+    let mut hist: VecDeque<Pair> = std::mem::take(&mut state.pairs).into();
     // `iterations` holds the start: accepted iterations are one fewer.
     while state.iterations.len() <= options.max_iterations {
         if !(g0 > 0.0) || norm2(&g) <= tol * g0 {
@@ -124,6 +121,7 @@ pub(super) fn run<'a>(
         let it = ctx.record(&state.ev, moved, state.evaluations, time);
         progress(&it, &state.sites, &state.ev);
         state.iterations.push(it);
+        state.checkpoint(ctx, hist.make_contiguous());
         if state.plateaued(ctx.options.plateau) {
             return Ok(StopReason::EnergyPlateau);
         }

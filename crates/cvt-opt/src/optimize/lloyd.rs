@@ -53,6 +53,7 @@ pub(super) fn run<'a>(
         let it = ctx.record(&state.ev, mean, state.evaluations, state.ev.time);
         progress(&it, &state.sites, &state.ev);
         state.iterations.push(it);
+        state.checkpoint(ctx, &[]);
         if state.plateaued(ctx.options.plateau) {
             return Ok(StopReason::EnergyPlateau);
         }

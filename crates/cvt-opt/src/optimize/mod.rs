@@ -219,6 +219,91 @@ impl StopReason {
     }
 }
 
+/// An L-BFGS pair: step `s`, gradient change `y` (per-site tangent vectors) and
+/// `1 / (s · y)`.
+pub type Pair = (Vec<[f64; 2]>, Vec<[f64; 2]>, f64);
+
+/// The optimiser's state after an accepted iteration: enough to go on as if the run had
+/// not stopped (the evaluation at `sites` is computed again, which is deterministic). Taken
+/// every few iterations by [`crate::Remesher::run_checkpointed`], continued by
+/// [`crate::Remesher::resume`]; the CLI stores it as `--checkpoint` and reads it back with
+/// `--resume`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checkpoint {
+    /// The method that runs (Lloyd or L-BFGS).
+    pub method: Method,
+    /// The sites after the last accepted iteration.
+    pub sites: Vec<SurfacePoint>,
+    /// Every accepted iteration so far, starting with the start.
+    pub iterations: Vec<Iteration>,
+    /// Diagram evaluations so far.
+    pub evaluations: usize,
+    /// The gradient norm at the run's start (L-BFGS's tolerance is relative to it).
+    pub first_gradient: f64,
+    /// Index in `iterations` of the current phase's first iteration.
+    pub phase_start: usize,
+    /// Whether the run is in its coarse first phase.
+    pub coarse: bool,
+    /// L-BFGS's stored pairs `(s, y, 1/(s·y))`, oldest first (empty for Lloyd).
+    pub pairs: Vec<Pair>,
+    /// [`Checkpoint::fingerprint`] of the mesh and settings it was taken with.
+    pub fingerprint: u64,
+}
+
+impl Checkpoint {
+    /// A hash of what a run's trajectory depends on: the mesh (its triangles and edge
+    /// lengths, to the bit) and the settings (method, centre, tolerance, plateau, coarse
+    /// chord, memory, diagram chord, density), but not the iteration cap or the time
+    /// budget, which a resumed run may change.
+    pub fn fingerprint(mesh: &Mesh, geometry: &IntrinsicGeometry, options: &Options) -> u64 {
+        // FNV-1a over the little-endian bytes: stable across builds and versions, so a
+        // checkpoint file stays readable.
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        eat(mesh.n_vertices() as u64);
+        for t in mesh.triangles() {
+            t.iter().for_each(|&v| eat(u64::from(v)));
+        }
+        for e in 0..mesh.n_edges() {
+            let h = mesh.edge_halfedge(halfedge::EdgeId(e as u32));
+            eat(geometry.halfedge_length(mesh, h).to_bits());
+        }
+        eat(match options.method {
+            Method::Lloyd => 1,
+            Method::Lbfgs => 2,
+            Method::LbfgsB => 3,
+        });
+        eat(match options.center {
+            Center::Area => 1,
+            Center::Polygon => 2,
+        });
+        for x in [
+            options.tolerance,
+            options.plateau,
+            options.coarse_chord,
+            Some(options.diagram.chord_tolerance),
+        ] {
+            eat(x.map_or(u64::MAX, f64::to_bits));
+        }
+        eat(options.memory as u64);
+        if let Some(d) = &options.density {
+            d.iter().for_each(|x| eat(x.to_bits()));
+        }
+        h
+    }
+}
+
+/// Where [`State`] sends a [`Checkpoint`] every `every` accepted iterations.
+pub(crate) struct Saver<'s> {
+    pub every: usize,
+    pub save: &'s mut dyn FnMut(&Checkpoint),
+    pub fingerprint: u64,
+}
+
 /// One accepted iteration (iteration 0 is the start).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Iteration {
@@ -298,8 +383,25 @@ pub(crate) fn optimize_with(
     geometry: &IntrinsicGeometry,
     start: &[SurfacePoint],
     options: &Options,
+    progress: impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
+) -> Result<Outcome, Error> {
+    optimize_from(solver, mesh, geometry, start, None, None, options, progress)
+}
+
+/// [`optimize_with`] from `start`, or from `resume` (whose sites then replace `start`),
+/// sending checkpoints to `saver`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn optimize_from<'s>(
+    solver: &'s mut GeodesicSolver<'_>,
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    start: &[SurfacePoint],
+    resume: Option<&Checkpoint>,
+    saver: Option<Saver<'s>>,
+    options: &Options,
     mut progress: impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
 ) -> Result<Outcome, Error> {
+    let start = resume.map_or(start, |c| &c.sites[..]);
     check(mesh, start, options)?;
     let area = geometry.total_area();
     let two_phases = options.method != Method::LbfgsB
@@ -316,23 +418,44 @@ pub(crate) fn optimize_with(
         coarse: std::sync::atomic::AtomicBool::new(two_phases),
     };
     let sites = start.to_vec();
-    let ev = ctx.evaluate(solver, &sites)?;
-    if !(ev.energy.is_finite() && ev.energy > 0.0) && ev.diagram.pieces.iter().any(|p| p.area > 0.0)
-    {
-        return Err(Error::EnergyOverflow { energy: ev.energy });
-    }
-    let evaluations = 1;
-    let iterations = vec![ctx.record(&ev, 0.0, evaluations, ev.time)];
-    progress(&iterations[0], &sites, &ev);
-    let first_gradient = ev.gradient_norm();
-    let mut state = State {
-        solver,
-        sites,
-        ev,
-        evaluations,
-        iterations,
-        first_gradient,
-        phase_start: 0,
+    let mut state = if let Some(c) = resume {
+        // The evaluation at the checkpoint's sites, in its phase, is the one the run had.
+        ctx.coarse
+            .store(c.coarse && two_phases, std::sync::atomic::Ordering::Relaxed);
+        let ev = ctx.evaluate(solver, &sites)?;
+        State {
+            solver,
+            sites,
+            ev,
+            evaluations: c.evaluations,
+            iterations: c.iterations.clone(),
+            first_gradient: c.first_gradient,
+            phase_start: c.phase_start,
+            pairs: c.pairs.clone(),
+            saver,
+        }
+    } else {
+        let ev = ctx.evaluate(solver, &sites)?;
+        if !(ev.energy.is_finite() && ev.energy > 0.0)
+            && ev.diagram.pieces.iter().any(|p| p.area > 0.0)
+        {
+            return Err(Error::EnergyOverflow { energy: ev.energy });
+        }
+        let evaluations = 1;
+        let iterations = vec![ctx.record(&ev, 0.0, evaluations, ev.time)];
+        progress(&iterations[0], &sites, &ev);
+        let first_gradient = ev.gradient_norm();
+        State {
+            solver,
+            sites,
+            ev,
+            evaluations,
+            iterations,
+            first_gradient,
+            phase_start: 0,
+            pairs: Vec::new(),
+            saver,
+        }
     };
     let mut stop = run_method(&ctx, &mut state, &mut progress)?;
     if ctx.is_coarse() {
@@ -559,9 +682,36 @@ struct State<'s, 'a> {
     /// Index in `iterations` of the first iteration of the current phase (the plateau test
     /// compares energies of one phase only).
     phase_start: usize,
+    /// L-BFGS's stored pairs at a resumed start (taken by the method when it begins).
+    pairs: Vec<Pair>,
+    /// Where checkpoints go, if anywhere.
+    saver: Option<Saver<'s>>,
 }
 
 impl State<'_, '_> {
+    /// Sends a checkpoint when the accepted iterations so far are a multiple of the
+    /// saver's period; `pairs` are L-BFGS's stored pairs (none for Lloyd).
+    fn checkpoint(&mut self, ctx: &Context<'_>, pairs: &[Pair]) {
+        let Some(saver) = self.saver.as_mut() else {
+            return;
+        };
+        let done = self.iterations.len() - 1;
+        if saver.every == 0 || !done.is_multiple_of(saver.every) {
+            return;
+        }
+        (saver.save)(&Checkpoint {
+            method: ctx.options.method,
+            sites: self.sites.clone(),
+            iterations: self.iterations.clone(),
+            evaluations: self.evaluations,
+            first_gradient: self.first_gradient,
+            phase_start: self.phase_start,
+            coarse: ctx.is_coarse(),
+            pairs: pairs.to_vec(),
+            fingerprint: saver.fingerprint,
+        });
+    }
+
     /// Whether the energy fell by less than `plateau` (relative) over the last
     /// [`PLATEAU_WINDOW`] accepted iterations; never before that many were made in the
     /// current phase.
