@@ -47,7 +47,6 @@ __all__ = [
 
 _FloatArray = npt.NDArray[np.float64]
 _IntArray = npt.NDArray[np.int64]
-_BoolArray = npt.NDArray[np.bool_]
 _ArrayLike = npt.ArrayLike
 _Points = Tuple[_ArrayLike, _ArrayLike]
 _Point = Union[int, Tuple[int, Sequence[float]]]
@@ -119,7 +118,9 @@ def geodesic_distance(V: _ArrayLike, F: _ArrayLike, sources: _ArrayLike) -> _Flo
 @final
 class GeodesicSolver:
     """Exact geodesics on one mesh (ICH window propagation); the mesh is validated and the
-    solver's tables are built once, then reused by every query.
+    solver's tables are built once, then reused by every query. One solver serves one
+    thread at a time (a call while another thread's call runs raises ``RuntimeError``);
+    give each thread its own.
 
     >>> solver = icvt.GeodesicSolver(V, F)
     >>> dist, nearest = solver.distance(vertices=[0, 10])
@@ -134,7 +135,7 @@ class GeodesicSolver:
         ``points``."""
     def distance_at(self, points: _Points) -> Tuple[_FloatArray, _IntArray]:
         """The exact distance at surface points to the last ``distance`` call's sources,
-        and the nearest source."""
+        and the nearest source. ``RuntimeError`` before any ``distance`` call."""
     def path(self, source: _Point, target: _Point) -> _FloatArray:
         """The exact geodesic from ``source`` to ``target`` as an ``(m, 3)`` polyline."""
     def log_map(self, point: _Point, radius: float) -> Tuple[_IntArray, _FloatArray]:
@@ -161,15 +162,17 @@ def remesh(
     seed: int = 0,
     max_iter: Optional[int] = None,
     tol: Optional[float] = None,
-    density: Union[None, _ArrayLike, Literal["curvature"]] = None,
+    density: Union[None, _ArrayLike, str] = None,
     fix_topology: bool = False,
     threads: Optional[int] = None,
     progress: bool = False,
 ) -> Tuple[_FloatArray, _IntArray, dict[str, Any]]:
     """The remesh ``icvt remesh`` makes, with its defaults: ``(V2, F2, report)``, ``V2`` the
     final sites' positions, ``F2`` the dual triangles, ``report`` the run (sites, energy,
-    gradient, timings per iteration, stop reason, quality, dual). Ctrl-C stops it with
-    ``KeyboardInterrupt``.
+    gradient, timings per iteration, stop reason, quality, dual, ``duplicates_merged`` as
+    ``{index, same_as}`` dicts; with ``method="both"`` the L-BFGS run's). ``density`` is
+    an array of one value per vertex, ``"curvature"`` or ``"curvature:EXP"``. Ctrl-C stops
+    it with ``KeyboardInterrupt``.
 
     >>> V2, F2, r = icvt.remesh(V, F, n_sites=600)
     >>> r["quality"]["q_avg"] > 0.9

@@ -272,16 +272,18 @@ impl Inspection {
         let Some((lo, hi)) = &self.bbox else {
             return 1.0;
         };
-        let extent: Vec<f64> = hi.iter().zip(lo).map(|(h, l)| h - l).collect();
+        // Half extents: `h − l` overflows for coordinates near ±f64::MAX, halves never do.
+        let extent: Vec<f64> = hi.iter().zip(lo).map(|(h, l)| 0.5 * h - 0.5 * l).collect();
         let m = extent.iter().copied().fold(0.0, f64::max);
         if !(m > 0.0 && m.is_finite()) {
             return 1.0;
         }
-        let diagonal = m * extent.iter().map(|e| (e / m) * (e / m)).sum::<f64>().sqrt();
-        if !diagonal.is_finite() {
+        let half_diagonal = m * extent.iter().map(|e| (e / m) * (e / m)).sum::<f64>().sqrt();
+        if !half_diagonal.is_finite() {
             return 1.0;
         }
-        let exponent = diagonal.log2().floor() as i32;
+        // A diagonal beyond f64::MAX (coordinates near it of both signs) gets 2^1023.
+        let exponent = (half_diagonal.log2().floor() as i32 + 1).min(1023);
         if exponent.abs() <= NORMAL_SCALE {
             1.0
         } else {
@@ -396,12 +398,19 @@ mod tests {
             assert_eq!(crate::inspect(&triangle(s)).working_unit(), 1.0, "{s}");
         }
         // Diagonal sqrt(2)·2^70 and sqrt(2)·2^-70: the unit brings it into [1, 2).
-        for e in [70, -70] {
+        for e in [70, -70, 1000, -1000] {
             let soup = triangle(2f64.powi(e));
             let unit = crate::inspect(&soup).working_unit();
             assert_eq!(unit, 2f64.powi(e));
             let scaled = soup.scaled(unit);
             assert_eq!(scaled.coords, triangle(1.0).coords);
         }
+        // Near f64::MAX the extent itself overflows a double; the halves do not.
+        let huge = TriangleSoup::from_positions(
+            &[[-1e308, 0.0, 0.0], [1e308, 0.0, 0.0], [0.0, 1e308, 0.0]],
+            vec![[0, 1, 2]],
+        );
+        let unit = crate::inspect(&huge).working_unit();
+        assert!(unit > 1e300 && unit.is_finite(), "{unit}");
     }
 }

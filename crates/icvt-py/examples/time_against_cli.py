@@ -1,6 +1,6 @@
 """Times the same remesh from Python and from the CLI, alternating, and prints the minimum
-of each (file reading and writing not counted: the optimisation's wall time, which both
-report: the CLI's `time_s.total` of the run, the package's `run_s`).
+of each (file reading, validation and writing not counted: the optimisation's wall time,
+which both report: the CLI report's `time_s.optimise`, the package's `run_s`).
 
     python crates/icvt-py/examples/time_against_cli.py MESH SITES ITERATIONS [ROUNDS] [ICVT]
 
@@ -35,7 +35,7 @@ def main() -> None:
                 check=False,
             )
             cli = json.loads(report.read_text())
-            cli_s.append(cli["time_s"]["total"])
+            cli_s.append(cli["time_s"]["optimise"])
             _, _, r = icvt.remesh(V, F, n_sites=sites, max_iter=iters)
             py_s.append(r["run_s"])
             assert list(r["energy"]) == cli["energy"], "not the same run"

@@ -101,6 +101,20 @@ create_exception!(
     "A computation that failed on valid input (please report it)."
 );
 
+/// Runs `f` with the GIL released; a panic inside (a bug) becomes a `ComputationError`
+/// instead of a `PanicException`.
+fn released<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
+        .map_err(|p| {
+            let what = p
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| p.downcast_ref::<&str>().copied())
+                .unwrap_or("a panic");
+            ComputationError::new_err(format!("internal error: {what} (please report it)"))
+        })
+}
+
 /// The error of a library computation on valid input.
 fn computation<E: std::fmt::Display>(e: E) -> PyErr {
     ComputationError::new_err(e.to_string())
@@ -174,11 +188,16 @@ where
 {
     let arr = as_array(obj, name)?;
     let shape = arr.shape().to_vec();
-    let flat = obj
-        .py()
-        .import("numpy")?
+    if arr.len() == 0 {
+        // An empty list has numpy's default dtype (float64): nothing to convert.
+        return Ok((Vec::new(), shape));
+    }
+    // The values in the machine's byte order (a big-endian array is converted).
+    let np = obj.py().import("numpy")?;
+    let native = arr.dtype().call_method1("newbyteorder", ("=",))?;
+    let flat = np
         .getattr("ravel")?
-        .call1((&arr,))?
+        .call1((np.getattr("asarray")?.call1((&arr, native))?,))?
         .cast_into::<PyUntypedArray>()?;
     let values = match dtype_of(&arr) {
         (k, 8) if k == kind => widen::<A, W>(&flat)?,
@@ -338,7 +357,13 @@ fn prepare(V: &Bound<'_, PyAny>, F: &Bound<'_, PyAny>) -> PyResult<Prepared> {
     } else {
         soup.scaled(unit).to_mesh()
     };
-    let (mesh, geometry) = built.map_err(|e| MeshError::new_err(e.to_string()))?;
+    let (mesh, geometry) = built.map_err(|e| {
+        let err = MeshError::new_err(format!(
+            "the mesh builder refused it: {e} (please report it)"
+        ));
+        let _ = err.value(py).setattr("problems", PyList::empty(py));
+        err
+    })?;
     Ok(Prepared {
         soup,
         mesh,
@@ -508,17 +533,19 @@ fn quality_dict<'py>(
 /// `inspect` reports problems).
 #[pyfunction]
 fn read_mesh<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Mesh2<'py>> {
-    let soup = py.detach(|| halfedge::io::read_path(&path)).map_err(|e| {
+    let soup = released(py, || halfedge::io::read_path(&path))?.map_err(|e| {
         let err = MeshFileError::new_err(e.to_string());
         let _ = err.value(py).setattr("kind", read_error_kind(&e));
         err
     })?;
     if soup.dim != 3 {
-        return Err(MeshFileError::new_err(format!(
+        let err = MeshFileError::new_err(format!(
             "{}: {} coordinates per vertex (read_mesh gives 3-D meshes)",
             path.display(),
             soup.dim
-        )));
+        ));
+        let _ = err.value(py).setattr("kind", "unsupported");
+        return Err(err);
     }
     let rows: Vec<[f64; 3]> = soup
         .coords
@@ -556,15 +583,19 @@ fn write_mesh(
         .collect();
     let faces = face_rows(F, "F")?;
     faces_within(&faces, positions.len())?;
-    py.detach(|| {
+    released(py, || {
         halfedge::io::write_path(
             &path,
             &positions,
             &faces,
             &halfedge::io::Attributes::default(),
         )
+    })?
+    .map_err(|e| {
+        let err = MeshFileError::new_err(e.to_string());
+        let _ = err.value(py).setattr("kind", "write");
+        err
     })
-    .map_err(|e| MeshFileError::new_err(e.to_string()))
 }
 
 /// `inspect(V, F) -> dict`: the topology report of `icvt info --json` (counts, components,
@@ -578,14 +609,14 @@ fn inspect<'py>(
     let positions = float_rows::<3>(V, "V")?;
     let faces = face_rows(F, "F")?;
     let soup = TriangleSoup::from_positions(&positions, faces);
-    let (inspection, geometry) = py.detach(|| {
+    let (inspection, geometry) = released(py, || {
         let inspection = halfedge::inspect(&soup);
         let geometry = inspection
             .is_valid()
             .then(|| soup.to_mesh().ok().map(|(_, g)| g))
             .flatten();
         (inspection, geometry)
-    });
+    })?;
     let report = halfedge::info::MeshReport::new(
         "<arrays>".to_string(),
         Some(&soup),
@@ -607,7 +638,7 @@ fn quality<'py>(
     let positions = float_rows::<3>(V, "V")?;
     let faces = face_rows(F, "F")?;
     faces_within(&faces, positions.len())?;
-    let q = py.detach(|| halfedge::quality::mesh_quality(&positions, &faces));
+    let q = released(py, || halfedge::quality::mesh_quality(&positions, &faces))?;
     quality_dict(py, &q)
 }
 
@@ -649,7 +680,7 @@ impl GeodesicSolver {
         max_distance: f64,
     ) -> PyResult<ich::DistanceField> {
         let cell = &mut self.cell;
-        py.detach(|| {
+        released(py, || {
             cell.with_dependent_mut(|_, solver| {
                 let options = ich::Options {
                     keep_windows: true,
@@ -658,7 +689,7 @@ impl GeodesicSolver {
                 };
                 solver.solve(sources, &options)
             })
-        })
+        })?
         .map_err(|e| PointError::new_err(e.to_string()))
     }
 }
@@ -733,11 +764,11 @@ impl GeodesicSolver {
             ));
         };
         let pts = surface_points(&m.mesh, points, "points")?;
-        let answers: Vec<Option<ich::PointQuery>> = py.detach(|| {
+        let answers: Vec<Option<ich::PointQuery>> = released(py, || {
             pts.iter()
                 .map(|p| field.query(&m.mesh, &m.geometry, p))
                 .collect()
-        });
+        })?;
         let dist = answers
             .iter()
             .map(|a| a.as_ref().map_or(f64::INFINITY, |q| q.distance * m.unit))
@@ -766,11 +797,9 @@ impl GeodesicSolver {
         let t = one_point(&m.mesh, target, "target")?;
         let field = self.solve(py, &[s], f64::INFINITY)?;
         let m = self.prepared();
-        let path = py
-            .detach(|| field.path(&m.mesh, &m.geometry, &t))
-            .ok_or_else(|| {
-                PointError::new_err("path: the target is not reachable from the source")
-            })?;
+        let path = released(py, || field.path(&m.mesh, &m.geometry, &t))?.ok_or_else(|| {
+            PointError::new_err("path: the target is not reachable from the source")
+        })?;
         let positions = m.positions();
         let rows: Vec<[f64; 3]> = path
             .points
@@ -800,19 +829,18 @@ impl GeodesicSolver {
         let center = one_point(&m.mesh, point, "point")?;
         let unit = m.unit;
         let cell = &mut self.cell;
-        let (ids, coords): (Vec<i64>, Vec<[f64; 2]>) = py
-            .detach(|| {
-                cell.with_dependent_mut(|m, solver| {
-                    expmap::LogMap::with_solver(solver, &m.geometry, &center, radius / unit).map(
-                        |log| {
-                            log.vertices()
-                                .map(|(v, x)| (i64::from(v.0), [x[0] * unit, x[1] * unit]))
-                                .unzip()
-                        },
-                    )
-                })
+        let (ids, coords): (Vec<i64>, Vec<[f64; 2]>) = released(py, || {
+            cell.with_dependent_mut(|m, solver| {
+                expmap::LogMap::with_solver(solver, &m.geometry, &center, radius / unit).map(
+                    |log| {
+                        log.vertices()
+                            .map(|(v, x)| (i64::from(v.0), [x[0] * unit, x[1] * unit]))
+                            .unzip()
+                    },
+                )
             })
-            .map_err(|e| PointError::new_err(e.to_string()))?;
+        })?
+        .map_err(|e| PointError::new_err(e.to_string()))?;
         Ok((PyArray1::from_vec(py, ids), rows2_f64(py, &coords)))
     }
 }
@@ -831,11 +859,10 @@ fn geodesic_distance<'py>(
     if src.is_empty() {
         return Err(ArrayError::new_err("sources: give at least one vertex id"));
     }
-    let field = py
-        .detach(|| {
-            ich::GeodesicSolver::new(&m.mesh, &m.geometry).solve(&src, &ich::Options::default())
-        })
-        .map_err(computation)?;
+    let field = released(py, || {
+        ich::GeodesicSolver::new(&m.mesh, &m.geometry).solve(&src, &ich::Options::default())
+    })?
+    .map_err(computation)?;
     let dist = field.distances().iter().map(|d| d * m.unit).collect();
     Ok(PyArray1::from_vec(py, dist))
 }
@@ -843,41 +870,59 @@ fn geodesic_distance<'py>(
 // ---------------------------------------------------------------------------------------
 // Voronoi and remesh
 
-/// Starting sites: given `(faces, barycentric)`, or `n` placed uniformly at random by area
-/// from `seed` (as `icvt --sites N`).
+/// How `n_sites` sites are placed: as `icvt remesh --sites N` (uniform by area, shared out
+/// over the components with at least 4 per closed one) or as `icvt voronoi --sites N`
+/// (uniform by area over the whole mesh).
+#[derive(Clone, Copy)]
+enum Placement {
+    Remesh,
+    Voronoi,
+}
+
+/// The sites: given `(faces, barycentric)`, or `n` placed at random from `seed` as
+/// `placement` says; at least `least`.
 fn sites_of(
     m: &Prepared,
     sites: Option<&Bound<'_, PyAny>>,
     n_sites: Option<i64>,
     seed: u64,
+    placement: Placement,
+    least: usize,
 ) -> PyResult<Vec<SurfacePoint>> {
     let out = match (sites, n_sites) {
         (Some(_), Some(_)) => {
-            return Err(ArrayError::new_err("give sites or n_sites, not both"));
+            return Err(ArrayError::new_err(
+                "give sites or a number of sites (n_sites, edge_length), not both",
+            ));
         }
         (Some(s), None) => surface_points(&m.mesh, s, "sites")?,
         (None, Some(n)) => {
             const MAX: i64 = 10_000_000;
-            if !(2..=MAX).contains(&n) {
+            if !(least as i64..=MAX).contains(&n) {
                 return Err(ArrayError::new_err(format!(
-                    "n_sites {n}: must be from 2 to {MAX}"
+                    "n_sites {n}: must be from {least} to {MAX}"
                 )));
             }
-            cvt_opt::init::starting_sites(
-                &m.mesh,
-                &m.geometry,
-                n as usize,
-                cvt_opt::init::Init::Random,
-                seed,
-            )
-            .map_err(computation)?
+            match placement {
+                Placement::Remesh => cvt_opt::init::starting_sites(
+                    &m.mesh,
+                    &m.geometry,
+                    n as usize,
+                    cvt_opt::init::Init::Random,
+                    seed,
+                )
+                .map_err(computation)?,
+                Placement::Voronoi => {
+                    halfedge::sampling::random_sites(&m.mesh, &m.geometry, n as usize, seed)
+                }
+            }
         }
         (None, None) => return Err(ArrayError::new_err("give sites or n_sites")),
     };
-    if out.len() < 2 {
-        return Err(ArrayError::new_err(
-            "sites: at least 2 are needed for a tessellation",
-        ));
+    if out.len() < least {
+        return Err(ArrayError::new_err(format!(
+            "sites: at least {least} are needed"
+        )));
     }
     Ok(out)
 }
@@ -908,8 +953,8 @@ fn voronoi<'py>(
     Vec<String>,
 )> {
     let m = prepare(V, F)?;
-    let sites = sites_of(&m, sites, n_sites, seed)?;
-    let diagram = py.detach(|| {
+    let sites = sites_of(&m, sites, n_sites, seed, Placement::Voronoi, 1)?;
+    let diagram = released(py, || {
         let options = ich::Options {
             keep_windows: true,
             ..ich::Options::default()
@@ -918,7 +963,7 @@ fn voronoi<'py>(
             .solve(&sites, &options)
             .map_err(computation)?;
         gvd::compute(&m.mesh, &m.geometry, &field, &gvd::Options::default()).map_err(computation)
-    })?;
+    })??;
     let dual = diagram.dual();
     let cell: Vec<i64> = diagram
         .vertex_cell
@@ -967,16 +1012,25 @@ fn density_of(m: &Prepared, density: Option<&Bound<'_, PyAny>>) -> PyResult<Opti
         return Ok(None);
     };
     if let Ok(s) = d.extract::<String>() {
-        return if s == "curvature" {
-            Ok(Some(cvt_opt::density::curvature_density(
+        // "curvature" or "curvature:EXP", as the CLI's --density.
+        let exp = match s.strip_prefix("curvature") {
+            Some("") => Some(1.0),
+            Some(rest) => rest
+                .strip_prefix(':')
+                .and_then(|e| e.parse::<f64>().ok())
+                .filter(|e| e.is_finite()),
+            None => None,
+        };
+        return match exp {
+            Some(e) => Ok(Some(cvt_opt::density::curvature_density(
                 &m.mesh,
                 &m.geometry,
-                1.0,
-            )))
-        } else {
-            Err(ArrayError::new_err(format!(
-                "density {s:?}: expected \"curvature\" or an array of one value per vertex"
-            )))
+                e,
+            ))),
+            None => Err(ArrayError::new_err(format!(
+                "density {s:?}: expected \"curvature\", \"curvature:EXP\" (EXP a finite \
+                 number) or an array of one value per vertex"
+            ))),
         };
     }
     let (values, shape) = flat_values::<f64, f64, f32>(d, "density", b'f', "float32 or float64")?;
@@ -994,6 +1048,11 @@ fn density_of(m: &Prepared, density: Option<&Bound<'_, PyAny>>) -> PyResult<Opti
         return Err(ArrayError::new_err(format!(
             "density: value {x} at vertex {i} (must be finite and >= 0)"
         )));
+    }
+    if !values.iter().any(|&x| x > 0.0) {
+        return Err(ArrayError::new_err(
+            "density: every value is 0 (at least one must be > 0)",
+        ));
     }
     Ok(Some(values))
 }
@@ -1035,23 +1094,28 @@ fn remesh<'py>(
         (Some(_), Some(_)) => {
             return Err(ArrayError::new_err("give n_sites or edge_length, not both"));
         }
+        (_, Some(_)) if sites.is_some() => {
+            return Err(ArrayError::new_err(
+                "give sites or a number of sites (n_sites, edge_length), not both",
+            ));
+        }
         (None, Some(l)) => {
             if !(l.is_finite() && l > 0.0) {
                 return Err(ArrayError::new_err(format!(
-                    "edge_length {l}: must be a finite length > 0"
+                    "edge_length {l:e}: must be a finite length > 0"
                 )));
             }
             let n = cvt_opt::init::sites_for_edge_length(l / m.unit, m.geometry.total_area());
             if !(2.0..=1e7).contains(&n) {
                 return Err(ArrayError::new_err(format!(
-                    "edge_length {l}: gives {n} sites (2 to 10^7 are possible)"
+                    "edge_length {l:e}: gives {n:e} sites (2 to 10^7 are possible)"
                 )));
             }
             Some(n as i64)
         }
         (n, None) => n,
     };
-    let start = sites_of(&m, sites, n_sites, seed)?;
+    let start = sites_of(&m, sites, n_sites, seed, Placement::Remesh, 2)?;
     let methods = methods_of(method)?;
     let max_iterations = max_iter.unwrap_or(200);
     if max_iterations > 100_000 {
@@ -1066,8 +1130,12 @@ fn remesh<'py>(
             "tol {t}: must be finite and >= 0"
         )));
     }
-    if threads == Some(0) {
-        return Err(ArrayError::new_err("threads 0: must be at least 1"));
+    if let Some(t) = threads
+        && !(1..=1024).contains(&t)
+    {
+        return Err(ArrayError::new_err(format!(
+            "threads {t}: must be from 1 to 1024"
+        )));
     }
     let density = density_of(&m, density)?;
     let cancel = cvt_opt::Cancel::new();
@@ -1120,18 +1188,21 @@ fn remesh<'py>(
                     .map(|pool| pool.install(run)),
                 None => Ok(run()),
             });
+            let mut polls = 0u32;
             while !worker.is_finished() {
-                std::thread::sleep(std::time::Duration::from_millis(50));
-                if interrupted.is_none()
+                std::thread::sleep(std::time::Duration::from_millis(5));
+                polls += 1;
+                if polls.is_multiple_of(10)
+                    && interrupted.is_none()
                     && let Some(e) = Python::attach(|py| py.check_signals().err())
                 {
                     cancel.cancel();
                     interrupted = Some(e);
                 }
             }
-            worker
-                .join()
-                .unwrap_or_else(|_| Err("the remesh panicked (please report it)".to_string()))
+            worker.join().unwrap_or_else(|_| {
+                Err("internal error: the remesh panicked (please report it)".to_string())
+            })
         })
     });
     if let Some(e) = interrupted {
@@ -1139,9 +1210,19 @@ fn remesh<'py>(
         return Err(e);
     }
     let remeshed = result
-        .map_err(PyRuntimeError::new_err)?
+        .map_err(ComputationError::new_err)?
         .map_err(computation)?;
     let out = remeshed.outcome();
+    if out.stop == cvt_opt::StopReason::MemoryLimit {
+        let warnings = py.import("warnings")?;
+        warnings.call_method1(
+            "warn",
+            (
+                "icvt.remesh stopped at the memory limit (90% of the machine's memory): the \
+              result is the sites so far",
+            ),
+        )?;
+    }
     let dual = out.last.diagram.dual();
     let positions = m.positions();
     let site_pos: Vec<[f64; 3]> = out
@@ -1206,14 +1287,24 @@ fn report_dict<'py>(
     d.set_item("time_s", times)?;
     d.set_item(
         "method",
-        format!("{:?}", remeshed.runs.last().map(|r| r.method)).to_lowercase(),
+        remeshed
+            .runs
+            .last()
+            .map_or_else(String::new, |r| format!("{:?}", r.method).to_lowercase()),
     )?;
     d.set_item("stop_reason", out.stop.name())?;
     d.set_item("converged", out.converged)?;
     d.set_item("iterations", its.len().saturating_sub(1))?;
     d.set_item("diagram_evaluations", out.diagram_evaluations)?;
     d.set_item("sites_added", remeshed.sites_added)?;
-    d.set_item("duplicates_merged", remeshed.duplicates.len())?;
+    let dups = PyList::empty(py);
+    for dup in &remeshed.duplicates {
+        let e = PyDict::new(py);
+        e.set_item("index", dup.index)?;
+        e.set_item("same_as", dup.same_as)?;
+        dups.append(e)?;
+    }
+    d.set_item("duplicates_merged", dups)?;
     d.set_item("quality", quality_dict(py, q)?)?;
     let du = PyDict::new(py);
     du.set_item("vertices", dual.vertices)?;
@@ -1224,13 +1315,18 @@ fn report_dict<'py>(
     du.set_item("problems", dual_problems(dual))?;
     d.set_item("dual", du)?;
     d.set_item("input_unit", m.unit)?;
-    // The optimisation's wall time, as the CLI report's `time_s.total` of the run.
+    // The optimisation's wall time, as the CLI report's `time_s.optimise`.
     d.set_item("run_s", remeshed.runs.last().map_or(0.0, |r| r.seconds))?;
     d.set_item("total_s", t0.elapsed().as_secs_f64())?;
     Ok(d)
 }
 
-/// The `icvt` Python module.
+/// Exact geodesics, geodesic Voronoi diagrams and intrinsic CVT remeshing on NumPy arrays.
+///
+/// Meshes are `(V, F)` pairs: `V` a float32/float64 `(n, 3)` array of vertex positions, `F`
+/// an int32/int64 `(m, 3)` array of counter-clockwise vertex indices. Surface points are
+/// vertex ids or `(faces, barycentric)` pairs of shapes `(k,)` and `(k, 3)`. See the type
+/// stubs (`icvt.pyi`) for every function.
 #[pymodule]
 fn icvt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();

@@ -395,3 +395,38 @@ def test_ctrl_c_interrupts_a_long_remesh(threads: int | None) -> None:
     assert p.returncode != 0 and "KeyboardInterrupt" in err, (p.returncode, err)
     assert "finished" not in out
     assert time.time() - t < 30
+
+
+def test_big_endian_arrays_and_empty_source_lists_are_accepted() -> None:
+    V, F = icvt.read_mesh(FIXTURES / "torus.obj")
+    a = icvt.geodesic_distance(V.astype(">f8"), F.astype(">i4"), np.array([3], dtype=">i8"))
+    b = icvt.geodesic_distance(V, F, [3])
+    assert np.array_equal(a, b)
+    solver = icvt.GeodesicSolver(V, F)
+    d1, _ = solver.distance(vertices=[], points=(np.array([7]), np.array([[0.2, 0.3, 0.5]])))
+    d2, _ = solver.distance(points=(np.array([7]), np.array([[0.2, 0.3, 0.5]])))
+    assert np.array_equal(d1, d2)
+
+
+def test_coordinates_near_the_largest_double_give_the_unit_scale_diagram() -> None:
+    V, F = icvt.read_mesh(FIXTURES / "icosphere.obj")
+    # A power-of-two scale is exact: the same cells and the same dual (areas, in squared
+    # file units, are past the double range there).
+    cell, _, (_, DF), _ = icvt.voronoi(V, F, n_sites=20, seed=1)
+    cell_big, _, (_, DF_big), _ = icvt.voronoi(V * 2.0**1020, F, n_sites=20, seed=1)
+    assert np.array_equal(cell, cell_big) and np.array_equal(DF, DF_big)
+    d = icvt.geodesic_distance(V, F, [0])
+    d_big = icvt.geodesic_distance(V * 2.0**1020, F, [0])
+    assert np.array_equal(d_big, d * 2.0**1020)
+
+
+def test_report_fields_and_density_forms_follow_the_cli() -> None:
+    V, F = icvt.read_mesh(FIXTURES / "torus.obj")
+    _, _, r = icvt.remesh(V, F, n_sites=60, max_iter=3, density="curvature:2")
+    assert r["method"] == "lbfgs" and r["duplicates_merged"] == []
+    with pytest.raises(icvt.ArrayError):
+        icvt.remesh(V, F, n_sites=60, density=np.zeros(len(V)))
+    with pytest.raises(icvt.ArrayError):
+        icvt.remesh(V, F, n_sites=60, density="curvature:x")
+    cell, areas, _, _ = icvt.voronoi(V, F, n_sites=1)
+    assert set(np.unique(cell)) == {0} and len(areas) == 1

@@ -66,10 +66,14 @@ pub(super) fn report_json(
     output: &OutputDual,
     total: f64,
 ) -> anyhow::Result<Value> {
-    let (_, out, _) = optimised.runs.last().context("no run")?;
+    let (_, out, run_s) = optimised.runs.last().context("no run")?;
     let diagram = &out.last.diagram;
     let topo = mesh.topology();
     let mut report = run_json(out, method_name(&method), total);
+    if let Some(t) = report.get_mut("time_s").and_then(Value::as_object_mut) {
+        // The last run's optimisation alone (no reading, validation or writing).
+        t.insert("optimise".into(), json!(run_s));
+    }
     let obj = report.as_object_mut().context("report")?;
     obj.insert(
         "input".into(),
