@@ -253,12 +253,16 @@ def reference_meshes() -> list[str]:
     return ["bunny", "kitten", "fertility"]
 
 
-@pytest.mark.parametrize("name", reference_meshes())
-def test_distances_equal_the_shared_reference(name: str) -> None:
+def reference(name: str) -> tuple[dict[str, Any], icvt.GeodesicSolver, np.ndarray]:
+    """The shared reference of `name`, a solver on its mesh, and its target vertices."""
     ref = json.loads(shared(f"reference/geodesic/{name}.json").read_text())
     V, F = icvt.read_mesh(shared(f"meshes/{name}.obj"))
-    solver = icvt.GeodesicSolver(V, F)
-    targets = np.array(ref["targets"])
+    return ref, icvt.GeodesicSolver(V, F), np.array(ref["targets"])
+
+
+@pytest.mark.parametrize("name", reference_meshes())
+def test_distances_equal_the_shared_reference(name: str) -> None:
+    ref, solver, targets = reference(name)
     worst = 0.0
     for case in ref["single_source"]:
         d, _ = solver.distance(vertices=[case["source"]])
@@ -269,10 +273,7 @@ def test_distances_equal_the_shared_reference(name: str) -> None:
 
 @pytest.mark.parametrize("name", reference_meshes())
 def test_multi_source_and_point_to_point_distances_equal_the_shared_reference(name: str) -> None:
-    ref = json.loads(shared(f"reference/geodesic/{name}.json").read_text())
-    V, F = icvt.read_mesh(shared(f"meshes/{name}.obj"))
-    solver = icvt.GeodesicSolver(V, F)
-    targets = np.array(ref["targets"])
+    ref, solver, targets = reference(name)
     multi = ref["multi_source_nearest"]
     d, _ = solver.distance(vertices=multi["sources"])
     expect = np.array(multi["dist"])
