@@ -453,6 +453,132 @@ fn normalize(p: [f64; 3]) -> [f64; 3] {
     [p[0] / l, p[1] / l, p[2] / l]
 }
 
+/// A flat annulus at z=0: radii 0.5 to 1, `around` vertices per ring, `rings` bands;
+/// vertex `j*around+k` at radius `0.5 + 0.5 j/rings`, angle `2pi k/around`.
+fn annulus(around: usize, rings: usize) -> Mesh {
+    let mut m = Mesh::default();
+    for j in 0..=rings {
+        let r = 0.5 + 0.5 * j as f64 / rings as f64;
+        for k in 0..around {
+            let (c, s) = ring(k, around);
+            m.add([r * c, r * s, 0.0]);
+        }
+    }
+    let id = |k: usize, j: usize| (j * around + k % around) as u32;
+    for j in 0..rings {
+        for k in 0..around {
+            // Counter-clockwise seen from +z: outward, then around, then back in.
+            m.quad(
+                id(k, j),
+                id(k, j + 1),
+                id(k + 1, j + 1),
+                id(k + 1, j),
+                (k + j) % 2 == 0,
+            );
+        }
+    }
+    m
+}
+
+/// The icosphere of `levels` with three holes of different sizes: the one face nearest to
+/// +x (a triangle, edges about 0.15), the faces whose centroid is within 0.35 rad of +y,
+/// and those within 0.7 rad of -z; unreferenced vertices dropped (order kept).
+fn sphere_with_holes(levels: usize) -> Mesh {
+    let full = icosphere(levels);
+    let centroid_dir = |f: &[u32; 3]| {
+        let c = [0, 1, 2].map(|k| (0..3).map(|i| full.verts[f[i] as usize][k]).sum::<f64>() / 3.0);
+        normalize(c)
+    };
+    let nearest_x = (0..full.faces.len())
+        .max_by(|&a, &b| {
+            centroid_dir(&full.faces[a])[0].total_cmp(&centroid_dir(&full.faces[b])[0])
+        })
+        .expect("faces");
+    let keep: Vec<[u32; 3]> = full
+        .faces
+        .iter()
+        .enumerate()
+        .filter(|&(i, f)| {
+            let d = centroid_dir(f);
+            i != nearest_x && d[1] < 0.35f64.cos() && -d[2] < 0.7f64.cos()
+        })
+        .map(|(_, f)| *f)
+        .collect();
+    let mut new_id = vec![u32::MAX; full.verts.len()];
+    let mut m = Mesh::default();
+    for (v, p) in full.verts.iter().enumerate() {
+        if keep.iter().any(|f| f.contains(&(v as u32))) {
+            new_id[v] = m.add(*p);
+        }
+    }
+    for f in keep {
+        m.tri(
+            new_id[f[0] as usize],
+            new_id[f[1] as usize],
+            new_id[f[2] as usize],
+        );
+    }
+    m
+}
+
+/// The cube [0,1]^3 with each face an `n` x `n` grid (alternating diagonals) whose interior
+/// vertices are jittered in the face's plane by up to 0.3 cell (splitmix64, `SEED_BOX`): its
+/// 12 edges are creases of exactly 90 degrees. Vertices on the cube's edges are shared.
+fn jittered_box(n: usize) -> Mesh {
+    let mut m = Mesh::default();
+    let mut at: std::collections::HashMap<[usize; 3], u32> = std::collections::HashMap::new();
+    let mut rng = SplitMix64::new(SEED_BOX);
+    let h = 1.0 / n as f64;
+    // Each face: an axis, a side, and two in-plane axes ordered so that (u, v, normal) is
+    // right-handed (counter-clockwise seen from outside).
+    let faces: [(usize, usize, usize, usize); 6] = [
+        (2, 0, 1, 0), // z = 0: normal -z, (u, v) = (y, x)
+        (2, n, 0, 1), // z = 1: normal +z, (u, v) = (x, y)
+        (1, 0, 0, 2), // y = 0: normal -y, (u, v) = (x, z)
+        (1, n, 2, 0), // y = 1: normal +y, (u, v) = (z, x)
+        (0, 0, 2, 1), // x = 0: normal -x, (u, v) = (z, y)
+        (0, n, 1, 2), // x = 1: normal +x, (u, v) = (y, z)
+    ];
+    for &(axis, side, ua, va) in &faces {
+        let mut grid = vec![0u32; (n + 1) * (n + 1)];
+        for j in 0..=n {
+            for i in 0..=n {
+                let mut key = [0usize; 3];
+                key[axis] = side;
+                key[ua] = i;
+                key[va] = j;
+                let interior = i > 0 && i < n && j > 0 && j < n;
+                let id = if interior {
+                    let mut p = key.map(|x| x as f64 * h);
+                    p[ua] += 0.3 * h * rng.next_signed();
+                    p[va] += 0.3 * h * rng.next_signed();
+                    m.add(p)
+                } else {
+                    *at.entry(key)
+                        .or_insert_with(|| m.add(key.map(|x| x as f64 * h)))
+                };
+                grid[j * (n + 1) + i] = id;
+            }
+        }
+        let g = |i: usize, j: usize| grid[j * (n + 1) + i];
+        for j in 0..n {
+            for i in 0..n {
+                m.quad(
+                    g(i, j),
+                    g(i + 1, j),
+                    g(i + 1, j + 1),
+                    g(i, j + 1),
+                    (i + j) % 2 == 0,
+                );
+            }
+        }
+    }
+    m
+}
+
+/// Seed of the jittered box's interior vertices.
+const SEED_BOX: u64 = 0x1C57_B0C5_0000_0001;
+
 fn uv_sphere(longitudes: usize, bands: usize) -> Mesh {
     let mut m = Mesh::default();
     let north = m.add([0.0, 0.0, 1.0]);
@@ -1093,6 +1219,24 @@ pub fn generate() -> Vec<Fixture> {
             plate(&GENUS3),
         ),
         spring_fixture(),
+        good(
+            "annulus.obj",
+            "flat annulus at z=0, radii 0.5 to 1, 48 around x 8 bands, two boundary loops",
+            vec!["vertex j*48+k is ((0.5+j/16)cos(2pi k/48), (0.5+j/16)sin(2pi k/48), 0); quads split along alternating diagonals".into()],
+            annulus(48, 8),
+        ),
+        good(
+            "sphere_holes.obj",
+            "unit icosphere (3 subdivisions) with three holes: one triangle (edges about 0.15), a cap of 0.35 rad around +y and one of 0.7 rad around -z",
+            vec!["the faces of icosphere.obj minus the one nearest +x and those whose centroid lies within the two caps; unreferenced vertices dropped, order kept".into()],
+            sphere_with_holes(3),
+        ),
+        good(
+            "box_jittered.obj",
+            "unit cube [0,1]^3, each face a 12x12 grid with interior vertices jittered in its plane by up to 0.3 cell: 12 crease edges of exactly 90 degrees",
+            vec![format!("splitmix64 seed {SEED_BOX:#018x}; faces z=0, z=1, y=0, y=1, x=0, x=1 in that order; vertices on the cube's edges shared")],
+            jittered_box(12),
+        ),
         broken(
             "broken_nonmanifold_edge.obj",
             "non-manifold edge: edge 1-2 is shared by three triangles (faces 1, 2 and 3; two more faces complete the patch); otherwise valid",
