@@ -521,7 +521,7 @@ fn sphere_with_holes(levels: usize) -> Mesh {
     m
 }
 
-/// The cube [0,1]^3 with each face an `n` x `n` grid (alternating diagonals) whose interior
+/// The cube `[0,1]^3` with each face an `n` x `n` grid (alternating diagonals) whose interior
 /// vertices are jittered in the face's plane by up to 0.3 cell (splitmix64, `SEED_BOX`): its
 /// 12 edges are creases of exactly 90 degrees. Vertices on the cube's edges are shared.
 fn jittered_box(n: usize) -> Mesh {
