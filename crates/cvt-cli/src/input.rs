@@ -117,7 +117,7 @@ impl Valid {
 /// a CVT energy) overflows or underflows a double for edges beyond about 1e±75. So a mesh
 /// whose bounding-box diagonal lies outside `[2^-60, 2^60]` gets its geometry from a copy
 /// scaled by the power of two that brings the diagonal into `[1, 2)`
-/// ([`halfedge::Inspection::working_unit`], [`halfedge::TriangleSoup::scaled`]): exact
+/// ([`halfedge::Inspection::working_unit`], [`halfedge::TriangleSoup::to_mesh_in`]): exact
 /// (only the exponents move), so every result is the unit-scale one, and `unit` scales
 /// lengths back.
 pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
@@ -135,8 +135,7 @@ pub fn load_valid(path: &Path, with_repair: bool) -> anyhow::Result<Valid> {
                 });
             }
             let (mesh, geometry) = soup
-                .scaled(unit)
-                .to_mesh()
+                .to_mesh_in(unit)
                 .map_err(|e| anyhow::anyhow!("{}: scaled by 1/{unit:e}: {e}", path.display()))?;
             Ok(Valid {
                 soup,
@@ -191,13 +190,9 @@ pub fn fill_holes(
             .join("; ")
     );
     let unit = inspection.working_unit();
-    let built = if unit == 1.0 {
-        soup.to_mesh()
-    } else {
-        soup.scaled(unit).to_mesh()
-    };
-    let (mesh, geometry) =
-        built.map_err(|e| anyhow::anyhow!("{}: after --fill-holes: {e}", path.display()))?;
+    let (mesh, geometry) = soup
+        .to_mesh_in(unit)
+        .map_err(|e| anyhow::anyhow!("{}: after --fill-holes: {e}", path.display()))?;
     Ok((
         Valid {
             soup,

@@ -449,6 +449,11 @@ fn check_numbers(args: &RemeshArgs) -> anyhow::Result<()> {
             "--time-budget {t}: must be a finite number of seconds >= 0"
         );
     }
+    anyhow::ensure!(
+        args.checkpoint_every >= 1,
+        "--checkpoint-every {}: must be at least 1",
+        args.checkpoint_every
+    );
     if let Some(mb) = args.max_memory {
         anyhow::ensure!(
             mb.is_finite() && mb > 0.0 && mb <= 1e12,
@@ -617,7 +622,7 @@ fn optimise(
     let remesh = match (resume, &args.checkpoint) {
         (Some(c), Some(_)) => remesher.resume(c, Some((every, &mut save)), observe)?,
         (Some(c), None) => remesher.resume(c, None, observe)?,
-        (None, Some(_)) => remesher.run_checkpointed(sites, every, observe, &mut save)?,
+        (None, Some(_)) => remesher.run_checkpointed(sites, (every, &mut save), observe)?,
         (None, None) => remesher.run_observed(sites, observe)?,
     };
     if let Some(e) = save_error {

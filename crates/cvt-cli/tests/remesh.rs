@@ -860,4 +860,20 @@ fn a_resumed_checkpoint_ends_where_the_uninterrupted_run_ends_bit_for_bit() {
         stderr.contains("Lloyd") && stderr.contains("Lbfgs"),
         "{stderr}"
     );
+    // A checkpoint period of 0 would never save: refused.
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        &torus,
+        "--sites",
+        "20",
+        "--checkpoint",
+        &p("z.json"),
+        "--checkpoint-every",
+        "0",
+        "--out",
+        &p("x.obj"),
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("--checkpoint-every 0"), "{stderr}");
+    assert!(!dir.path().join("x.obj").exists());
 }

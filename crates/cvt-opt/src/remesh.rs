@@ -166,9 +166,9 @@ impl<'a> Remesher<'a> {
         self.run_inner(start, None, None, observer)
     }
 
-    /// [`Remesher::run_observed`] that also hands a [`Checkpoint`] to `save` after every
-    /// `every` accepted iterations ([`Remesher::resume`] continues from one). Only a remesh
-    /// of one method without the topology repair is checkpointed.
+    /// [`Remesher::run_observed`] that also hands a [`Checkpoint`] to `save`'s sink after
+    /// every so many accepted iterations ([`Remesher::resume`] continues from one). Only a
+    /// remesh of one method without the topology repair is checkpointed.
     ///
     /// # Errors
     /// [`Error::CheckpointMismatch`] for several methods or with the repair; then as
@@ -176,18 +176,17 @@ impl<'a> Remesher<'a> {
     pub fn run_checkpointed(
         &self,
         start: &[SurfacePoint],
-        every: usize,
+        save: CheckpointSink<'_>,
         observer: impl FnMut(&Step<'_>),
-        save: &mut dyn FnMut(&Checkpoint),
     ) -> Result<Remesh, Error> {
         self.check_checkpointable()?;
-        self.run_inner(start, None, Some((every, save)), observer)
+        self.run_inner(start, None, Some(save), observer)
     }
 
     /// Continues the run that took `checkpoint`, to the same result as if it had not
     /// stopped (the same sites, energies and output bit for bit; only the timings and
     /// [`Remesh::duplicates`], which the first run reported, differ), sending further
-    /// checkpoints to `save` every `every` iterations when given. The iteration cap and the
+    /// checkpoints to `save`'s sink when given. The iteration cap and the
     /// time budget may differ from the first run's; everything else must be the same.
     ///
     /// # Errors

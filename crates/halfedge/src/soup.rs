@@ -74,6 +74,20 @@ impl TriangleSoup {
         }
     }
 
+    /// [`TriangleSoup::to_mesh`] in units of `unit` (the coordinates divided by it, as
+    /// [`TriangleSoup::scaled`]; the soup itself for 1), the unit
+    /// [`Inspection::working_unit`] gives.
+    ///
+    /// # Errors
+    /// As [`TriangleSoup::to_mesh`].
+    pub fn to_mesh_in(&self, unit: f64) -> Result<(Mesh, IntrinsicGeometry), Error> {
+        if unit == 1.0 {
+            self.to_mesh()
+        } else {
+            self.scaled(unit).to_mesh()
+        }
+    }
+
     /// Builds the half-edge mesh and its intrinsic geometry.
     ///
     /// # Errors

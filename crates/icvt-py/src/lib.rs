@@ -352,12 +352,7 @@ fn prepare(V: &Bound<'_, PyAny>, F: &Bound<'_, PyAny>) -> PyResult<Prepared> {
         return Err(mesh_error(py, &inspection));
     }
     let unit = inspection.working_unit();
-    let built = if unit == 1.0 {
-        soup.to_mesh()
-    } else {
-        soup.scaled(unit).to_mesh()
-    };
-    let (mesh, geometry) = built.map_err(|e| {
+    let (mesh, geometry) = soup.to_mesh_in(unit).map_err(|e| {
         let err = MeshError::new_err(format!(
             "the mesh builder refused it: {e} (please report it)"
         ));
