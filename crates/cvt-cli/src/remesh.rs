@@ -109,9 +109,11 @@ pub struct RemeshArgs {
     /// always finished.
     #[arg(long = "time-budget", value_name = "SECONDS")]
     pub time_budget: Option<f64>,
-    /// Memory guard in MB: no iteration starts once the process's resident size passes it,
-    /// and the sites so far are the result (stop_reason "memory limit", a warning, exit
-    /// code 0). Default: 90% of the machine's memory (Linux; no limit elsewhere).
+    /// Memory guard in MB: a run whose estimated peak memory is above it is refused before
+    /// any work (exit code 1), and no iteration starts once the process's resident size
+    /// passes it, the sites so far being the result (stop_reason "memory limit", a
+    /// warning, exit code 0). Default: 90% of the machine's memory (Linux; no limit
+    /// elsewhere).
     #[arg(long = "max-memory", value_name = "MB")]
     pub max_memory: Option<f64>,
     /// Density: a file with one value per vertex (one per line, file order), or
@@ -310,6 +312,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     let bar = progress_bar(args);
     let methods = methods(args.method);
     let limit = memory_limit(args);
+    check_memory_estimate(mesh.n_faces(), sites.len(), limit, args)?;
     let remesher = Remesher::new(&mesh, &geometry)
         .options(optimiser_options(args, &methods, density, limit))
         .methods(&methods)
@@ -407,6 +410,33 @@ fn memory_limit(args: &RemeshArgs) -> Option<u64> {
         Some(mb) => Some((mb * 1e6) as u64),
         None => cvt_opt::memory::total_memory_bytes().map(|t| t / 10 * 9),
     }
+}
+
+/// Refuses a run whose estimated peak memory ([`cvt_opt::memory::estimate_bytes`]) is
+/// above the limit, before any work, naming both and what to change.
+fn check_memory_estimate(
+    faces: usize,
+    sites: usize,
+    limit: Option<u64>,
+    args: &RemeshArgs,
+) -> anyhow::Result<()> {
+    let Some(limit) = limit else { return Ok(()) };
+    let estimate = cvt_opt::memory::estimate_bytes(faces, sites);
+    let mb = |b: u64| b as f64 / 1e6;
+    let whence = if args.max_memory.is_some() {
+        "--max-memory"
+    } else {
+        "the default --max-memory, 90% of this machine's memory"
+    };
+    anyhow::ensure!(
+        estimate <= limit,
+        "{sites} sites on {faces} faces: a remesh is estimated to need about {:.0} MB \
+         (docs/RELIABILITY.md, \"Bounded memory\"), more than the memory limit of {:.0} MB \
+         ({whence}); use fewer sites or a coarser mesh, or raise --max-memory",
+        mb(estimate),
+        mb(limit)
+    );
+    Ok(())
 }
 
 /// Checks the names of the pictures asked for (`--preview`, `--plot`) before any work.

@@ -597,16 +597,48 @@ fn a_spent_time_budget_ends_the_run_after_the_start_with_its_reason() {
 }
 
 #[test]
-fn a_memory_limit_below_the_resident_size_ends_the_run_after_the_start_with_a_warning() {
-    if !cfg!(target_os = "linux") {
-        eprintln!("skipped: the resident size is read from Linux's /proc");
-        return;
-    }
-    let (code, stderr, r) = torus_remesh_with(&["--max-memory", "1"]);
-    assert!(code == 0 || code == 3, "{stderr}");
-    assert!(stderr.contains("memory limit"), "{stderr}");
-    assert_eq!(r["stop_reason"], "memory limit");
-    assert_eq!(r["iterations"], 0);
+fn a_run_estimated_above_the_memory_limit_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.obj");
+    let torus = fixture_path("torus.obj");
+    // The torus's 2304 faces and 100 sites are estimated at about 61 MB.
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        torus.to_str().unwrap(),
+        "--sites",
+        "100",
+        "--max-memory",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("100 sites on 2304 faces")
+            && stderr.contains("estimated to need about 61 MB")
+            && stderr.contains("memory limit of 1 MB (--max-memory)"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    // A million sites on the same torus: about 16 GB, above a limit of 10 GB.
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        torus.to_str().unwrap(),
+        "--sites",
+        "1000000",
+        "--max-memory",
+        "10000",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("estimated to need about 16060 MB"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
 }
 
 #[cfg(unix)]

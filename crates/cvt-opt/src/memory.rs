@@ -27,9 +27,45 @@ pub fn total_memory_bytes() -> Option<u64> {
     proc_kb_field("/proc/meminfo", "MemTotal:")
 }
 
+/// Bytes per mesh face in [`estimate_bytes`].
+pub const ESTIMATE_BYTES_PER_FACE: u64 = 4_000;
+/// Bytes per site in [`estimate_bytes`].
+pub const ESTIMATE_BYTES_PER_SITE: u64 = 16_000;
+/// Bytes of a run besides its faces and sites in [`estimate_bytes`].
+pub const ESTIMATE_BYTES_BASE: u64 = 48 << 20;
+
+/// The peak resident size a remesh of `faces` faces with `sites` sites typically reaches:
+/// [`ESTIMATE_BYTES_BASE`] + [`ESTIMATE_BYTES_PER_FACE`] per face +
+/// [`ESTIMATE_BYTES_PER_SITE`] per site, the three constants fitted to the peak resident
+/// sizes of whole runs on shared meshes of 7k to 1.55M faces and 500 to 20,000 sites
+/// (docs/RELIABILITY.md, "Bounded memory", lists them against the estimate). Most of it is
+/// one evaluation's kept windows and diagram pieces, held at once. The windows per face
+/// vary from mesh to mesh, so a run can take up to about 1.7× this or half of it. Saturates
+/// instead of overflowing.
+pub fn estimate_bytes(faces: usize, sites: usize) -> u64 {
+    ESTIMATE_BYTES_BASE
+        .saturating_add((faces as u64).saturating_mul(ESTIMATE_BYTES_PER_FACE))
+        .saturating_add((sites as u64).saturating_mul(ESTIMATE_BYTES_PER_SITE))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_estimate_grows_with_faces_and_sites_and_saturates() {
+        let base = estimate_bytes(0, 0);
+        assert_eq!(base, ESTIMATE_BYTES_BASE);
+        assert_eq!(
+            estimate_bytes(1000, 0) - base,
+            1000 * ESTIMATE_BYTES_PER_FACE
+        );
+        assert_eq!(
+            estimate_bytes(0, 1000) - base,
+            1000 * ESTIMATE_BYTES_PER_SITE
+        );
+        assert_eq!(estimate_bytes(usize::MAX, usize::MAX), u64::MAX);
+    }
 
     #[test]
     fn resident_size_is_positive_and_below_the_machine_total_on_linux() {

@@ -153,7 +153,7 @@ fn stop_reason_says_whether_the_cap_or_the_tolerance_ended_the_run() {
 }
 
 #[test]
-fn an_energy_plateau_or_a_spent_time_budget_ends_the_run_with_its_reason() {
+fn an_energy_plateau_a_spent_time_budget_or_a_passed_memory_limit_ends_the_run_with_its_reason() {
     let (mesh, geom) = fixture("icosphere.obj");
     let mut rng = SplitMix64::new(8);
     let start: Vec<SurfacePoint> = (0..40).map(|_| rng.face_point(&mesh)).collect();
@@ -207,6 +207,23 @@ fn an_energy_plateau_or_a_spent_time_budget_ends_the_run_with_its_reason() {
         assert_eq!(out.stop, StopReason::TimeBudget, "{method:?}");
         assert_eq!(out.iterations.len(), 1);
         assert_eq!(out.sites, start);
+    }
+    // A resident-size limit already passed ends the run after its start (Linux, where
+    // the resident size can be read).
+    if cvt_opt::memory::resident_bytes().is_some() {
+        for method in [Method::Lloyd, Method::Lbfgs] {
+            let small = Options {
+                method,
+                max_resident: Some(1),
+                ..Options::default()
+            };
+            let out = optimize(&mesh, &geom, &start, &small, |_| {}).unwrap();
+            assert_eq!(out.stop, StopReason::MemoryLimit, "{method:?}");
+            assert_eq!(out.iterations.len(), 1);
+            assert_eq!(out.sites, start);
+        }
+    } else {
+        eprintln!("skipped the memory limit: the resident size cannot be read here");
     }
     // A plateau that is not a finite fraction >= 0 is refused.
     for bad in [-1e-3, f64::NAN, f64::INFINITY] {

@@ -1056,7 +1056,8 @@ fn density_of(m: &Prepared, density: Option<&Bound<'_, PyAny>>) -> PyResult<Opti
 /// max_iter=None, tol=None, density=None, fix_topology=False, threads=None,
 /// progress=False) -> (V2, F2, report)`: the remesh `icvt remesh` makes, with its
 /// defaults: the dual of the intrinsic CVT of the sites (vertices at the final sites, in
-/// the input's units) and a report dict.
+/// the input's units) and a report dict. A run whose estimated memory is above 90% of
+/// the machine's is refused before any work (`IcvtError`), as the CLI does.
 #[pyfunction]
 #[pyo3(signature = (
     V, F, n_sites=None, sites=None, edge_length=None, method="lbfgs", seed=0,
@@ -1133,6 +1134,21 @@ fn remesh<'py>(
         )));
     }
     let density = density_of(&m, density)?;
+    let limit = cvt_opt::memory::total_memory_bytes().map(|t| t / 10 * 9);
+    if let Some(limit) = limit {
+        let estimate = cvt_opt::memory::estimate_bytes(m.mesh.n_faces(), start.len());
+        if estimate > limit {
+            return Err(IcvtError::new_err(format!(
+                "{} sites on {} faces: a remesh is estimated to need about {:.0} MB, more \
+                 than the memory limit of {:.0} MB (90% of this machine's memory); use fewer \
+                 sites or a coarser mesh",
+                start.len(),
+                m.mesh.n_faces(),
+                estimate as f64 / 1e6,
+                limit as f64 / 1e6
+            )));
+        }
+    }
     let cancel = cvt_opt::Cancel::new();
     let options = Options {
         method: methods[methods.len() - 1],
@@ -1142,7 +1158,7 @@ fn remesh<'py>(
         plateau: Some(cvt_opt::DEFAULT_PLATEAU),
         coarse_chord: Some(cvt_opt::DEFAULT_COARSE_CHORD),
         time_budget: None,
-        max_resident: cvt_opt::memory::total_memory_bytes().map(|t| t / 10 * 9),
+        max_resident: limit,
         cancel: Some(cancel.clone()),
         density,
         ..Options::default()

@@ -205,6 +205,18 @@ def test_bad_points_and_parameters_raise() -> None:
             icvt.remesh(V, F, **kwargs)
 
 
+def test_a_remesh_estimated_above_the_machines_memory_is_refused_before_any_work() -> None:
+    meminfo = Path("/proc/meminfo")
+    if not meminfo.exists():
+        pytest.skip("the machine's memory is read from Linux's /proc/meminfo")
+    total_kb = int(meminfo.read_text().split("MemTotal:")[1].split()[0])
+    # 16 kB per site in the estimate: enough sites to pass 90% of the machine.
+    n = math.ceil(0.9 * total_kb * 1024 / 16000) + 1000
+    V, F = icvt.read_mesh(FIXTURES / "flat_grid.obj")
+    with pytest.raises(icvt.IcvtError, match="estimated to need about"):
+        icvt.remesh(V, F, n_sites=n)
+
+
 # ---------------------------------------------------------------------------------------
 # Geodesics
 
