@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Result, bail};
 
+mod afl;
 mod bench;
 mod crosscheck;
 mod fixtures;
@@ -70,6 +71,13 @@ Commands:
       is a function of the seed and its execution number: --replay N reruns execution N of
       the one TARGET given and prints it. Run it in release (`cargo run --release -p xtask
       -- fuzz`).
+  afl [TARGET...] [--seconds S] [--jobs J]
+      Coverage-guided fuzzing with AFL++ on the stable toolchain (needs `cargo install
+      cargo-afl`): the TARGETs of `fuzz`, each input through the same checks; writes the
+      seeds to target/afl/seeds/, builds the harness xtask/afl with `cargo afl build`, runs
+      `cargo afl fuzz` for S seconds per target (default 300), J targets at once (default
+      2), and prints a row per target (executions, corpus, edge coverage, crashes, hangs).
+      Fails when a target saved a crash or a hang (kept in target/afl/out/TARGET/).
   tidy
       Check that the docs are true to the code (reads files, builds nothing): every crate,
       subcommand and bench named in docs/ARCHITECTURE.md (and subcommands in the README),
@@ -103,6 +111,7 @@ fn run(args: &[String]) -> Result<()> {
         Some("meshes") => meshes_cmd(&args[1..]),
         Some("crosscheck") => crosscheck::cmd(&args[1..], HELP),
         Some("fuzz") => fuzz_cmd(&args[1..]),
+        Some("afl") => afl_cmd(&args[1..]),
         Some("tidy") => match args.get(1).map(String::as_str) {
             None => tidy::run(
                 fixtures::default_dir()
@@ -117,6 +126,41 @@ fn run(args: &[String]) -> Result<()> {
         },
         Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
     }
+}
+
+fn afl_cmd(args: &[String]) -> Result<()> {
+    let mut options = afl::AflOptions {
+        targets: Vec::new(),
+        seconds: 300,
+        jobs: 2,
+    };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--seconds" => match it.next().map(|n| n.parse::<u64>()) {
+                Some(Ok(s)) if s > 0 => options.seconds = s,
+                _ => bail!("--seconds needs a whole number > 0"),
+            },
+            "--jobs" => match it.next().map(|n| n.parse::<usize>()) {
+                Some(Ok(j)) if j > 0 => options.jobs = j,
+                _ => bail!("--jobs needs a whole number > 0"),
+            },
+            "--help" | "-h" => {
+                print!("{HELP}");
+                return Ok(());
+            }
+            t if fuzz::TARGETS.contains(&t) => options.targets.push(t.to_owned()),
+            other => bail!("unknown target or option `{other}` for `afl`\n\n{HELP}"),
+        }
+    }
+    if options.targets.is_empty() {
+        options.targets = fuzz::TARGETS.iter().map(|t| (*t).to_owned()).collect();
+    }
+    let root = fixtures::default_dir();
+    let root = root
+        .parent()
+        .expect("the fixtures folder lies in the workspace root");
+    afl::run(root, &options)
 }
 
 fn fuzz_cmd(args: &[String]) -> Result<()> {
