@@ -166,13 +166,17 @@ def remesh(
     fix_topology: bool = False,
     threads: Optional[int] = None,
     progress: bool = False,
+    boundary: Literal["keep", "free"] = "keep",
 ) -> Tuple[_FloatArray, _IntArray, dict[str, Any]]:
     """The remesh ``icvt remesh`` makes, with its defaults: ``(V2, F2, report)``, ``V2`` the
     final sites' positions, ``F2`` the dual triangles, ``report`` the run (sites, energy,
     gradient, timings per iteration, stop reason, quality, dual, ``duplicates_merged`` as
     ``{index, same_as}`` dicts; with ``method="both"`` the L-BFGS run's). ``density`` is
-    an array of one value per vertex, ``"curvature"`` or ``"curvature:EXP"``. Ctrl-C stops
-    it with ``KeyboardInterrupt``.
+    an array of one value per vertex, ``"curvature"`` or ``"curvature:EXP"``. On an open
+    surface ``boundary="keep"`` keeps the boundary loops as ``icvt remesh --boundary`` does
+    (``report["boundary"]`` says what was placed; a warning and a free run when the loops
+    would take every site), ``"free"`` lets every site move. Ctrl-C stops it with
+    ``KeyboardInterrupt``.
 
     >>> V2, F2, r = icvt.remesh(V, F, n_sites=600)
     >>> r["quality"]["q_avg"] > 0.9

@@ -27,6 +27,16 @@ pub enum Init {
     Fps,
 }
 
+/// What happens to the input's boundary loops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BoundaryArg {
+    /// Kept as curves of the output: sites placed on each loop (its corners among them)
+    /// move along it, and the output's boundary vertices lie on the input's boundary.
+    Keep,
+    /// Ignored: every site moves freely (the output's boundary runs inside the input's).
+    Free,
+}
+
 /// Which optimiser runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
@@ -168,6 +178,14 @@ pub struct RemeshArgs {
     /// report lists the holes closed (`input.holes_filled`).
     #[arg(long = "fill-holes", value_name = "P")]
     pub fill_holes: Option<f64>,
+    /// The input's boundary loops: `keep` places sites on each loop (as many as the output
+    /// edge length gives along it, at least 3, and one at each corner, where the loop turns
+    /// by more than 45 degrees over about one output edge) that move along it, so the output
+    /// keeps the loops; `free` lets every site move freely. Default: `keep`, unless the
+    /// loops would take all the sites asked for (then `free`, with a warning). Nothing
+    /// changes on a closed surface. The report says what was placed (`boundary`).
+    #[arg(long, value_enum)]
+    pub boundary: Option<BoundaryArg>,
     /// Save the optimiser's state to FILE (atomically) every --checkpoint-every accepted
     /// iterations; `--resume FILE` continues from it to the same result, bit for bit, as
     /// the run would have reached without stopping. One method (lloyd or lbfgs), no
@@ -300,21 +318,36 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         .as_deref()
         .map(|p| checkpoint::read(p, &mesh))
         .transpose()?;
-    let sites = match &resume {
-        Some(c) => c.sites.clone(),
-        None => starting_sites(args, &mesh, &geometry, unit)?,
-    };
     let density = args
         .density
         .as_deref()
         .map(|d| density(d, &mesh, &geometry))
         .transpose()?;
+    let (sites, boundary) = match &resume {
+        Some(c) => {
+            let b = (args.boundary != Some(BoundaryArg::Free))
+                .then(|| cvt_opt::boundary::for_sites(&mesh, &geometry, &c.sites))
+                .flatten();
+            (c.sites.clone(), b)
+        }
+        None => starting_sites(args, &mesh, &geometry, unit, density.as_deref())?,
+    };
+    // L-BFGS-B moves sites by its own offsets: it keeps no boundary.
+    let loops = boundary.filter(|_| args.method != MethodArg::LbfgsB);
+    let boundary_report = loops.as_ref().map(|b| {
+        let on = b.on_loops(&mesh, &sites).iter().filter(|&&x| x).count();
+        let corners = mesh.vertices().filter(|&v| b.is_corner(v)).count();
+        json!({"loops": b.n_loops(), "sites": on, "corners": corners})
+    });
     let bar = progress_bar(args);
     let methods = methods(args.method);
     let limit = memory_limit(args);
     check_memory_estimate(mesh.n_faces(), sites.len(), limit, args)?;
     let remesher = Remesher::new(&mesh, &geometry)
-        .options(optimiser_options(args, &methods, density, limit))
+        .options(Options {
+            boundary: loops.clone(),
+            ..optimiser_options(args, &methods, density, limit)
+        })
         .methods(&methods)
         .fix_topology(args.fix_topology);
     let plot_positions = args.plot.as_ref().map(|_| soup.positions());
@@ -330,7 +363,10 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     )?;
     let (method, out, _) = optimised.runs.last().context("no run")?;
     let diagram = &out.last.diagram;
-    let dual = diagram.dual();
+    let mut dual = diagram.dual();
+    if let Some(b) = &loops {
+        cvt_opt::boundary::close_boundary_gaps(&mut dual.triangles, &b.on_loops(&mesh, &out.sites));
+    }
     let positions = soup.positions();
     let site_pos: Vec<glam::DVec3> = out
         .sites
@@ -362,6 +398,9 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     };
     let total = t0.elapsed().as_secs_f64();
     let mut report = report_json(args, &mesh, &optimised, *method, &quality, &output, total)?;
+    if let Some(r) = report.as_object_mut() {
+        r.insert("boundary".into(), boundary_report.unwrap_or(Value::Null));
+    }
     if let Some(input) = report.get_mut("input").and_then(Value::as_object_mut) {
         input.insert(
             "holes_filled".into(),
@@ -494,33 +533,70 @@ fn check_numbers(args: &RemeshArgs) -> anyhow::Result<()> {
 }
 
 /// The starting sites: from `--sites` (a count placed by `--init`, or a sites file) or the
-/// count `--edge-length` gives; at least two.
+/// count `--edge-length` gives; at least two. Under `--boundary keep` on an open mesh,
+/// a count is shared between the boundary loops (placed by
+/// [`cvt_opt::boundary::Boundary::sites`]) and the interior, and the loops are returned.
 fn starting_sites(
     args: &RemeshArgs,
     mesh: &Mesh,
     geometry: &IntrinsicGeometry,
     unit: f64,
-) -> anyhow::Result<Vec<halfedge::SurfacePoint>> {
+    density: Option<&[f64]>,
+) -> anyhow::Result<(
+    Vec<halfedge::SurfacePoint>,
+    Option<cvt_opt::boundary::Boundary>,
+)> {
     let sites_spec = match (&args.sites, args.edge_length) {
         (Some(s), _) => s.clone(),
         (None, Some(l)) => sites_for_edge_length(l, unit, geometry.total_area())?.to_string(),
         (None, None) => anyhow::bail!("give --sites N|FILE or --edge-length L"),
     };
-    let sites = match SitesArg::parse(&sites_spec)? {
+    let (sites, boundary) = match SitesArg::parse(&sites_spec)? {
         SitesArg::Count(n) => {
             let init = match args.init {
                 Init::Random => cvt_opt::init::Init::Random,
                 Init::Fps => cvt_opt::init::Init::FarthestPoint,
             };
-            cvt_opt::init::starting_sites(mesh, geometry, n, init, args.seed)?
+            anyhow::ensure!(
+                n >= 2,
+                "--sites {sites_spec}: at least 2 sites are needed for a tessellation"
+            );
+            if args.boundary == Some(BoundaryArg::Free) {
+                let sites = cvt_opt::init::starting_sites(mesh, geometry, n, init, args.seed)?;
+                (sites, None)
+            } else {
+                let start =
+                    cvt_opt::boundary::starting_sites(mesh, geometry, n, init, args.seed, density)?;
+                if let Some(k) = start.too_few {
+                    anyhow::ensure!(
+                        args.boundary.is_none(),
+                        "--sites {n}: the boundary loops take {k} sites at this spacing \
+                         (--boundary keep); ask for more sites, or give --boundary free"
+                    );
+                    if !args.quiet {
+                        eprintln!(
+                            "warning: --sites {n} is too few to keep the boundary loops (they \
+                             take {k} sites at this spacing): every site moves freely, as with \
+                             --boundary free"
+                        );
+                    }
+                }
+                (start.sites, start.boundary)
+            }
         }
-        SitesArg::File(path) => parse_sites_file(path, mesh)?,
+        SitesArg::File(path) => {
+            let sites = parse_sites_file(path, mesh)?;
+            let boundary = (args.boundary != Some(BoundaryArg::Free))
+                .then(|| cvt_opt::boundary::for_sites(mesh, geometry, &sites))
+                .flatten();
+            (sites, boundary)
+        }
     };
     anyhow::ensure!(
         sites.len() >= 2,
         "--sites {sites_spec}: at least 2 sites are needed for a tessellation"
     );
-    Ok(sites)
+    Ok((sites, boundary))
 }
 
 /// The progress bar on stderr, unless `--quiet` or stderr is no terminal.

@@ -312,6 +312,10 @@ fn a_density_file_concentrates_sites_where_the_density_is_high() {
         "lloyd",
         "--max-iter",
         "30",
+        // The interior's share: the boundary sites (kept by default) are spaced by ρ^¼,
+        // less contrast than the cells inside.
+        "--boundary",
+        "free",
         "--density",
         density.to_str().unwrap(),
         "--quiet",

@@ -44,6 +44,12 @@ pub fn sites_for_edge_length(edge_length: f64, area: f64) -> f64 {
     (2.0 * area / (3f64.sqrt() * edge_length * edge_length)).round()
 }
 
+/// The edge length of an equilateral triangulation with `n` vertices over area `area`,
+/// the inverse of [`sites_for_edge_length`]: `sqrt(2·area / (√3·n))`.
+pub fn edge_length_for_sites(n: f64, area: f64) -> f64 {
+    (2.0 * area / (3f64.sqrt() * n)).sqrt()
+}
+
 /// The fewest sites a closed component gets from [`component_shares`]: four, the vertices
 /// of the smallest closed triangulation (a tetrahedron).
 pub const MIN_SITES_PER_CLOSED_COMPONENT: usize = 4;

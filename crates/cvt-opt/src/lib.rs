@@ -41,6 +41,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod boundary;
 pub mod density;
 pub mod energy;
 pub mod init;
@@ -132,6 +133,10 @@ pub enum Error {
     /// checkpointed).
     #[error("the checkpoint does not fit this run: {0}")]
     CheckpointMismatch(String),
+    /// A boundary-conforming run ([`Options::boundary`]) with [`Method::LbfgsB`], which
+    /// moves sites by its own offsets: use Lloyd or L-BFGS.
+    #[error("a boundary-conforming run needs Lloyd or L-BFGS, not L-BFGS-B")]
+    BoundaryWithLbfgsB,
 }
 
 impl Error {

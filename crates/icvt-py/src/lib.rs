@@ -1054,14 +1054,15 @@ fn density_of(m: &Prepared, density: Option<&Bound<'_, PyAny>>) -> PyResult<Opti
 
 /// `remesh(V, F, n_sites=None, sites=None, edge_length=None, method="lbfgs", seed=0,
 /// max_iter=None, tol=None, density=None, fix_topology=False, threads=None,
-/// progress=False) -> (V2, F2, report)`: the remesh `icvt remesh` makes, with its
+/// progress=False, boundary="keep") -> (V2, F2, report)`: the remesh `icvt remesh` makes, with its
 /// defaults: the dual of the intrinsic CVT of the sites (vertices at the final sites, in
 /// the input's units) and a report dict. A run whose estimated memory is above 90% of
 /// the machine's is refused before any work (`IcvtError`), as the CLI does.
 #[pyfunction]
 #[pyo3(signature = (
     V, F, n_sites=None, sites=None, edge_length=None, method="lbfgs", seed=0,
-    max_iter=None, tol=None, density=None, fix_topology=false, threads=None, progress=false
+    max_iter=None, tol=None, density=None, fix_topology=false, threads=None, progress=false,
+    boundary="keep"
 ))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn remesh<'py>(
@@ -1079,12 +1080,22 @@ fn remesh<'py>(
     fix_topology: bool,
     threads: Option<usize>,
     progress: bool,
+    boundary: &str,
 ) -> PyResult<(
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray2<i64>>,
     Bound<'py, PyDict>,
 )> {
     let t0 = std::time::Instant::now();
+    let keep = match boundary {
+        "keep" => true,
+        "free" => false,
+        other => {
+            return Err(ArrayError::new_err(format!(
+                "boundary {other:?}: \"keep\" or \"free\""
+            )));
+        }
+    };
     let m = prepare(V, F)?;
     let n_sites = match (n_sites, edge_length) {
         (Some(_), Some(_)) => {
@@ -1111,7 +1122,7 @@ fn remesh<'py>(
         }
         (n, None) => n,
     };
-    let start = sites_of(&m, sites, n_sites, seed, Placement::Remesh, 2)?;
+    let density = density_of(&m, density)?;
     let methods = methods_of(method)?;
     let max_iterations = max_iter.unwrap_or(200);
     if max_iterations > 100_000 {
@@ -1133,7 +1144,41 @@ fn remesh<'py>(
             "threads {t}: must be from 1 to 1024"
         )));
     }
-    let density = density_of(&m, density)?;
+    let keep = keep && !methods.contains(&Method::LbfgsB);
+    let (start, loops) = match (sites, n_sites) {
+        (None, Some(n)) if keep && (2..=10_000_000).contains(&n) => {
+            let st = cvt_opt::boundary::starting_sites(
+                &m.mesh,
+                &m.geometry,
+                n as usize,
+                cvt_opt::init::Init::Random,
+                seed,
+                density.as_deref(),
+            )
+            .map_err(computation)?;
+            if let Some(k) = st.too_few {
+                PyErr::warn(
+                    py,
+                    &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+                    &std::ffi::CString::new(format!(
+                        "icvt.remesh: n_sites {n} is too few to keep the boundary loops (they \
+                         take {k} sites at this spacing): every site moves freely, as with \
+                         boundary=\"free\""
+                    ))
+                    .unwrap_or_default(),
+                    1,
+                )?;
+            }
+            (st.sites, st.boundary)
+        }
+        _ => {
+            let s = sites_of(&m, sites, n_sites, seed, Placement::Remesh, 2)?;
+            let b = keep
+                .then(|| cvt_opt::boundary::for_sites(&m.mesh, &m.geometry, &s))
+                .flatten();
+            (s, b)
+        }
+    };
     let limit = cvt_opt::memory::total_memory_bytes().map(|t| t / 10 * 9);
     if let Some(limit) = limit {
         let estimate = cvt_opt::memory::estimate_bytes(m.mesh.n_faces(), start.len());
@@ -1161,6 +1206,7 @@ fn remesh<'py>(
         max_resident: limit,
         cancel: Some(cancel.clone()),
         density,
+        boundary: loops.clone(),
         ..Options::default()
     };
     let remesher = Remesher::new(&m.mesh, &m.geometry)
@@ -1234,7 +1280,13 @@ fn remesh<'py>(
             ),
         )?;
     }
-    let dual = out.last.diagram.dual();
+    let mut dual = out.last.diagram.dual();
+    if let Some(b) = &loops {
+        cvt_opt::boundary::close_boundary_gaps(
+            &mut dual.triangles,
+            &b.on_loops(&m.mesh, &out.sites),
+        );
+    }
     let positions = m.positions();
     let site_pos: Vec<[f64; 3]> = out
         .sites
@@ -1243,6 +1295,22 @@ fn remesh<'py>(
         .collect();
     let q = halfedge::quality::mesh_quality(&site_pos, &dual.triangles);
     let report = report_dict(py, &m, &remeshed, &dual, &q, &site_pos, t0)?;
+    match &loops {
+        Some(b) => {
+            let bd = PyDict::new(py);
+            bd.set_item("loops", b.n_loops())?;
+            bd.set_item(
+                "sites",
+                b.on_loops(&m.mesh, &start).iter().filter(|&&x| x).count(),
+            )?;
+            bd.set_item(
+                "corners",
+                m.mesh.vertices().filter(|&v| b.is_corner(v)).count(),
+            )?;
+            report.set_item("boundary", bd)?;
+        }
+        None => report.set_item("boundary", py.None())?,
+    }
     Ok((
         rows_f64(py, &site_pos),
         faces_i64(py, &dual.triangles),

@@ -365,6 +365,33 @@ def test_remesh_gives_the_same_numbers_as_the_cli(tmp_path: Path) -> None:
     assert r["quality"]["q_avg"] == theirs["quality"]["q_avg"]
 
 
+def test_an_open_surface_keeps_its_boundary_as_the_cli_does(tmp_path: Path) -> None:
+    exe = cli()
+    out, report = tmp_path / "o.obj", tmp_path / "r.json"
+    annulus = FIXTURES / "annulus.obj"
+    done = subprocess.run(
+        [exe, "remesh", annulus, "--sites", "200", "--max-iter", "10", "--out", out,
+         "--report", report, "--quiet"],
+        check=False,
+    )
+    assert done.returncode in (0, 3)
+    V, F = icvt.read_mesh(annulus)
+    V2, F2, r = icvt.remesh(V, F, n_sites=200, max_iter=10)
+    CV, CF = icvt.read_mesh(out)
+    assert np.array_equal(V2, CV) and np.array_equal(F2, CF)
+    assert r["boundary"] == json.loads(report.read_text())["boundary"]
+    assert r["boundary"]["loops"] == 2 and r["boundary"]["sites"] > 0
+    # The area kept (a free run loses about a tenth of it here).
+    area = icvt.inspect(V, F)["area"]
+    assert abs(icvt.inspect(V2, F2)["area"] - area) < 0.01 * area
+    _, _, free = icvt.remesh(V, F, n_sites=200, max_iter=10, boundary="free")
+    assert free["boundary"] is None
+    with pytest.raises(icvt.ArrayError):
+        icvt.remesh(V, F, n_sites=200, boundary="clip")  # type: ignore[arg-type]
+    with pytest.warns(UserWarning, match="too few to keep the boundary loops"):
+        icvt.remesh(V, F, n_sites=6, max_iter=2)
+
+
 def test_remesh_report_and_threads() -> None:
     V, F = icvt.read_mesh(FIXTURES / "icosphere.obj")
     V1, F1, r1 = icvt.remesh(V, F, n_sites=200, max_iter=20, threads=1)

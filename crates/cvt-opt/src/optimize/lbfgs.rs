@@ -2,11 +2,10 @@
 //! stacked tangent gradients, steps by the exponential map, stored pairs carried by
 //! parallel transport, Armijo backtracking along the retraction.
 
-use super::{Context, Iteration, Pair, State, StopReason};
+use super::{Context, Iteration, Pair, State, Step, StopReason};
 use crate::Error;
 use crate::StageTimes;
 use crate::energy::Evaluation;
-use expmap::{Trace, exp_map};
 use halfedge::SurfacePoint;
 use std::collections::VecDeque;
 
@@ -18,11 +17,11 @@ pub(super) fn run<'a>(
     state: &mut State<'_, '_>,
     progress: &mut impl FnMut(&Iteration, &[SurfacePoint], &Evaluation),
 ) -> Result<StopReason, Error> {
-    let (mesh, geometry, options) = (ctx.mesh, ctx.geometry, ctx.options);
+    let options = ctx.options;
     let cell_size = ctx.cell_size;
     let tol = options.tolerance.unwrap_or(1e-4);
     let g0 = state.first_gradient;
-    let mut g: Vec<[f64; 2]> = state.ev.cells.iter().map(|c| c.gradient()).collect();
+    let mut g: Vec<[f64; 2]> = ctx.gradients(&state.ev, &state.sites);
     // Empty at a run's start; a resumed run's pairs otherwise.
     let mut hist: VecDeque<Pair> = std::mem::take(&mut state.pairs).into();
     // `iterations` holds the start: accepted iterations are one fewer.
@@ -43,6 +42,11 @@ pub(super) fn run<'a>(
             .map(|c| 1.0 / (2.0 * if c.mass > 0.0 { c.mass } else { mean_mass }))
             .collect();
         let mut d = two_loop(&g, &hist, &h0);
+        if options.boundary.is_some() {
+            for (u, s) in d.iter_mut().zip(&state.sites) {
+                *u = Context::project(&ctx.motion(s), *u);
+            }
+        }
         let mut slope = dot(&g, &d);
         if !(slope < 0.0) {
             hist.clear();
@@ -59,13 +63,13 @@ pub(super) fn run<'a>(
         let mut accepted = None;
         let mut time = StageTimes::default();
         for _ in 0..20 {
-            let traces: Vec<Trace> = state
+            let traces: Vec<Step> = state
                 .sites
                 .iter()
                 .zip(&d)
-                .map(|(s, u)| exp_map(mesh, geometry, s, [alpha * u[0], alpha * u[1]]))
+                .map(|(s, u)| ctx.step(s, [alpha * u[0], alpha * u[1]]))
                 .collect();
-            let trial: Vec<SurfacePoint> = traces.iter().map(|t| t.end).collect();
+            let trial: Vec<SurfacePoint> = traces.iter().map(Step::end).collect();
             let Some(ev2) = ctx.step_evaluate(state.solver, &trial)? else {
                 return Ok(StopReason::TimeBudget);
             };
@@ -84,7 +88,7 @@ pub(super) fn run<'a>(
             hist.clear();
             continue;
         };
-        let g2: Vec<[f64; 2]> = ev2.cells.iter().map(|c| c.gradient()).collect();
+        let g2: Vec<[f64; 2]> = ctx.gradients(&ev2, &trial);
         let transport = |v: &[[f64; 2]]| -> Vec<[f64; 2]> {
             v.iter()
                 .zip(&traces)
@@ -114,7 +118,7 @@ pub(super) fn run<'a>(
             }
         }
         let moved =
-            traces.iter().map(|t| t.length).sum::<f64>() / state.sites.len() as f64 / cell_size;
+            traces.iter().map(Step::length).sum::<f64>() / state.sites.len() as f64 / cell_size;
         state.sites = trial;
         state.ev = ev2;
         g = g2;
@@ -130,7 +134,7 @@ pub(super) fn run<'a>(
 }
 
 /// The Euclidean norm of stacked tangent vectors.
-fn norm2(v: &[[f64; 2]]) -> f64 {
+pub(super) fn norm2(v: &[[f64; 2]]) -> f64 {
     v.iter()
         .map(|u| u[0] * u[0] + u[1] * u[1])
         .sum::<f64>()

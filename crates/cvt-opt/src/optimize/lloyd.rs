@@ -3,7 +3,6 @@
 use super::{Center, Context, Iteration, State, StopReason, polygon};
 use crate::Error;
 use crate::energy::Evaluation;
-use expmap::exp_map;
 use halfedge::SurfacePoint;
 use rayon::prelude::*;
 
@@ -19,7 +18,12 @@ pub(super) fn run<'a>(
     // `iterations` holds the start: accepted iterations are one fewer.
     while state.iterations.len() <= ctx.options.max_iterations {
         let ev = &state.ev;
-        let centers: Vec<[f64; 2]> = ev.cells.iter().map(|c| c.center()).collect();
+        let mut centers: Vec<[f64; 2]> = ev.cells.iter().map(|c| c.center()).collect();
+        if ctx.options.boundary.is_some() {
+            for (c, s) in centers.iter_mut().zip(&state.sites) {
+                *c = Context::project(&ctx.motion(s), *c);
+            }
+        }
         let mean = centers.iter().map(|c| c[0].hypot(c[1])).sum::<f64>()
             / state.sites.len() as f64
             / ctx.cell_size;
@@ -34,13 +38,16 @@ pub(super) fn run<'a>(
             Center::Area => sites
                 .iter()
                 .zip(&centers)
-                .map(|(s, c)| exp_map(mesh, geometry, s, *c).end)
+                .map(|(s, c)| ctx.step(s, *c).end())
                 .collect(),
             Center::Polygon => (0..sites.len())
                 .into_par_iter()
                 .map(|i| {
+                    if !matches!(ctx.motion(&sites[i]), crate::boundary::Motion::Free) {
+                        return ctx.step(&sites[i], centers[i]).end();
+                    }
                     polygon::center(mesh, geometry, ev, &sites[i], i)
-                        .unwrap_or_else(|| exp_map(mesh, geometry, &sites[i], centers[i]).end)
+                        .unwrap_or_else(|| ctx.step(&sites[i], centers[i]).end())
                 })
                 .collect(),
         };

@@ -7,8 +7,10 @@ mod lbfgsb;
 mod lloyd;
 mod polygon;
 
+use crate::boundary::{Boundary, Motion};
 use crate::energy::{Evaluation, StageTimes, evaluate};
 use crate::{DensityProblem, Error};
+use expmap::{Trace, exp_map};
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
 use ich::GeodesicSolver;
 
@@ -79,6 +81,10 @@ pub struct Options {
     pub max_resident: Option<u64>,
     /// Per-vertex density (linear on faces); `None` for uniform.
     pub density: Option<Vec<f64>>,
+    /// Boundary-conforming run ([`crate::boundary`]): sites on these boundary loops stay
+    /// where they are, and a free site whose step meets the boundary goes half way there. `None`: every site is free (a site on the boundary may leave it). Lloyd
+    /// and L-BFGS only.
+    pub boundary: Option<Boundary>,
     /// L-BFGS memory (stored pairs).
     pub memory: usize,
     /// Diagram extraction settings (the exact phase's, see [`Options::coarse_chord`]).
@@ -132,6 +138,7 @@ impl Default for Options {
             cancel: None,
             max_resident: None,
             density: None,
+            boundary: None,
             memory: 7,
             diagram: gvd::Options::default(),
             coarse_chord: Some(DEFAULT_COARSE_CHORD),
@@ -253,7 +260,7 @@ pub struct Checkpoint {
 impl Checkpoint {
     /// A hash of what a run's trajectory depends on: the mesh (its triangles and edge
     /// lengths, to the bit) and the settings (method, centre, tolerance, plateau, coarse
-    /// chord, memory, diagram chord, density), but not the iteration cap or the time
+    /// chord, memory, diagram chord, density, boundary loops and corners), but not the iteration cap or the time
     /// budget, which a resumed run may change.
     pub fn fingerprint(mesh: &Mesh, geometry: &IntrinsicGeometry, options: &Options) -> u64 {
         // FNV-1a over the little-endian bytes: stable across builds and versions, so a
@@ -292,6 +299,13 @@ impl Checkpoint {
         eat(options.memory as u64);
         if let Some(d) = &options.density {
             d.iter().for_each(|x| eat(x.to_bits()));
+        }
+        if let Some(b) = &options.boundary {
+            eat(0xB0);
+            eat(b.n_loops() as u64);
+            mesh.vertices()
+                .filter(|&v| b.is_corner(v))
+                .for_each(|v| eat(u64::from(v.0)));
         }
         h
     }
@@ -444,7 +458,11 @@ pub(crate) fn optimize_from<'s>(
         let evaluations = 1;
         let iterations = vec![ctx.record(&ev, 0.0, evaluations, ev.time)];
         progress(&iterations[0], &sites, &ev);
-        let first_gradient = ev.gradient_norm();
+        let first_gradient = if options.boundary.is_some() {
+            lbfgs::norm2(&ctx.gradients(&ev, &sites))
+        } else {
+            ev.gradient_norm()
+        };
         State {
             solver,
             sites,
@@ -521,6 +539,9 @@ fn check(mesh: &Mesh, start: &[SurfacePoint], options: &Options) -> Result<(), E
     if start.is_empty() {
         return Err(Error::NoSites);
     }
+    if options.boundary.is_some() && options.method == Method::LbfgsB {
+        return Err(Error::BoundaryWithLbfgsB);
+    }
     if let Some(d) = &options.density {
         if d.len() != mesh.n_vertices() {
             return Err(Error::Density(DensityProblem::WrongLength {
@@ -565,6 +586,41 @@ fn check(mesh: &Mesh, start: &[SurfacePoint], options: &Options) -> Result<(), E
     Ok(())
 }
 
+/// One site's move in a step of a method.
+enum Step {
+    /// Along a geodesic (the exponential map).
+    Trace(Trace),
+    /// Not at all.
+    Stay(SurfacePoint),
+}
+
+impl Step {
+    /// Where the site ends.
+    fn end(&self) -> SurfacePoint {
+        match self {
+            Step::Trace(t) => t.end,
+            Step::Stay(end) => *end,
+        }
+    }
+
+    /// The length moved.
+    fn length(&self) -> f64 {
+        match self {
+            Step::Trace(t) => t.length,
+            Step::Stay(_) => 0.0,
+        }
+    }
+
+    /// A tangent vector at the start carried to the end (parallel transport along the
+    /// geodesic).
+    fn transport(&self, u: [f64; 2]) -> [f64; 2] {
+        match self {
+            Step::Trace(t) => t.transport(u),
+            Step::Stay(_) => u,
+        }
+    }
+}
+
 /// What every method reads: the mesh, the settings and the run's scales.
 struct Context<'a> {
     /// When the run started (for [`Options::time_budget`]).
@@ -581,6 +637,59 @@ struct Context<'a> {
 }
 
 impl<'a> Context<'a> {
+    /// How `site` may move ([`Options::boundary`]; free without it).
+    fn motion(&self, site: &SurfacePoint) -> Motion {
+        match &self.options.boundary {
+            Some(b) => b.motion(self.mesh, site),
+            None => Motion::Free,
+        }
+    }
+
+    /// `v` restricted to what `motion` allows: itself, or zero.
+    fn project(motion: &Motion, v: [f64; 2]) -> [f64; 2] {
+        match motion {
+            Motion::Free => v,
+            Motion::Fixed => [0.0, 0.0],
+        }
+    }
+
+    /// The cells' gradients at `sites`, restricted to what each site may do.
+    fn gradients(&self, ev: &Evaluation, sites: &[SurfacePoint]) -> Vec<[f64; 2]> {
+        let g = ev.cells.iter().map(|c| c.gradient());
+        if self.options.boundary.is_none() {
+            return g.collect();
+        }
+        g.zip(sites)
+            .map(|(g, s)| Self::project(&self.motion(s), g))
+            .collect()
+    }
+
+    /// Moves `site` by tangent vector `v` as its motion allows: the exponential map for a
+    /// free site (in a boundary-conforming run only half way to the boundary when the
+    /// geodesic meets it), not at all for a fixed one.
+    fn step(&self, site: &SurfacePoint, v: [f64; 2]) -> Step {
+        match (&self.options.boundary, self.motion(site)) {
+            (None, _) => Step::Trace(exp_map(self.mesh, self.geometry, site, v)),
+            (Some(_), Motion::Fixed) => Step::Stay(*site),
+            (Some(_), Motion::Free) => {
+                let t = exp_map(self.mesh, self.geometry, site, v);
+                if !t.hit_boundary {
+                    return Step::Trace(t);
+                }
+                // Stopped by the boundary: half way there instead, so the site stays
+                // inside (on the boundary it would split a boundary site's cell).
+                let len = v[0].hypot(v[1]);
+                let f = if len > 0.0 { 0.5 * t.length / len } else { 0.0 };
+                Step::Trace(exp_map(
+                    self.mesh,
+                    self.geometry,
+                    site,
+                    [f * v[0], f * v[1]],
+                ))
+            }
+        }
+    }
+
     /// Why the run must stop before its next iteration ([`Options::interruption`]).
     fn interrupted(&self) -> Option<StopReason> {
         self.options.interruption(self.started)

@@ -1,0 +1,467 @@
+//! Boundary-conforming CVT: the input's boundary loops as curves the output keeps
+//! ([`Boundary`]), with their corners.
+//!
+//! The sites on a loop are placed once, as the one-dimensional CVT of the loop: every
+//! corner (where the loop turns by more than [`DEFAULT_CORNER_ANGLE_DEG`] over about one
+//! output edge), and between consecutive corners points equally spaced in `∫ρ^¼ ds` (arc
+//! length for a uniform density: the spacing a 2D CVT of density ρ has inside), as many
+//! as the output edge length gives. They stay there: the interior sites' CVT is
+//! optimised with the boundary sites fixed (a free site that a step takes onto the
+//! boundary is kept a hair inside it), so the cells stay the exact geodesic Voronoi cells
+//! on the input — nothing is clipped, the distances run inside the surface. Letting the
+//! boundary sites slide along the loop by the projected gradient was tried and measured
+//! worse (smallest angles of 9–33° against 36–40° at 500 and 2000 sites on the open
+//! fixtures; docs/BENCHMARKS.md, "Open surfaces"). [`close_boundary_gaps`] then makes the
+//! dual's boundary the chain of consecutive boundary sites.
+
+use halfedge::{HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
+use std::f64::consts::PI;
+
+/// The default corner angle of [`Boundary::new`]: a loop corner turns by more than this
+/// (degrees) over a stretch of about one output edge.
+pub const DEFAULT_CORNER_ANGLE_DEG: f64 = 45.0;
+
+/// The boundary loops of a mesh as arc-length curves, with their corners.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Boundary {
+    /// Each loop's boundary half-edges in order (the surface on their left) and the arc
+    /// length at the start of each.
+    loops: Vec<Curve>,
+    /// Per half-edge: `(loop, position in the loop)` for boundary half-edges, `None`
+    /// otherwise.
+    place: Vec<Option<(u32, u32)>>,
+    /// Per vertex: whether it is a corner (a fixed site when a site stands on it).
+    corner: Vec<bool>,
+}
+
+/// One boundary loop.
+#[derive(Clone, Debug, PartialEq)]
+struct Curve {
+    halfedges: Vec<HalfedgeId>,
+    /// Arc length at the start of each half-edge; one more entry, the loop's length.
+    start: Vec<f64>,
+}
+
+impl Curve {
+    fn length(&self) -> f64 {
+        self.start[self.start.len() - 1]
+    }
+
+    /// The half-edge holding arc length `s` (taken modulo the loop's length) and the
+    /// parameter along it.
+    fn locate(&self, s: f64) -> (usize, f64) {
+        let len = self.length();
+        let s = s.rem_euclid(len);
+        let k = self.start.partition_point(|&a| a <= s).saturating_sub(1);
+        let k = k.min(self.halfedges.len() - 1);
+        let l = self.start[k + 1] - self.start[k];
+        (k, ((s - self.start[k]) / l).clamp(0.0, 1.0))
+    }
+}
+
+/// How a site may move in a boundary-conforming run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    /// Anywhere on the surface.
+    Free,
+    /// Not at all: a site on a boundary loop.
+    Fixed,
+}
+
+impl Boundary {
+    /// The boundary loops of `mesh` with their corners: a boundary vertex is a corner when
+    /// the loop turns (geodesic curvature, `π −` the vertex's angle sum, summed over the
+    /// loop's vertices within `stretch / 2` of it along the loop) by more than
+    /// `corner_angle_deg` degrees and it turns most there within that stretch (so a jagged
+    /// scan boundary does not make every vertex a corner). `stretch` is about one output
+    /// edge. A mesh without boundary gives no loops.
+    pub fn new(
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        stretch: f64,
+        corner_angle_deg: f64,
+    ) -> Self {
+        let mut place = vec![None; mesh.n_halfedges()];
+        let mut loops = Vec::new();
+        for h0 in mesh.halfedges() {
+            if mesh.twin(h0).is_some() || place[h0.idx()].is_some() {
+                continue;
+            }
+            let li = loops.len() as u32;
+            let mut halfedges = Vec::new();
+            let mut start = vec![0.0];
+            let mut h = h0;
+            loop {
+                place[h.idx()] = Some((li, halfedges.len() as u32));
+                halfedges.push(h);
+                start.push(start[start.len() - 1] + geometry.halfedge_length(mesh, h));
+                let Some(next) = next_boundary(mesh, h) else {
+                    break;
+                };
+                if next == h0 || place[next.idx()].is_some() {
+                    break;
+                }
+                h = next;
+            }
+            loops.push(Curve { halfedges, start });
+        }
+        let mut corner = vec![false; mesh.n_vertices()];
+        let limit = corner_angle_deg.to_radians();
+        for c in &loops {
+            let n = c.halfedges.len();
+            // Turning at each loop vertex (the tail of each half-edge).
+            let turn: Vec<f64> = c
+                .halfedges
+                .iter()
+                .map(|&h| PI - geometry.angle_sum(mesh.tail(h)))
+                .collect();
+            for k in 0..n {
+                let near = window(c, k, stretch / 2.0);
+                let sum: f64 = near.iter().map(|&j| turn[j]).sum();
+                // The vertex turning most in its window (the lower index on a tie).
+                let most = near
+                    .iter()
+                    .copied()
+                    .max_by(|&i, &j| turn[i].abs().total_cmp(&turn[j].abs()).then(j.cmp(&i)));
+                if sum.abs() > limit && most == Some(k) {
+                    corner[mesh.tail(c.halfedges[k]).idx()] = true;
+                }
+            }
+        }
+        Self {
+            loops,
+            place,
+            corner,
+        }
+    }
+
+    /// The number of boundary loops.
+    pub fn n_loops(&self) -> usize {
+        self.loops.len()
+    }
+
+    /// Whether `v` is a corner.
+    pub fn is_corner(&self, v: VertexId) -> bool {
+        self.corner.get(v.idx()).copied().unwrap_or(false)
+    }
+
+    /// How `site` may move: not at all on a boundary loop (on a boundary edge or at a
+    /// boundary vertex), freely elsewhere.
+    pub fn motion(&self, mesh: &Mesh, site: &SurfacePoint) -> Motion {
+        let on = match site.location(mesh) {
+            Location::Vertex(v) => mesh
+                .outgoing(v)
+                .next()
+                .is_some_and(|h| self.place[h.idx()].is_some()),
+            Location::Edge(h, _) => self.place[h.idx()].is_some(),
+            Location::Face(..) => false,
+        };
+        if on { Motion::Fixed } else { Motion::Free }
+    }
+
+    /// The point at arc length `s` of loop `curve` (modulo its length), on its boundary
+    /// edge, or exactly at the edge's end within 1e-6 of the edge's length of it (a site
+    /// a rounding away from a vertex makes a sliver of a cell there).
+    fn point(&self, mesh: &Mesh, curve: usize, s: f64) -> SurfacePoint {
+        let c = &self.loops[curve];
+        let (k, t) = c.locate(s);
+        let h = c.halfedges[k];
+        let snap = |v| SurfacePoint::at_vertex(mesh, v);
+        if t < 1e-6 {
+            snap(mesh.tail(h)).unwrap_or_else(|| SurfacePoint::on_edge(h, t))
+        } else if t > 1.0 - 1e-6 {
+            snap(mesh.tip(h)).unwrap_or_else(|| SurfacePoint::on_edge(h, t))
+        } else {
+            SurfacePoint::on_edge(h, t)
+        }
+    }
+
+    /// The sites on the loops for an output edge of about `spacing` (see the module
+    /// docs): every corner, and between consecutive corners (around the whole loop where it
+    /// has none) points equally spaced in `∫ρ^¼ ds` (`density` per vertex, linear along each
+    /// edge; arc length without one), as many as the stretch's length over `spacing`
+    /// (rounded), and at least three on each loop.
+    pub fn sites(&self, mesh: &Mesh, spacing: f64, density: Option<&[f64]>) -> Vec<SurfacePoint> {
+        let mut out = Vec::new();
+        for (li, c) in self.loops.iter().enumerate() {
+            let n = c.halfedges.len();
+            let len = c.length();
+            // The weight w = ρ^¼ at each loop vertex, and W(s) = ∫ w ds at each vertex
+            // (trapezoids), one more entry for the loop's end.
+            let w: Vec<f64> = c
+                .halfedges
+                .iter()
+                .map(|&h| density.map_or(1.0, |d| d[mesh.tail(h).idx()].max(0.0).powf(0.25)))
+                .collect();
+            let mut cum = vec![0.0; n + 1];
+            for k in 0..n {
+                let l = c.start[k + 1] - c.start[k];
+                cum[k + 1] = cum[k] + 0.5 * (w[k] + w[(k + 1) % n]) * l;
+            }
+            let total = cum[n];
+            // Arc length where W reaches `target` (taken modulo the loop's total).
+            let at = |target: f64| -> f64 {
+                let target = if total > 0.0 {
+                    target.rem_euclid(total)
+                } else {
+                    0.0
+                };
+                let k = cum
+                    .partition_point(|&x| x <= target)
+                    .saturating_sub(1)
+                    .min(n - 1);
+                let seg = cum[k + 1] - cum[k];
+                let f = if seg > 0.0 {
+                    (target - cum[k]) / seg
+                } else {
+                    0.0
+                };
+                c.start[k] + f * (c.start[k + 1] - c.start[k])
+            };
+            let corners: Vec<usize> = (0..n)
+                .filter(|&k| self.corner[mesh.tail(c.halfedges[k]).idx()])
+                .collect();
+            // Stretches between consecutive corners (the whole loop without corners), as
+            // (start vertex or arc length, W at start, W at end, arc length).
+            let mut stretches: Vec<(Option<usize>, f64, f64, f64)> = Vec::new();
+            if corners.is_empty() {
+                stretches.push((None, 0.0, total, len));
+            } else {
+                for (j, &k) in corners.iter().enumerate() {
+                    let next = corners[(j + 1) % corners.len()];
+                    let (w0, mut w1) = (cum[k], cum[next]);
+                    let mut l = c.start[next] - c.start[k];
+                    if j + 1 == corners.len() {
+                        w1 += total;
+                        l += len;
+                    }
+                    stretches.push((Some(k), w0, w1, l));
+                }
+            }
+            let mut counts: Vec<usize> = stretches
+                .iter()
+                .map(|s| ((s.3 / spacing).round() as usize).max(1))
+                .collect();
+            let mut sum: usize = counts.iter().sum();
+            while sum < 3 {
+                counts[0] += 1;
+                sum += 1;
+            }
+            for (&(corner, w0, w1, _), &m) in stretches.iter().zip(&counts) {
+                if let Some(k) = corner
+                    && let Some(p) = SurfacePoint::at_vertex(mesh, mesh.tail(c.halfedges[k]))
+                {
+                    out.push(p);
+                }
+                let first = usize::from(corner.is_some());
+                for i in first..m.max(first) {
+                    let target = w0 + (w1 - w0) * i as f64 / m as f64;
+                    out.push(self.point(mesh, li, at(target)));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The loop vertices within arc length `reach` of vertex `k` (the tail of half-edge `k`),
+/// both ways, `k` included, each once.
+fn window(c: &Curve, k: usize, reach: f64) -> Vec<usize> {
+    let n = c.halfedges.len();
+    let len = c.length();
+    let mut out = vec![k];
+    let (mut f, mut b) = (1, 1);
+    while f + b <= n {
+        let j = (k + f) % n;
+        let d = (c.start[j] - c.start[k]).rem_euclid(len);
+        if d > reach {
+            break;
+        }
+        out.push(j);
+        f += 1;
+    }
+    while f + b <= n {
+        let j = (k + n - b) % n;
+        let d = (c.start[k] - c.start[j]).rem_euclid(len);
+        if d > reach {
+            break;
+        }
+        out.push(j);
+        b += 1;
+    }
+    out
+}
+
+/// The boundary half-edge that follows boundary half-edge `h` (from its tip), walking the
+/// tip's fan.
+fn next_boundary(mesh: &Mesh, h: HalfedgeId) -> Option<HalfedgeId> {
+    let v = mesh.tip(h);
+    // At a boundary vertex, the first outgoing half-edge lies on the boundary.
+    let first = mesh.outgoing(v).next()?;
+    mesh.twin(first).is_none().then_some(first)
+}
+
+/// Closes the dual's boundary onto the boundary sites: wherever the dual's boundary runs
+/// from boundary site `a` through sites that are not on the input's boundary (`on_boundary`
+/// false: an interior cell reaching the boundary between two boundary cells) to boundary
+/// site `b`, the polygon between that path and the edge `a → b` is filled by a fan of
+/// triangles from `a`, oriented as the rest. Afterwards every boundary vertex of the dual
+/// is a boundary site, and its boundary edges join consecutive boundary sites. Returns the
+/// number of triangles added; leaves `triangles` unchanged (and returns 0) where the
+/// dual's boundary is not a set of simple cycles or a cycle has no boundary site.
+pub fn close_boundary_gaps(triangles: &mut Vec<[u32; 3]>, on_boundary: &[bool]) -> usize {
+    use std::collections::{BTreeMap, BTreeSet};
+    let mut directed: BTreeSet<(u32, u32)> = BTreeSet::new();
+    for t in triangles.iter() {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    // Boundary edges (mesh on their left): no reverse.
+    let mut next: BTreeMap<u32, u32> = BTreeMap::new();
+    for &(a, b) in &directed {
+        if !directed.contains(&(b, a)) && next.insert(a, b).is_some() {
+            return 0; // a vertex starts two boundary edges: not simple cycles
+        }
+    }
+    let on = |v: u32| on_boundary.get(v as usize).copied().unwrap_or(false);
+    let mut added = Vec::new();
+    let mut seen: BTreeSet<u32> = BTreeSet::new();
+    for &start in next.keys() {
+        if seen.contains(&start) {
+            continue;
+        }
+        // The cycle through `start`.
+        let mut cycle = vec![start];
+        seen.insert(start);
+        let mut v = next[&start];
+        while v != start {
+            if !seen.insert(v) {
+                return 0;
+            }
+            cycle.push(v);
+            let Some(&w) = next.get(&v) else { return 0 };
+            v = w;
+        }
+        let Some(first) = cycle.iter().position(|&v| on(v)) else {
+            continue;
+        };
+        cycle.rotate_left(first);
+        let n = cycle.len();
+        let mut i = 0;
+        while i < n {
+            // A run of interior vertices after boundary site cycle[i].
+            let mut j = i + 1;
+            while j < n && !on(cycle[j]) {
+                j += 1;
+            }
+            let a = cycle[i];
+            let b = cycle[j % n];
+            if j > i + 1 && a != b {
+                // Chain a = c0, c1..cm, b = c(m+1); fan (c0, c(k+1), c(k)).
+                let chain: Vec<u32> = (i..=j).map(|k| cycle[k % n]).collect();
+                for k in 1..chain.len() - 1 {
+                    added.push([chain[0], chain[k + 1], chain[k]]);
+                }
+            }
+            i = j;
+        }
+    }
+    let count = added.len();
+    triangles.extend(added);
+    count
+}
+
+/// The start of a remesh of `n` sites that keeps the boundary ([`starting_sites`]).
+#[derive(Clone, Debug)]
+pub struct Start {
+    /// The boundary sites (first) and the interior ones.
+    pub sites: Vec<SurfacePoint>,
+    /// The loops, for [`crate::Options::boundary`]; `None` on a closed mesh or when the
+    /// loops would take every site.
+    pub boundary: Option<Boundary>,
+    /// When the loops would take every site: how many they would take (the start is then
+    /// the free one, `n` sites by `init`).
+    pub too_few: Option<usize>,
+}
+
+/// `n` starting sites that keep the boundary of an open `mesh`: the loops' sites
+/// ([`Boundary::sites`] for the output edge length of `n` sites, corners judged over that
+/// length with [`DEFAULT_CORNER_ANGLE_DEG`]), then the rest placed by `init` from `seed`.
+/// On a closed mesh, or when the loops would take all `n`, the `n` sites of `init` alone
+/// (see [`Start::too_few`]).
+///
+/// # Errors
+/// As [`crate::init::starting_sites`].
+pub fn starting_sites(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    n: usize,
+    init: crate::init::Init,
+    seed: u64,
+    density: Option<&[f64]>,
+) -> Result<Start, crate::Error> {
+    let free = |too_few| -> Result<Start, crate::Error> {
+        Ok(Start {
+            sites: crate::init::starting_sites(mesh, geometry, n, init, seed)?,
+            boundary: None,
+            too_few,
+        })
+    };
+    let Some(b) = loops_for(mesh, geometry, n) else {
+        return free(None);
+    };
+    let spacing = crate::init::edge_length_for_sites(n as f64, geometry.total_area());
+    let mut sites = b.sites(mesh, spacing, density);
+    if sites.len() >= n {
+        return free(Some(sites.len()));
+    }
+    sites.extend(crate::init::starting_sites(
+        mesh,
+        geometry,
+        n - sites.len(),
+        init,
+        seed,
+    )?);
+    Ok(Start {
+        sites,
+        boundary: Some(b),
+        too_few: None,
+    })
+}
+
+/// The loops of an open `mesh` for a run of `n` sites (corners over the output edge length
+/// of `n` sites); `None` for a closed mesh or no sites.
+fn loops_for(mesh: &Mesh, geometry: &IntrinsicGeometry, n: usize) -> Option<Boundary> {
+    let open = mesh.halfedges().any(|h| mesh.twin(h).is_none());
+    (open && n > 0).then(|| {
+        Boundary::new(
+            mesh,
+            geometry,
+            crate::init::edge_length_for_sites(n as f64, geometry.total_area()),
+            DEFAULT_CORNER_ANGLE_DEG,
+        )
+    })
+}
+
+/// The loops for a run from given `sites` (a sites file, a checkpoint): those of
+/// [`starting_sites`] for their count, or `None` on a closed mesh or when no site lies on
+/// a loop (the run is then a free one).
+pub fn for_sites(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    sites: &[SurfacePoint],
+) -> Option<Boundary> {
+    loops_for(mesh, geometry, sites.len())
+        .filter(|b| sites.iter().any(|s| b.motion(mesh, s) == Motion::Fixed))
+}
+
+impl Boundary {
+    /// Per site, whether it lies on a loop.
+    pub fn on_loops(&self, mesh: &Mesh, sites: &[SurfacePoint]) -> Vec<bool> {
+        sites
+            .iter()
+            .map(|s| self.motion(mesh, s) == Motion::Fixed)
+            .collect()
+    }
+}
