@@ -255,7 +255,13 @@ impl Boundary {
                 }
                 let first = usize::from(corner.is_some());
                 for i in first..m.max(first) {
-                    let target = w0 + (w1 - w0) * i as f64 / m as f64;
+                    // Around a loop without corners the sites start a generic fraction of
+                    // a spacing past its first vertex: equally spaced from a vertex, the
+                    // bisector of two of them would often pass exactly through another
+                    // vertex (a tie the diagram has to break, measured to end in a
+                    // degenerate Voronoi vertex on the annulus at 1500 sites and more).
+                    let shift = if corner.is_none() { 0.381_966 } else { 0.0 };
+                    let target = w0 + (w1 - w0) * (i as f64 + shift) / m as f64;
                     out.push(self.point(mesh, li, at(target)));
                 }
             }
