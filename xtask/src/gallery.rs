@@ -138,6 +138,26 @@ pub fn run(out: &Path, meshes: Option<PathBuf>) -> Result<()> {
             ],
         ),
         step(
+            "an open surface keeps its boundary loops",
+            &[
+                "remesh",
+                &fx("sphere_holes.obj"),
+                "--sites",
+                "500",
+                "--max-iter",
+                "60",
+                "--out",
+                "{tmp}/holes_dual.obj",
+                "--preview",
+                "{out}/open_remesh.png",
+                "--view",
+                "30,65",
+                "--size",
+                "480x480",
+                "--quiet",
+            ],
+        ),
+        step(
             "exact geodesic distance from one vertex, with iso-lines",
             &[
                 "geodesic",
