@@ -52,7 +52,16 @@ pub fn run(root: &Path, options: &AflOptions) -> Result<()> {
                 .arg(seeds.join(target))
                 .arg("-o")
                 .arg(&out)
-                .args(["-V", &options.seconds.to_string(), "--"])
+                .args(["-V", &options.seconds.to_string()])
+                // A pipeline input runs a propagation, a diagram and an optimiser step:
+                // up to seconds on a perturbed mesh, far beyond AFL's automatic timeout
+                // (a few hundred ms), so only an input past 10 s counts as a hang.
+                .args(if target == "pipeline" {
+                    &["-t", "10000"][..]
+                } else {
+                    &[][..]
+                })
+                .arg("--")
                 .arg(&binary)
                 .env("ICVT_FUZZ_TARGET", target)
                 .env("ICVT_ROOT", root)
