@@ -6,8 +6,8 @@
 //! output edge), and between consecutive corners points equally spaced in `∫ρ^¼ ds` (arc
 //! length for a uniform density: the spacing a 2D CVT of density ρ has inside), as many
 //! as the output edge length gives. They stay there: the interior sites' CVT is
-//! optimised with the boundary sites fixed (a free site that a step takes onto the
-//! boundary is kept a hair inside it), so the cells stay the exact geodesic Voronoi cells
+//! optimised with the boundary sites fixed (a free site whose step meets the boundary
+//! goes half way there), so the cells stay the exact geodesic Voronoi cells
 //! on the input — nothing is clipped, the distances run inside the surface. Letting the
 //! boundary sites slide along the loop by the projected gradient was tried and measured
 //! worse (smallest angles of 9–33° against 36–40° at 500 and 2000 sites on the open
@@ -180,7 +180,10 @@ impl Boundary {
     /// docs): every corner, and between consecutive corners (around the whole loop where it
     /// has none) points equally spaced in `∫ρ^¼ ds` (`density` per vertex, linear along each
     /// edge; arc length without one), as many as the stretch's length over `spacing`
-    /// (rounded), and at least three on each loop.
+    /// (rounded), and at least three on each loop. On a loop without corners the points
+    /// start 0.382 of a spacing past its first vertex (so that no two sites' bisector
+    /// passes exactly through a vertex of an evenly divided loop); a point within 1e-6 of
+    /// an edge's length of a vertex is put on the vertex.
     pub fn sites(&self, mesh: &Mesh, spacing: f64, density: Option<&[f64]>) -> Vec<SurfacePoint> {
         let mut out = Vec::new();
         for (li, c) in self.loops.iter().enumerate() {
