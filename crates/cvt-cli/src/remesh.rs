@@ -31,7 +31,7 @@ pub enum Init {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum BoundaryArg {
     /// Kept as curves of the output: sites placed on each loop (its corners among them)
-    /// move along it, and the output's boundary vertices lie on the input's boundary.
+    /// stay there, and the output's boundary vertices lie on the input's boundary.
     Keep,
     /// Ignored: every site moves freely (the output's boundary runs inside the input's).
     Free,
@@ -180,8 +180,8 @@ pub struct RemeshArgs {
     pub fill_holes: Option<f64>,
     /// The input's boundary loops: `keep` places sites on each loop (as many as the output
     /// edge length gives along it, at least 3, and one at each corner, where the loop turns
-    /// by more than 45 degrees over about one output edge) that move along it, so the output
-    /// keeps the loops; `free` lets every site move freely. Default: `keep`, unless the
+    /// by more than 45 degrees over about one output edge) that stay there while the interior
+    /// sites move, so the output keeps the loops; `free` lets every site move freely. Default: `keep`, unless the
     /// loops would take all the sites asked for (then `free`, with a warning). Nothing
     /// changes on a closed surface. The report says what was placed (`boundary`).
     #[arg(long, value_enum)]
@@ -324,20 +324,17 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         .map(|d| density(d, &mesh, &geometry))
         .transpose()?;
     let (sites, boundary) = match &resume {
-        Some(c) => {
-            let b = (args.boundary != Some(BoundaryArg::Free))
-                .then(|| cvt_opt::boundary::for_sites(&mesh, &geometry, &c.sites))
-                .flatten();
-            (c.sites.clone(), b)
-        }
+        Some(c) => (
+            c.sites.clone(),
+            loops_for_given(args, &mesh, &geometry, &c.sites),
+        ),
         None => starting_sites(args, &mesh, &geometry, unit, density.as_deref())?,
     };
     // L-BFGS-B moves sites by its own offsets: it keeps no boundary.
     let loops = boundary.filter(|_| args.method != MethodArg::LbfgsB);
     let boundary_report = loops.as_ref().map(|b| {
         let on = b.on_loops(&mesh, &sites).iter().filter(|&&x| x).count();
-        let corners = mesh.vertices().filter(|&v| b.is_corner(v)).count();
-        json!({"loops": b.n_loops(), "sites": on, "corners": corners})
+        json!({"loops": b.n_loops(), "sites": on, "corners": b.corners().count()})
     });
     let bar = progress_bar(args);
     let methods = methods(args.method);
@@ -586,9 +583,7 @@ fn starting_sites(
         }
         SitesArg::File(path) => {
             let sites = parse_sites_file(path, mesh)?;
-            let boundary = (args.boundary != Some(BoundaryArg::Free))
-                .then(|| cvt_opt::boundary::for_sites(mesh, geometry, &sites))
-                .flatten();
+            let boundary = loops_for_given(args, mesh, geometry, &sites);
             (sites, boundary)
         }
     };
@@ -597,6 +592,19 @@ fn starting_sites(
         "--sites {sites_spec}: at least 2 sites are needed for a tessellation"
     );
     Ok((sites, boundary))
+}
+
+/// The boundary loops of a run from given sites (a sites file, a checkpoint), unless
+/// `--boundary free` ([`cvt_opt::boundary::for_sites`]).
+fn loops_for_given(
+    args: &RemeshArgs,
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    sites: &[halfedge::SurfacePoint],
+) -> Option<cvt_opt::boundary::Boundary> {
+    (args.boundary != Some(BoundaryArg::Free))
+        .then(|| cvt_opt::boundary::for_sites(mesh, geometry, sites))
+        .flatten()
 }
 
 /// The progress bar on stderr, unless `--quiet` or stderr is no terminal.

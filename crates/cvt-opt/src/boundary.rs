@@ -27,9 +27,8 @@ pub struct Boundary {
     /// Each loop's boundary half-edges in order (the surface on their left) and the arc
     /// length at the start of each.
     loops: Vec<Curve>,
-    /// Per half-edge: `(loop, position in the loop)` for boundary half-edges, `None`
-    /// otherwise.
-    place: Vec<Option<(u32, u32)>>,
+    /// Per half-edge: whether it lies on a loop (a boundary half-edge).
+    on_loop: Vec<bool>,
     /// Per vertex: whether it is a corner (a fixed site when a site stands on it).
     corner: Vec<bool>,
 }
@@ -81,24 +80,23 @@ impl Boundary {
         stretch: f64,
         corner_angle_deg: f64,
     ) -> Self {
-        let mut place = vec![None; mesh.n_halfedges()];
+        let mut on_loop = vec![false; mesh.n_halfedges()];
         let mut loops = Vec::new();
         for h0 in mesh.halfedges() {
-            if mesh.twin(h0).is_some() || place[h0.idx()].is_some() {
+            if mesh.twin(h0).is_some() || on_loop[h0.idx()] {
                 continue;
             }
-            let li = loops.len() as u32;
             let mut halfedges = Vec::new();
             let mut start = vec![0.0];
             let mut h = h0;
             loop {
-                place[h.idx()] = Some((li, halfedges.len() as u32));
+                on_loop[h.idx()] = true;
                 halfedges.push(h);
                 start.push(start[start.len() - 1] + geometry.halfedge_length(mesh, h));
                 let Some(next) = next_boundary(mesh, h) else {
                     break;
                 };
-                if next == h0 || place[next.idx()].is_some() {
+                if next == h0 || on_loop[next.idx()] {
                     break;
                 }
                 h = next;
@@ -130,7 +128,7 @@ impl Boundary {
         }
         Self {
             loops,
-            place,
+            on_loop,
             corner,
         }
     }
@@ -145,6 +143,21 @@ impl Boundary {
         self.corner.get(v.idx()).copied().unwrap_or(false)
     }
 
+    /// The corners, in vertex order.
+    pub fn corners(&self) -> impl Iterator<Item = VertexId> + '_ {
+        (0..self.corner.len())
+            .filter(|&v| self.corner[v])
+            .map(|v| VertexId(v as u32))
+    }
+
+    /// Per site, whether it lies on a loop.
+    pub fn on_loops(&self, mesh: &Mesh, sites: &[SurfacePoint]) -> Vec<bool> {
+        sites
+            .iter()
+            .map(|s| self.motion(mesh, s) == Motion::Fixed)
+            .collect()
+    }
+
     /// How `site` may move: not at all on a boundary loop (on a boundary edge or at a
     /// boundary vertex), freely elsewhere.
     pub fn motion(&self, mesh: &Mesh, site: &SurfacePoint) -> Motion {
@@ -152,8 +165,8 @@ impl Boundary {
             Location::Vertex(v) => mesh
                 .outgoing(v)
                 .next()
-                .is_some_and(|h| self.place[h.idx()].is_some()),
-            Location::Edge(h, _) => self.place[h.idx()].is_some(),
+                .is_some_and(|h| self.on_loop[h.idx()]),
+            Location::Edge(h, _) => self.on_loop[h.idx()],
             Location::Face(..) => false,
         };
         if on { Motion::Fixed } else { Motion::Free }
@@ -463,14 +476,4 @@ pub fn for_sites(
 ) -> Option<Boundary> {
     loops_for(mesh, geometry, sites.len())
         .filter(|b| sites.iter().any(|s| b.motion(mesh, s) == Motion::Fixed))
-}
-
-impl Boundary {
-    /// Per site, whether it lies on a loop.
-    pub fn on_loops(&self, mesh: &Mesh, sites: &[SurfacePoint]) -> Vec<bool> {
-        sites
-            .iter()
-            .map(|s| self.motion(mesh, s) == Motion::Fixed)
-            .collect()
-    }
 }

@@ -213,7 +213,7 @@ impl<'a> Remesher<'a> {
         if Checkpoint::fingerprint(self.mesh, self.geometry, &options) != checkpoint.fingerprint {
             return Err(Error::CheckpointMismatch(
                 "it was taken on another mesh or with other settings (method, centre, \
-                 tolerance, plateau, coarse chord, memory, density)"
+                 tolerance, plateau, coarse chord, memory, density, boundary)"
                     .to_string(),
             ));
         }

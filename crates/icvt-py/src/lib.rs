@@ -874,6 +874,9 @@ enum Placement {
     Voronoi,
 }
 
+/// The most sites a call places.
+const MAX_SITES: i64 = 10_000_000;
+
 /// The sites: given `(faces, barycentric)`, or `n` placed at random from `seed` as
 /// `placement` says; at least `least`.
 fn sites_of(
@@ -892,10 +895,9 @@ fn sites_of(
         }
         (Some(s), None) => surface_points(&m.mesh, s, "sites")?,
         (None, Some(n)) => {
-            const MAX: i64 = 10_000_000;
-            if !(least as i64..=MAX).contains(&n) {
+            if !(least as i64..=MAX_SITES).contains(&n) {
                 return Err(ArrayError::new_err(format!(
-                    "n_sites {n}: must be from {least} to {MAX}"
+                    "n_sites {n}: must be from {least} to {MAX_SITES}"
                 )));
             }
             match placement {
@@ -1113,7 +1115,7 @@ fn remesh<'py>(
                 )));
             }
             let n = cvt_opt::init::sites_for_edge_length(l / m.unit, m.geometry.total_area());
-            if !(2.0..=1e7).contains(&n) {
+            if !(2.0..=MAX_SITES as f64).contains(&n) {
                 return Err(ArrayError::new_err(format!(
                     "edge_length {l:e}: gives {n:e} sites (2 to 10^7 are possible)"
                 )));
@@ -1144,9 +1146,8 @@ fn remesh<'py>(
             "threads {t}: must be from 1 to 1024"
         )));
     }
-    let keep = keep && !methods.contains(&Method::LbfgsB);
     let (start, loops) = match (sites, n_sites) {
-        (None, Some(n)) if keep && (2..=10_000_000).contains(&n) => {
+        (None, Some(n)) if keep && (2..=MAX_SITES).contains(&n) => {
             let st = cvt_opt::boundary::starting_sites(
                 &m.mesh,
                 &m.geometry,
@@ -1303,10 +1304,7 @@ fn remesh<'py>(
                 "sites",
                 b.on_loops(&m.mesh, &start).iter().filter(|&&x| x).count(),
             )?;
-            bd.set_item(
-                "corners",
-                m.mesh.vertices().filter(|&v| b.is_corner(v)).count(),
-            )?;
+            bd.set_item("corners", b.corners().count())?;
             report.set_item("boundary", bd)?;
         }
         None => report.set_item("boundary", py.None())?,

@@ -82,8 +82,9 @@ pub struct Options {
     /// Per-vertex density (linear on faces); `None` for uniform.
     pub density: Option<Vec<f64>>,
     /// Boundary-conforming run ([`crate::boundary`]): sites on these boundary loops stay
-    /// where they are, and a free site whose step meets the boundary goes half way there. `None`: every site is free (a site on the boundary may leave it). Lloyd
-    /// and L-BFGS only.
+    /// where they are, and a free site whose step meets the boundary goes half way there.
+    /// `None`: every site is free (a site on the boundary may leave it). Lloyd and L-BFGS
+    /// only.
     pub boundary: Option<Boundary>,
     /// L-BFGS memory (stored pairs).
     pub memory: usize,
@@ -260,8 +261,8 @@ pub struct Checkpoint {
 impl Checkpoint {
     /// A hash of what a run's trajectory depends on: the mesh (its triangles and edge
     /// lengths, to the bit) and the settings (method, centre, tolerance, plateau, coarse
-    /// chord, memory, diagram chord, density, boundary loops and corners), but not the iteration cap or the time
-    /// budget, which a resumed run may change.
+    /// chord, memory, diagram chord, density, boundary loops and corners), but not the
+    /// iteration cap or the time budget, which a resumed run may change.
     pub fn fingerprint(mesh: &Mesh, geometry: &IntrinsicGeometry, options: &Options) -> u64 {
         // FNV-1a over the little-endian bytes: stable across builds and versions, so a
         // checkpoint file stays readable.
@@ -303,9 +304,7 @@ impl Checkpoint {
         if let Some(b) = &options.boundary {
             eat(0xB0);
             eat(b.n_loops() as u64);
-            mesh.vertices()
-                .filter(|&v| b.is_corner(v))
-                .for_each(|v| eat(u64::from(v.0)));
+            b.corners().for_each(|v| eat(u64::from(v.0)));
         }
         h
     }
@@ -458,11 +457,7 @@ pub(crate) fn optimize_from<'s>(
         let evaluations = 1;
         let iterations = vec![ctx.record(&ev, 0.0, evaluations, ev.time)];
         progress(&iterations[0], &sites, &ev);
-        let first_gradient = if options.boundary.is_some() {
-            lbfgs::norm2(&ctx.gradients(&ev, &sites))
-        } else {
-            ev.gradient_norm()
-        };
+        let first_gradient = lbfgs::norm2(&ctx.gradients(&ev, &sites));
         State {
             solver,
             sites,
@@ -655,12 +650,10 @@ impl<'a> Context<'a> {
 
     /// The cells' gradients at `sites`, restricted to what each site may do.
     fn gradients(&self, ev: &Evaluation, sites: &[SurfacePoint]) -> Vec<[f64; 2]> {
-        let g = ev.cells.iter().map(|c| c.gradient());
-        if self.options.boundary.is_none() {
-            return g.collect();
-        }
-        g.zip(sites)
-            .map(|(g, s)| Self::project(&self.motion(s), g))
+        ev.cells
+            .iter()
+            .zip(sites)
+            .map(|(c, s)| Self::project(&self.motion(s), c.gradient()))
             .collect()
     }
 
