@@ -912,4 +912,22 @@ fn a_resumed_checkpoint_ends_where_the_uninterrupted_run_ends_bit_for_bit() {
     assert_eq!(code, 1);
     assert!(stderr.contains("--checkpoint-every 0"), "{stderr}");
     assert!(!dir.path().join("x.obj").exists());
+    // A site off its face (a negative barycentric coordinate) in an edited checkpoint is
+    // refused with the site named, before anything is written.
+    let mut c: Value = serde_json::from_slice(&std::fs::read(p("c.json")).unwrap()).unwrap();
+    c["sites"][0][1] = Value::String(format!("{:016x}", (-0.5f64).to_bits()));
+    std::fs::write(p("bad.json"), serde_json::to_vec(&c).unwrap()).unwrap();
+    let (code, _, stderr) = icvt(&[
+        "remesh",
+        &torus,
+        "--resume",
+        &p("bad.json"),
+        "--method",
+        "lloyd",
+        "--out",
+        &p("x.obj"),
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("site 0"), "{stderr}");
+    assert!(!dir.path().join("x.obj").exists());
 }

@@ -111,25 +111,17 @@ fn parse(v: &Value, mesh: &Mesh) -> anyhow::Result<Checkpoint> {
         .enumerate()
         .map(|(k, s)| {
             let what = format!("site {k}");
-            let face = s[0].as_u64().with_context(|| format!("{what}: face"))? as usize;
-            anyhow::ensure!(
-                face < mesh.n_faces(),
-                "{what}: face {face} does not exist (the mesh has {} faces)",
-                mesh.n_faces()
-            );
+            let face = s[0].as_u64().with_context(|| format!("{what}: face"))?;
+            let face = FaceId(u32::try_from(face).with_context(|| format!("{what}: face {face}"))?);
             let bary = [
                 float(&s[1], &what)?,
                 float(&s[2], &what)?,
                 float(&s[3], &what)?,
             ];
-            anyhow::ensure!(
-                bary.iter().all(|b| b.is_finite()),
-                "{what}: barycentric coordinates {bary:?}"
-            );
-            Ok(SurfacePoint {
-                face: FaceId(face as u32),
-                bary,
-            })
+            // The surface-point checks (face, finite, non-negative, sum 1); the file's
+            // coordinates are kept to the bit (a resumed run must start where it stopped).
+            SurfacePoint::new(mesh, face, bary).with_context(|| what.clone())?;
+            Ok(SurfacePoint { face, bary })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     anyhow::ensure!(sites.len() >= 2, "fewer than 2 sites");
