@@ -113,6 +113,22 @@ impl Mesh {
         }
     }
 
+    /// The `n × n` cells of a grid of `(n + 1)²` vertices numbered by `id(i, j)`, each split
+    /// along the diagonal that alternates like a chessboard (`p0-p2` where `i + j` is even).
+    fn quad_grid(&mut self, n: usize, id: impl Fn(usize, usize) -> u32) {
+        for j in 0..n {
+            for i in 0..n {
+                self.quad(
+                    id(i, j),
+                    id(i + 1, j),
+                    id(i + 1, j + 1),
+                    id(i, j + 1),
+                    (i + j) % 2 == 0,
+                );
+            }
+        }
+    }
+
     /// Rounds all coordinates to 12 decimals (and turns `-0` into `0`), so the text is short
     /// and exactly what the tests read back.
     fn quantize(mut self) -> Mesh {
@@ -258,18 +274,7 @@ fn flat_grid(n: usize) -> Mesh {
             m.add([i as f64 / n as f64, j as f64 / n as f64, 0.0]);
         }
     }
-    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    for j in 0..n {
-        for i in 0..n {
-            m.quad(
-                id(i, j),
-                id(i + 1, j),
-                id(i + 1, j + 1),
-                id(i, j + 1),
-                (i + j) % 2 == 0,
-            );
-        }
-    }
+    m.quad_grid(n, |i, j| (j * (n + 1) + i) as u32);
     m
 }
 
@@ -560,18 +565,7 @@ fn jittered_box(n: usize) -> Mesh {
                 grid[j * (n + 1) + i] = id;
             }
         }
-        let g = |i: usize, j: usize| grid[j * (n + 1) + i];
-        for j in 0..n {
-            for i in 0..n {
-                m.quad(
-                    g(i, j),
-                    g(i + 1, j),
-                    g(i + 1, j + 1),
-                    g(i, j + 1),
-                    (i + j) % 2 == 0,
-                );
-            }
-        }
+        m.quad_grid(n, |i, j| grid[j * (n + 1) + i]);
     }
     m
 }
