@@ -358,6 +358,52 @@ fn cylinder(around: usize, up: usize) -> Mesh {
     m
 }
 
+/// [`cylinder`] closed by two flat caps: at each end, `rings - 1` rings of `around`
+/// vertices at radii `(rings - i) / rings` inside the rim, quads split along alternating
+/// diagonals, and a fan around the centre; both rims are creases of exactly 90 degrees.
+fn capped_cylinder(around: usize, up: usize, rings: usize) -> Mesh {
+    let mut m = cylinder(around, up);
+    for (z, rim_row) in [(0.0, 0), (2.0, up)] {
+        let top = z > 0.0;
+        let mut rows: Vec<Vec<u32>> =
+            vec![(0..around).map(|k| (rim_row * around + k) as u32).collect()];
+        for i in 1..rings {
+            let r = (rings - i) as f64 / rings as f64;
+            rows.push(
+                (0..around)
+                    .map(|k| {
+                        let (c, s) = ring(k, around);
+                        m.add([r * c, r * s, z])
+                    })
+                    .collect(),
+            );
+        }
+        let centre = m.add([0.0, 0.0, z]);
+        for i in 0..rings - 1 {
+            for k in 0..around {
+                let (o0, o1) = (rows[i][k], rows[i][(k + 1) % around]);
+                let (i0, i1) = (rows[i + 1][k], rows[i + 1][(k + 1) % around]);
+                let diag = (i + k) % 2 == 0;
+                if top {
+                    m.quad(o0, o1, i1, i0, diag);
+                } else {
+                    m.quad(o1, o0, i0, i1, diag);
+                }
+            }
+        }
+        let inner = &rows[rings - 1];
+        for k in 0..around {
+            let (a, b) = (inner[k], inner[(k + 1) % around]);
+            if top {
+                m.tri(a, b, centre);
+            } else {
+                m.tri(b, a, centre);
+            }
+        }
+    }
+    m
+}
+
 fn cone(around: usize, rings: usize) -> Mesh {
     let mut m = Mesh::default();
     for j in 0..rings {
@@ -1230,6 +1276,12 @@ pub fn generate() -> Vec<Fixture> {
             "unit cube [0,1]^3, each face a 12x12 grid with interior vertices jittered in its plane by up to 0.3 cell: 12 crease edges of exactly 90 degrees",
             vec![format!("splitmix64 seed {SEED_BOX:#018x}; faces z=0, z=1, y=0, y=1, x=0, x=1 in that order; vertices on the cube's edges shared")],
             jittered_box(12),
+        ),
+        good(
+            "capped_cylinder.obj",
+            "closed cylinder radius 1, axis z from 0 to 2: cylinder.obj with flat caps (3 inner rings of 32 and a centre fan each): two rim creases of exactly 90 degrees",
+            vec!["vertices 0..543 as cylinder.obj; then the bottom cap (z=0) rings at radii 3/4, 1/2, 1/4 and its centre, then the top cap's (z=2) the same".into()],
+            capped_cylinder(32, 16, 4),
         ),
         broken(
             "broken_nonmanifold_edge.obj",

@@ -158,6 +158,28 @@ pub fn run(out: &Path, meshes: Option<PathBuf>) -> Result<()> {
             ],
         ),
         step(
+            "a box keeps its creases",
+            &[
+                "remesh",
+                &fx("box_jittered.obj"),
+                "--sites",
+                "500",
+                "--creases",
+                "60",
+                "--max-iter",
+                "80",
+                "--out",
+                "{tmp}/box_dual.obj",
+                "--preview",
+                "{out}/box_creases.png",
+                "--view",
+                "35,25",
+                "--size",
+                "480x480",
+                "--quiet",
+            ],
+        ),
+        step(
             "exact geodesic distance from one vertex, with iso-lines",
             &[
                 "geodesic",

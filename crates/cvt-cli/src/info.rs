@@ -19,6 +19,12 @@ pub struct InfoArgs {
     /// non-manifold vertices, drop unreferenced vertices), listing every change.
     #[arg(long)]
     pub repair: bool,
+    /// Also count the creases that `icvt remesh --creases ANGLE` would find: edges whose two
+    /// faces' normals differ by more than ANGLE degrees, chained into curves (ends where one
+    /// or three or more meet are corners). Every curve is counted here; the remesh drops
+    /// those shorter than 3 output edges. `off` (the default): not counted.
+    #[arg(long, value_name = "ANGLE|off", default_value = "off", value_parser = crate::remesh::parse_crease_angle)]
+    pub creases: crate::remesh::CreaseAngle,
 }
 
 /// Runs `icvt info`; exit code 1 when the mesh is not valid.
@@ -26,7 +32,20 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let loaded = load(&args.mesh, args.repair);
     // Through a `serde_json::Value`, whose object keys are sorted: the report's form since
     // before the report was typed.
-    let report = serde_json::to_value(report(&args.mesh, &loaded))?;
+    let mut report = serde_json::to_value(report(&args.mesh, &loaded))?;
+    if let (Some(angle), Some((mesh, geometry)), Some(soup)) =
+        (args.creases.0, &loaded.mesh, &loaded.soup)
+        && let Some(r) = report.as_object_mut()
+    {
+        let positions: Vec<[f64; 3]> = soup.positions().iter().map(|p| p.to_array()).collect();
+        let b = cvt_opt::boundary::Boundary::new(mesh, geometry, 0.0, 180.0)
+            .with_creases(mesh, geometry, &positions, angle, 0.0);
+        r.insert(
+            "creases".into(),
+            serde_json::json!({"angle_deg": angle, "edges": b.n_crease_edges(),
+                               "curves": b.n_creases(), "corners": b.crease_corners().count()}),
+        );
+    }
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -110,6 +129,15 @@ fn print_text(r: &Value) {
         for c in rep["list"].as_array().into_iter().flatten() {
             outln!("  {}", c.as_str().unwrap_or(""));
         }
+    }
+    if let Value::Object(c) = &r["creases"] {
+        outln!(
+            "creases               {} edges, {} curves, {} corners (above {} degrees)",
+            c["edges"],
+            c["curves"],
+            c["corners"],
+            c["angle_deg"]
+        );
     }
     let problems = r["problems"].as_array().cloned().unwrap_or_default();
     if problems.is_empty() {

@@ -37,6 +37,27 @@ pub enum BoundaryArg {
     Free,
 }
 
+/// `--creases ANGLE|off`: the dihedral angle in degrees above which an edge is a crease
+/// edge, or none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CreaseAngle(pub Option<f64>);
+
+/// Parses `--creases`: `off`, or an angle in degrees strictly between 0 and 180.
+pub fn parse_crease_angle(s: &str) -> Result<CreaseAngle, String> {
+    if s.eq_ignore_ascii_case("off") {
+        return Ok(CreaseAngle(None));
+    }
+    let a: f64 = s
+        .parse()
+        .map_err(|_| format!("`{s}`: give a dihedral angle in degrees, or `off`"))?;
+    if !(a > 0.0 && a < 180.0) {
+        return Err(format!(
+            "`{s}`: the angle must be strictly between 0 and 180 degrees"
+        ));
+    }
+    Ok(CreaseAngle(Some(a)))
+}
+
 /// Which optimiser runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {
@@ -145,7 +166,8 @@ pub struct RemeshArgs {
     #[arg(long = "mark-irregular")]
     pub mark_irregular: bool,
     /// Draw a picture of the output (PNG): the triangulation shaded, its wireframe over it,
-    /// and the irregular vertices as dots (blue: valence below 6, red: above).
+    /// the irregular vertices as dots (blue: valence below 6, red: above) and the sites
+    /// held on a boundary loop or a crease as amber dots.
     #[arg(long, value_name = "FILE.png")]
     pub preview: Option<PathBuf>,
     /// Plot the convergence (SVG or PNG, after the extension): energy relative to the
@@ -186,6 +208,15 @@ pub struct RemeshArgs {
     /// changes on a closed surface. The report says what was placed (`boundary`).
     #[arg(long, value_enum)]
     pub boundary: Option<BoundaryArg>,
+    /// Keep sharp creases as edge chains of the output: an edge whose two faces' normals
+    /// differ by more than ANGLE degrees is a crease edge; crease edges are chained into
+    /// curves (a curve ends where one or three or more of them meet: a corner), curves
+    /// shorter than 3 output edges are dropped, and sites are placed along each curve (one
+    /// at each corner, then equally spaced) and stay there while the others move. The cells
+    /// are not cut at a crease (the distances run across it). `off` (the default) keeps
+    /// none. The report says what was found (`creases`).
+    #[arg(long, value_name = "ANGLE|off", default_value = "off", value_parser = parse_crease_angle)]
+    pub creases: CreaseAngle,
     /// Save the optimiser's state to FILE (atomically) every --checkpoint-every accepted
     /// iterations; `--resume FILE` continues from it to the same result, bit for bit, as
     /// the run would have reached without stopping. One method (lloyd or lbfgs), no
@@ -225,8 +256,9 @@ fn sites_for_edge_length(l: f64, unit: f64, area: f64) -> anyhow::Result<usize> 
     Ok(n as usize)
 }
 
-/// A token that the first Ctrl-C triggers (the run stops before its next iteration and
-/// the outputs of the sites so far are written); a second Ctrl-C exits at once with 130.
+/// A token that the first Ctrl-C triggers (the run gives up the evaluation under way,
+/// unless it is the first or the exact one after the coarse phase, and the outputs of the
+/// sites so far are written); a second Ctrl-C exits at once with 130.
 /// Where no handler can be installed the token is simply never triggered.
 fn ctrl_c_token() -> cvt_opt::Cancel {
     let token = cvt_opt::Cancel::new();
@@ -235,7 +267,7 @@ fn ctrl_c_token() -> cvt_opt::Cancel {
         if handler.is_cancelled() {
             std::process::exit(130);
         }
-        eprintln!("\ninterrupted: stopping after this iteration (Ctrl-C again to quit now)");
+        eprintln!("\ninterrupted: stopping with the sites so far (Ctrl-C again to quit now)");
         handler.cancel();
     });
     if let Err(e) = installed {
@@ -323,18 +355,28 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         .as_deref()
         .map(|d| density(d, &mesh, &geometry))
         .transpose()?;
+    let corners: Vec<[f64; 3]> = soup.positions().iter().map(|p| p.to_array()).collect();
+    let features = features(args, &corners);
     let (sites, boundary) = match &resume {
         Some(c) => (
             c.sites.clone(),
-            loops_for_given(args, &mesh, &geometry, &c.sites),
+            cvt_opt::boundary::for_sites_with(&mesh, &geometry, &c.sites, features),
         ),
-        None => starting_sites(args, &mesh, &geometry, unit, density.as_deref())?,
+        None => starting_sites(args, &mesh, &geometry, unit, density.as_deref(), features)?,
     };
-    // L-BFGS-B moves sites by its own offsets: it keeps no boundary.
+    // L-BFGS-B moves sites by its own offsets: it keeps no boundary and no crease.
     let loops = boundary.filter(|_| args.method != MethodArg::LbfgsB);
-    let boundary_report = loops.as_ref().map(|b| {
+    let boundary_report = loops.as_ref().filter(|b| b.n_loops() > 0).map(|b| {
         let on = b.on_loops(&mesh, &sites).iter().filter(|&&x| x).count();
         json!({"loops": b.n_loops(), "sites": on, "corners": b.corners().count()})
+    });
+    let creases_report = args.creases.0.map(|angle| match &loops {
+        Some(b) => {
+            let on = b.on_creases(&mesh, &sites).iter().filter(|&&x| x).count();
+            json!({"angle_deg": angle, "edges": b.n_crease_edges(), "curves": b.n_creases(),
+                   "corners": b.crease_corners().count(), "sites": on})
+        }
+        None => json!({"angle_deg": angle, "edges": 0, "curves": 0, "corners": 0, "sites": 0}),
     });
     let bar = progress_bar(args);
     let methods = methods(args.method);
@@ -364,6 +406,14 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     if let Some(b) = &loops {
         cvt_opt::boundary::close_boundary_gaps(&mut dual.triangles, &b.on_loops(&mesh, &out.sites));
     }
+    let fixed: Vec<bool> = match &loops {
+        Some(b) => out
+            .sites
+            .iter()
+            .map(|s| b.motion(&mesh, s) == cvt_opt::boundary::Motion::Fixed)
+            .collect(),
+        None => vec![false; out.sites.len()],
+    };
     let positions = soup.positions();
     let site_pos: Vec<glam::DVec3> = out
         .sites
@@ -379,6 +429,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             optimised: &optimised,
             site_pos: &site_pos,
             triangles: &dual.triangles,
+            fixed: &fixed,
         },
     )?;
     let tri_pos: Vec<[f64; 3]> = site_pos.iter().map(|p| [p.x, p.y, p.z]).collect();
@@ -397,6 +448,7 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
     let mut report = report_json(args, &mesh, &optimised, *method, &quality, &output, total)?;
     if let Some(r) = report.as_object_mut() {
         r.insert("boundary".into(), boundary_report.unwrap_or(Value::Null));
+        r.insert("creases".into(), creases_report.unwrap_or(Value::Null));
     }
     if let Some(input) = report.get_mut("input").and_then(Value::as_object_mut) {
         input.insert(
@@ -539,6 +591,7 @@ fn starting_sites(
     geometry: &IntrinsicGeometry,
     unit: f64,
     density: Option<&[f64]>,
+    features: cvt_opt::boundary::Features<'_>,
 ) -> anyhow::Result<(
     Vec<halfedge::SurfacePoint>,
     Option<cvt_opt::boundary::Boundary>,
@@ -558,17 +611,23 @@ fn starting_sites(
                 n >= 2,
                 "--sites {sites_spec}: at least 2 sites are needed for a tessellation"
             );
-            if args.boundary == Some(BoundaryArg::Free) {
+            if !features.loops && features.creases.is_none() {
                 let sites = cvt_opt::init::starting_sites(mesh, geometry, n, init, args.seed)?;
                 (sites, None)
             } else {
-                let start =
-                    cvt_opt::boundary::starting_sites(mesh, geometry, n, init, args.seed, density)?;
+                let start = cvt_opt::boundary::starting_sites_with(
+                    mesh, geometry, n, init, args.seed, density, features,
+                )?;
                 if let Some(k) = start.too_few {
+                    let what = if features.creases.is_some() {
+                        "the boundary loops and creases"
+                    } else {
+                        "the boundary loops"
+                    };
                     anyhow::ensure!(
-                        args.boundary.is_none(),
-                        "--sites {n}: the boundary loops take {k} sites at this spacing \
-                         (--boundary keep); ask for more sites, or give --boundary free"
+                        args.boundary.is_none() && features.creases.is_none(),
+                        "--sites {n}: {what} take {k} sites at this spacing; ask for more \
+                         sites, or give --boundary free (and --creases off)"
                     );
                     if !args.quiet {
                         eprintln!(
@@ -583,7 +642,7 @@ fn starting_sites(
         }
         SitesArg::File(path) => {
             let sites = parse_sites_file(path, mesh)?;
-            let boundary = loops_for_given(args, mesh, geometry, &sites);
+            let boundary = cvt_opt::boundary::for_sites_with(mesh, geometry, &sites, features);
             (sites, boundary)
         }
     };
@@ -594,17 +653,16 @@ fn starting_sites(
     Ok((sites, boundary))
 }
 
-/// The boundary loops of a run from given sites (a sites file, a checkpoint), unless
-/// `--boundary free` ([`cvt_opt::boundary::for_sites`]).
-fn loops_for_given(
-    args: &RemeshArgs,
-    mesh: &Mesh,
-    geometry: &IntrinsicGeometry,
-    sites: &[halfedge::SurfacePoint],
-) -> Option<cvt_opt::boundary::Boundary> {
-    (args.boundary != Some(BoundaryArg::Free))
-        .then(|| cvt_opt::boundary::for_sites(mesh, geometry, sites))
-        .flatten()
+/// What the run keeps: the loops unless `--boundary free`, the creases of `--creases`
+/// (read on `positions`, per vertex).
+fn features<'p>(args: &RemeshArgs, positions: &'p [[f64; 3]]) -> cvt_opt::boundary::Features<'p> {
+    cvt_opt::boundary::Features {
+        loops: args.boundary != Some(BoundaryArg::Free),
+        creases: args.creases.0.map(|angle_deg| cvt_opt::boundary::Creases {
+            positions,
+            angle_deg,
+        }),
+    }
 }
 
 /// The progress bar on stderr, unless `--quiet` or stderr is no terminal.
@@ -787,6 +845,8 @@ struct Written<'a> {
     site_pos: &'a [glam::DVec3],
     /// The dual's triangles: the output's faces.
     triangles: &'a [[u32; 3]],
+    /// Per site, whether it was held on a boundary loop or a crease.
+    fixed: &'a [bool],
 }
 
 /// Writes the triangulation (`--out`) and whichever of `--preview`, `--plot`,
@@ -806,7 +866,7 @@ fn write_outputs(
     )
     .with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(p) = &args.preview {
-        write_preview(p, view, w.site_pos, w.triangles, &valence)?;
+        write_preview(p, view, w, &valence)?;
     }
     if let Some(p) = &args.plot {
         write_convergence_plot(p, &args.mesh, w.optimised, out.sites.len())?;
@@ -852,19 +912,24 @@ fn output_attributes(mark_irregular: bool, valence: &[Option<u32>]) -> Attribute
     }
 }
 
-/// `--preview`: the output shaded, its wireframe, and its irregular vertices as dots.
+/// The colour of a site held on a boundary loop or a crease in `--preview`.
+const FIXED_SITE: [u8; 3] = [235, 165, 0];
+
+/// `--preview`: the output shaded, its wireframe, its irregular vertices as dots and the
+/// sites held on a loop or a crease as amber dots.
 fn write_preview(
     path: &Path,
     view: &crate::render::RenderOptions,
-    site_pos: &[glam::DVec3],
-    triangles: &[[u32; 3]],
+    w: &Written<'_>,
     valence: &[Option<u32>],
 ) -> anyhow::Result<()> {
+    let (site_pos, triangles) = (w.site_pos, w.triangles);
     let mut scene = crate::render::Scene::surface(site_pos, triangles, crate::render::SURFACE);
     scene.add_wireframe(site_pos, triangles, [30, 30, 30], 0.8);
     let normals = crate::render::vertex_normals(site_pos, triangles);
     for (i, v) in valence.iter().enumerate() {
-        if let Some(color) = valence_color(*v) {
+        let fixed = w.fixed.get(i).copied().unwrap_or(false);
+        if let Some(color) = fixed.then_some(FIXED_SITE).or(valence_color(*v)) {
             scene.markers.push(crate::render::Marker {
                 p: site_pos[i],
                 normal: normals[i],

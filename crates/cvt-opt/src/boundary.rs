@@ -31,6 +31,21 @@ pub struct Boundary {
     on_loop: Vec<bool>,
     /// Per vertex: whether it is a corner (a fixed site when a site stands on it).
     corner: Vec<bool>,
+    /// Crease curves ([`Boundary::with_creases`]): chains of crease edges between crease
+    /// corners, or closed.
+    creases: Vec<Chain>,
+    /// Per half-edge: whether its edge lies on a crease curve.
+    on_crease: Vec<bool>,
+    /// Per vertex: whether it is a crease corner (an end of a crease curve).
+    crease_corner: Vec<bool>,
+}
+
+/// One crease curve.
+#[derive(Clone, Debug, PartialEq)]
+struct Chain {
+    curve: Curve,
+    /// Whether it closes on itself (no corner).
+    closed: bool,
 }
 
 /// One boundary loop.
@@ -44,6 +59,58 @@ struct Curve {
 impl Curve {
     fn length(&self) -> f64 {
         self.start[self.start.len() - 1]
+    }
+
+    /// `W(s) = ∫ ρ^¼ ds` at each vertex of the curve (trapezoids along each edge; `density`
+    /// per vertex, 1 without one), one entry per vertex from the first half-edge's tail to
+    /// the last one's tip (on a loop, the last is the first again).
+    fn cumulative_weight(&self, mesh: &Mesh, density: Option<&[f64]>) -> Vec<f64> {
+        let weight = |v: VertexId| density.map_or(1.0, |d| d[v.idx()].max(0.0).powf(0.25));
+        let mut cum = vec![0.0; self.halfedges.len() + 1];
+        for (k, &h) in self.halfedges.iter().enumerate() {
+            let l = self.start[k + 1] - self.start[k];
+            cum[k + 1] = cum[k] + 0.5 * (weight(mesh.tail(h)) + weight(mesh.tip(h))) * l;
+        }
+        cum
+    }
+
+    /// The arc length where `cum` ([`Curve::cumulative_weight`]) reaches `target` (taken
+    /// modulo its total).
+    fn arc_at(&self, cum: &[f64], target: f64) -> f64 {
+        let n = self.halfedges.len();
+        let total = cum[n];
+        let target = if total > 0.0 {
+            target.rem_euclid(total)
+        } else {
+            0.0
+        };
+        let k = cum
+            .partition_point(|&x| x <= target)
+            .saturating_sub(1)
+            .min(n - 1);
+        let seg = cum[k + 1] - cum[k];
+        let f = if seg > 0.0 {
+            (target - cum[k]) / seg
+        } else {
+            0.0
+        };
+        self.start[k] + f * (self.start[k + 1] - self.start[k])
+    }
+
+    /// The point at arc length `s` (modulo the length) on its edge, or exactly at the
+    /// edge's end within 1e-6 of the edge's length of it (a site a rounding away from a
+    /// vertex makes a sliver of a cell there).
+    fn point(&self, mesh: &Mesh, s: f64) -> SurfacePoint {
+        let (k, t) = self.locate(s);
+        let h = self.halfedges[k];
+        let snap = |v| SurfacePoint::at_vertex(mesh, v);
+        if t < 1e-6 {
+            snap(mesh.tail(h)).unwrap_or_else(|| SurfacePoint::on_edge(h, t))
+        } else if t > 1.0 - 1e-6 {
+            snap(mesh.tip(h)).unwrap_or_else(|| SurfacePoint::on_edge(h, t))
+        } else {
+            SurfacePoint::on_edge(h, t)
+        }
     }
 
     /// The half-edge holding arc length `s` (taken modulo the loop's length) and the
@@ -63,7 +130,7 @@ impl Curve {
 pub enum Motion {
     /// Anywhere on the surface.
     Free,
-    /// Not at all: a site on a boundary loop.
+    /// Not at all: a site on a boundary loop or a crease curve.
     Fixed,
 }
 
@@ -130,7 +197,204 @@ impl Boundary {
             loops,
             on_loop,
             corner,
+            creases: Vec::new(),
+            on_crease: vec![false; mesh.n_halfedges()],
+            crease_corner: vec![false; mesh.n_vertices()],
         }
+    }
+
+    /// This boundary with the crease curves of `mesh` (vertex `positions`, the only place
+    /// where the embedding is read): an interior edge is a crease edge when the normals of
+    /// its two faces differ by more than `angle_deg` degrees; crease edges are chained
+    /// through vertices where exactly two of them meet, a chain ends where one or three
+    /// or more meet (a crease corner, a fixed site), and chains shorter than `min_length`
+    /// are dropped (noise on a scan). The cells are not cut at a crease: the metric is the
+    /// same on both sides, so the distances, the cells and the energy are those of the
+    /// uncut surface; only the sites on the creases are fixed.
+    pub fn with_creases(
+        mut self,
+        mesh: &Mesh,
+        geometry: &IntrinsicGeometry,
+        positions: &[[f64; 3]],
+        angle_deg: f64,
+        min_length: f64,
+    ) -> Self {
+        let cross = |u: [f64; 3], w: [f64; 3]| {
+            [
+                u[1] * w[2] - u[2] * w[1],
+                u[2] * w[0] - u[0] * w[2],
+                u[0] * w[1] - u[1] * w[0],
+            ]
+        };
+        let normal = |f: halfedge::FaceId| {
+            let [a, b, c] = mesh.face_vertices(f).map(|v| positions[v.idx()]);
+            cross(
+                std::array::from_fn(|i| b[i] - a[i]),
+                std::array::from_fn(|i| c[i] - a[i]),
+            )
+        };
+        let mut crease = vec![false; mesh.n_halfedges()];
+        for h in mesh.halfedges() {
+            let Some(t) = mesh.twin(h) else { continue };
+            if t.0 < h.0 {
+                continue;
+            }
+            let (n1, n2) = (normal(h.face()), normal(t.face()));
+            let sin = cross(n1, n2).iter().map(|x| x * x).sum::<f64>().sqrt();
+            let cos: f64 = (0..3).map(|i| n1[i] * n2[i]).sum();
+            let angle = sin.atan2(cos).to_degrees();
+            if angle > angle_deg {
+                crease[h.idx()] = true;
+                crease[t.idx()] = true;
+            }
+        }
+        // Crease edges at each vertex (one crease half-edge leaves each end of an edge).
+        let mut degree = vec![0u32; mesh.n_vertices()];
+        for h in mesh.halfedges().filter(|h| crease[h.idx()]) {
+            degree[mesh.tail(h).idx()] += 1;
+        }
+        let mut used = vec![false; mesh.n_halfedges()];
+        let mut chains: Vec<Vec<HalfedgeId>> = Vec::new();
+        let mut walk = |h0: HalfedgeId, used: &mut Vec<bool>| {
+            let mut hs = Vec::new();
+            let mut h = h0;
+            loop {
+                used[h.idx()] = true;
+                if let Some(t) = mesh.twin(h) {
+                    used[t.idx()] = true;
+                }
+                hs.push(h);
+                let v = mesh.tip(h);
+                if degree[v.idx()] != 2 {
+                    break;
+                }
+                match mesh.outgoing(v).find(|g| crease[g.idx()] && !used[g.idx()]) {
+                    Some(g) => h = g,
+                    None => break,
+                }
+            }
+            chains.push(hs);
+        };
+        // Open chains from their ends, then the closed ones.
+        for v in mesh.vertices() {
+            if degree[v.idx()] == 0 || degree[v.idx()] == 2 {
+                continue;
+            }
+            let starts: Vec<HalfedgeId> = mesh.outgoing(v).filter(|g| crease[g.idx()]).collect();
+            for g in starts {
+                if !used[g.idx()] {
+                    walk(g, &mut used);
+                }
+            }
+        }
+        for h in mesh.halfedges() {
+            if crease[h.idx()] && !used[h.idx()] {
+                walk(h, &mut used);
+            }
+        }
+        for hs in chains {
+            let mut start = vec![0.0];
+            for &h in &hs {
+                start.push(start[start.len() - 1] + geometry.halfedge_length(mesh, h));
+            }
+            let curve = Curve {
+                halfedges: hs,
+                start,
+            };
+            if curve.length() < min_length {
+                continue;
+            }
+            let first = mesh.tail(curve.halfedges[0]);
+            let last = mesh.tip(curve.halfedges[curve.halfedges.len() - 1]);
+            let closed = first == last && degree[first.idx()] == 2;
+            for &h in &curve.halfedges {
+                self.on_crease[h.idx()] = true;
+                if let Some(t) = mesh.twin(h) {
+                    self.on_crease[t.idx()] = true;
+                }
+            }
+            if !closed {
+                self.crease_corner[first.idx()] = true;
+                self.crease_corner[last.idx()] = true;
+            }
+            self.creases.push(Chain { curve, closed });
+        }
+        self
+    }
+
+    /// Forgets the loops (a run that keeps creases but lets the boundary go).
+    fn drop_loops(&mut self, mesh: &Mesh) {
+        self.loops.clear();
+        self.on_loop = vec![false; mesh.n_halfedges()];
+        self.corner = vec![false; mesh.n_vertices()];
+    }
+
+    /// The number of crease curves.
+    pub fn n_creases(&self) -> usize {
+        self.creases.len()
+    }
+
+    /// The number of mesh edges on the crease curves.
+    pub fn n_crease_edges(&self) -> usize {
+        self.creases.iter().map(|c| c.curve.halfedges.len()).sum()
+    }
+
+    /// The crease corners (ends of crease curves), in vertex order.
+    pub fn crease_corners(&self) -> impl Iterator<Item = VertexId> + '_ {
+        (0..self.crease_corner.len())
+            .filter(|&v| self.crease_corner[v])
+            .map(|v| VertexId(v as u32))
+    }
+
+    /// Whether the run keeps anything: a loop or a crease curve.
+    pub fn is_empty(&self) -> bool {
+        self.loops.is_empty() && self.creases.is_empty()
+    }
+
+    /// The sites on the crease curves for an output edge of about `spacing`: every crease
+    /// corner once, and along each curve points equally spaced in `∫ρ^¼ ds` between its
+    /// ends (as many stretches as its length over `spacing`, rounded, at least one), or
+    /// around a closed curve at least three, starting 0.382 of a spacing past its first
+    /// vertex (as on a loop without corners).
+    pub fn crease_sites(
+        &self,
+        mesh: &Mesh,
+        spacing: f64,
+        density: Option<&[f64]>,
+    ) -> Vec<SurfacePoint> {
+        let mut out = Vec::new();
+        let mut placed = vec![false; mesh.n_vertices()];
+        for chain in &self.creases {
+            let c = &chain.curve;
+            let cum = c.cumulative_weight(mesh, density);
+            let total = cum[cum.len() - 1];
+            let m = (c.length() / spacing).round() as usize;
+            if chain.closed {
+                let m = m.max(3);
+                for i in 0..m {
+                    let target = total * (i as f64 + 0.381_966) / m as f64;
+                    out.push(c.point(mesh, c.arc_at(&cum, target)));
+                }
+                continue;
+            }
+            let ends = [
+                mesh.tail(c.halfedges[0]),
+                mesh.tip(c.halfedges[c.halfedges.len() - 1]),
+            ];
+            for v in ends {
+                if !placed[v.idx()]
+                    && let Some(p) = SurfacePoint::at_vertex(mesh, v)
+                {
+                    placed[v.idx()] = true;
+                    out.push(p);
+                }
+            }
+            for i in 1..m.max(1) {
+                let target = total * i as f64 / m as f64;
+                out.push(c.point(mesh, c.arc_at(&cum, target)));
+            }
+        }
+        out
     }
 
     /// The number of boundary loops.
@@ -152,40 +416,45 @@ impl Boundary {
 
     /// Per site, whether it lies on a loop.
     pub fn on_loops(&self, mesh: &Mesh, sites: &[SurfacePoint]) -> Vec<bool> {
-        sites
-            .iter()
-            .map(|s| self.motion(mesh, s) == Motion::Fixed)
-            .collect()
+        sites.iter().map(|s| self.on_a_loop(mesh, s)).collect()
     }
 
-    /// How `site` may move: not at all on a boundary loop (on a boundary edge or at a
-    /// boundary vertex), freely elsewhere.
-    pub fn motion(&self, mesh: &Mesh, site: &SurfacePoint) -> Motion {
-        let on = match site.location(mesh) {
+    /// Per site, whether it lies on a crease curve.
+    pub fn on_creases(&self, mesh: &Mesh, sites: &[SurfacePoint]) -> Vec<bool> {
+        sites.iter().map(|s| self.on_a_crease(mesh, s)).collect()
+    }
+
+    /// Whether `site` is on a boundary loop (on a boundary edge or at a boundary vertex).
+    fn on_a_loop(&self, mesh: &Mesh, site: &SurfacePoint) -> bool {
+        match site.location(mesh) {
             Location::Vertex(v) => mesh
                 .outgoing(v)
                 .next()
                 .is_some_and(|h| self.on_loop[h.idx()]),
             Location::Edge(h, _) => self.on_loop[h.idx()],
             Location::Face(..) => false,
-        };
-        if on { Motion::Fixed } else { Motion::Free }
+        }
     }
 
-    /// The point at arc length `s` of loop `curve` (modulo its length), on its boundary
-    /// edge, or exactly at the edge's end within 1e-6 of the edge's length of it (a site
-    /// a rounding away from a vertex makes a sliver of a cell there).
-    fn point(&self, mesh: &Mesh, curve: usize, s: f64) -> SurfacePoint {
-        let c = &self.loops[curve];
-        let (k, t) = c.locate(s);
-        let h = c.halfedges[k];
-        let snap = |v| SurfacePoint::at_vertex(mesh, v);
-        if t < 1e-6 {
-            snap(mesh.tail(h)).unwrap_or_else(|| SurfacePoint::on_edge(h, t))
-        } else if t > 1.0 - 1e-6 {
-            snap(mesh.tip(h)).unwrap_or_else(|| SurfacePoint::on_edge(h, t))
+    /// Whether `site` is on a crease curve (on a crease edge or at one of its vertices).
+    fn on_a_crease(&self, mesh: &Mesh, site: &SurfacePoint) -> bool {
+        if self.creases.is_empty() {
+            return false;
+        }
+        match site.location(mesh) {
+            Location::Vertex(v) => mesh.outgoing(v).any(|h| self.on_crease[h.idx()]),
+            Location::Edge(h, _) => self.on_crease[h.idx()],
+            Location::Face(..) => false,
+        }
+    }
+
+    /// How `site` may move: not at all on a boundary loop (on a boundary edge or at a
+    /// boundary vertex) or a crease curve, freely elsewhere.
+    pub fn motion(&self, mesh: &Mesh, site: &SurfacePoint) -> Motion {
+        if self.on_a_loop(mesh, site) || self.on_a_crease(mesh, site) {
+            Motion::Fixed
         } else {
-            SurfacePoint::on_edge(h, t)
+            Motion::Free
         }
     }
 
@@ -199,41 +468,13 @@ impl Boundary {
     /// an edge's length of a vertex is put on the vertex.
     pub fn sites(&self, mesh: &Mesh, spacing: f64, density: Option<&[f64]>) -> Vec<SurfacePoint> {
         let mut out = Vec::new();
-        for (li, c) in self.loops.iter().enumerate() {
+        for c in &self.loops {
             let n = c.halfedges.len();
             let len = c.length();
-            // The weight w = ρ^¼ at each loop vertex, and W(s) = ∫ w ds at each vertex
-            // (trapezoids), one more entry for the loop's end.
-            let w: Vec<f64> = c
-                .halfedges
-                .iter()
-                .map(|&h| density.map_or(1.0, |d| d[mesh.tail(h).idx()].max(0.0).powf(0.25)))
-                .collect();
-            let mut cum = vec![0.0; n + 1];
-            for k in 0..n {
-                let l = c.start[k + 1] - c.start[k];
-                cum[k + 1] = cum[k] + 0.5 * (w[k] + w[(k + 1) % n]) * l;
-            }
+            // W(s) = ∫ ρ^¼ ds at each loop vertex, one more entry for the loop's end.
+            let cum = c.cumulative_weight(mesh, density);
             let total = cum[n];
-            // Arc length where W reaches `target` (taken modulo the loop's total).
-            let at = |target: f64| -> f64 {
-                let target = if total > 0.0 {
-                    target.rem_euclid(total)
-                } else {
-                    0.0
-                };
-                let k = cum
-                    .partition_point(|&x| x <= target)
-                    .saturating_sub(1)
-                    .min(n - 1);
-                let seg = cum[k + 1] - cum[k];
-                let f = if seg > 0.0 {
-                    (target - cum[k]) / seg
-                } else {
-                    0.0
-                };
-                c.start[k] + f * (c.start[k + 1] - c.start[k])
-            };
+            let at = |target: f64| c.arc_at(&cum, target);
             let corners: Vec<usize> = (0..n)
                 .filter(|&k| self.corner[mesh.tail(c.halfedges[k]).idx()])
                 .collect();
@@ -278,7 +519,7 @@ impl Boundary {
                     // degenerate Voronoi vertex on the annulus at 1500 sites and more).
                     let shift = if corner.is_none() { 0.381_966 } else { 0.0 };
                     let target = w0 + (w1 - w0) * (i as f64 + shift) / m as f64;
-                    out.push(self.point(mesh, li, at(target)));
+                    out.push(c.point(mesh, at(target)));
                 }
             }
         }
@@ -411,7 +652,7 @@ pub struct Start {
 /// ([`Boundary::sites`] for the output edge length of `n` sites, corners judged over that
 /// length with [`DEFAULT_CORNER_ANGLE_DEG`]), then the rest placed by `init` from `seed`.
 /// On a closed mesh, or when the loops would take all `n`, the `n` sites of `init` alone
-/// (see [`Start::too_few`]).
+/// (see [`Start::too_few`]). [`starting_sites_with`] also keeps creases.
 ///
 /// # Errors
 /// As [`crate::init::starting_sites`].
@@ -423,6 +664,58 @@ pub fn starting_sites(
     seed: u64,
     density: Option<&[f64]>,
 ) -> Result<Start, crate::Error> {
+    starting_sites_with(mesh, geometry, n, init, seed, density, Features::LOOPS)
+}
+
+/// Crease curves shorter than this many output edges are dropped by
+/// [`starting_sites_with`] and [`for_sites_with`] (on a scan they are noise).
+pub const MIN_CREASE_EDGES: f64 = 3.0;
+
+/// Crease detection: the vertex positions (the embedding, which the rest of the run never
+/// reads) and the dihedral angle in degrees above which an edge is a crease edge
+/// ([`Boundary::with_creases`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Creases<'p> {
+    /// Per vertex, its position.
+    pub positions: &'p [[f64; 3]],
+    /// Dihedral angle (degrees) above which an edge is a crease edge.
+    pub angle_deg: f64,
+}
+
+/// What a remesh keeps as curves of its output.
+#[derive(Clone, Copy, Debug)]
+pub struct Features<'p> {
+    /// The boundary loops of an open mesh.
+    pub loops: bool,
+    /// The crease curves, detected with these settings.
+    pub creases: Option<Creases<'p>>,
+}
+
+impl Features<'_> {
+    /// The boundary loops only (the default of a remesh).
+    pub const LOOPS: Features<'static> = Features {
+        loops: true,
+        creases: None,
+    };
+}
+
+/// [`starting_sites`] keeping `features`: the loops' sites, then the crease curves' sites
+/// ([`Boundary::crease_sites`], curves shorter than [`MIN_CREASE_EDGES`] output edges
+/// dropped; a crease corner that is already a loop site is not added twice), then the rest
+/// by `init`. When nothing is kept, or the kept curves would take all `n`, the `n` sites of
+/// `init` alone.
+///
+/// # Errors
+/// As [`crate::init::starting_sites`].
+pub fn starting_sites_with(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    n: usize,
+    init: crate::init::Init,
+    seed: u64,
+    density: Option<&[f64]>,
+    features: Features<'_>,
+) -> Result<Start, crate::Error> {
     let free = |too_few| -> Result<Start, crate::Error> {
         Ok(Start {
             sites: crate::init::starting_sites(mesh, geometry, n, init, seed)?,
@@ -430,11 +723,16 @@ pub fn starting_sites(
             too_few,
         })
     };
-    let Some(b) = loops_for(mesh, geometry, n) else {
+    let Some(b) = kept_for(mesh, geometry, n, features) else {
         return free(None);
     };
     let spacing = crate::init::edge_length_for_sites(n as f64, geometry.total_area());
     let mut sites = b.sites(mesh, spacing, density);
+    for p in b.crease_sites(mesh, spacing, density) {
+        if !sites.contains(&p) {
+            sites.push(p);
+        }
+    }
     if sites.len() >= n {
         return free(Some(sites.len()));
     }
@@ -452,18 +750,33 @@ pub fn starting_sites(
     })
 }
 
-/// The loops of an open `mesh` for a run of `n` sites (corners over the output edge length
-/// of `n` sites); `None` for a closed mesh or no sites.
-fn loops_for(mesh: &Mesh, geometry: &IntrinsicGeometry, n: usize) -> Option<Boundary> {
+/// The curves `features` keeps on `mesh` for a run of `n` sites (corners and the shortest
+/// crease over the output edge length of `n` sites); `None` when there are none.
+fn kept_for(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    n: usize,
+    features: Features<'_>,
+) -> Option<Boundary> {
+    if n == 0 {
+        return None;
+    }
+    let spacing = crate::init::edge_length_for_sites(n as f64, geometry.total_area());
     let open = mesh.halfedges().any(|h| mesh.twin(h).is_none());
-    (open && n > 0).then(|| {
-        Boundary::new(
+    let mut b = Boundary::new(mesh, geometry, spacing, DEFAULT_CORNER_ANGLE_DEG);
+    if !(features.loops && open) {
+        b.drop_loops(mesh);
+    }
+    if let Some(c) = features.creases {
+        b = b.with_creases(
             mesh,
             geometry,
-            crate::init::edge_length_for_sites(n as f64, geometry.total_area()),
-            DEFAULT_CORNER_ANGLE_DEG,
-        )
-    })
+            c.positions,
+            c.angle_deg,
+            MIN_CREASE_EDGES * spacing,
+        );
+    }
+    (!b.is_empty()).then_some(b)
 }
 
 /// The loops for a run from given `sites` (a sites file, a checkpoint): those of
@@ -474,6 +787,17 @@ pub fn for_sites(
     geometry: &IntrinsicGeometry,
     sites: &[SurfacePoint],
 ) -> Option<Boundary> {
-    loops_for(mesh, geometry, sites.len())
+    for_sites_with(mesh, geometry, sites, Features::LOOPS)
+}
+
+/// [`for_sites`] keeping `features`: the curves of [`starting_sites_with`] for the sites'
+/// count, or `None` when no site lies on one of them.
+pub fn for_sites_with(
+    mesh: &Mesh,
+    geometry: &IntrinsicGeometry,
+    sites: &[SurfacePoint],
+    features: Features<'_>,
+) -> Option<Boundary> {
+    kept_for(mesh, geometry, sites.len(), features)
         .filter(|b| sites.iter().any(|s| b.motion(mesh, s) == Motion::Fixed))
 }

@@ -105,12 +105,13 @@ const RULE: [[f64; 3]; 3] = [
     [1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
 ];
 
-/// Evaluates the energy of `sites`. `diagram_options.deadline` bounds the propagation as
-/// well as the diagram.
+/// Evaluates the energy of `sites`. `diagram_options.deadline` and
+/// `diagram_options.interrupt` bound the propagation as well as the diagram.
 ///
 /// # Errors
 /// Propagation or diagram errors (`Error::Geodesic`, `Error::Diagram`), among them the
-/// deadline passed ([`crate::Error::is_deadline`]).
+/// deadline passed ([`crate::Error::is_deadline`]) and the interrupt triggered
+/// ([`crate::Error::is_interrupted`]).
 pub fn evaluate(
     mesh: &Mesh,
     geometry: &IntrinsicGeometry,
@@ -123,6 +124,7 @@ pub fn evaluate(
     let options = ich::Options {
         keep_windows: true,
         deadline: diagram_options.deadline,
+        interrupt: diagram_options.interrupt.clone(),
         ..ich::Options::default()
     };
     let field = solver

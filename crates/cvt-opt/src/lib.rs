@@ -53,7 +53,7 @@ mod remesh;
 pub use energy::{CellMoments, Evaluation, StageTimes, evaluate};
 pub use optimize::{
     Cancel, Center, Checkpoint, DEFAULT_COARSE_CHORD, DEFAULT_PLATEAU, Iteration, Method, Options,
-    Outcome, PLATEAU_WINDOW, Pair, StopReason, optimize, optimize_observed,
+    Outcome, PLATEAU_WINDOW, Pair, StopReason, WATCH_PERIOD, optimize, optimize_observed,
 };
 pub use remesh::{
     CheckpointSink, DEFAULT_FIX_ROUNDS, Remesh, Remesher, Run, Step, closed_ball_offenders,
@@ -146,6 +146,15 @@ impl Error {
         matches!(
             self,
             Error::Geodesic(ich::Error::Deadline) | Error::Diagram(gvd::Error::Deadline)
+        )
+    }
+
+    /// Whether this is an evaluation given up because its interrupt was triggered
+    /// (`ich::Error::Interrupted` or `gvd::Error::Interrupted`), not a failure.
+    pub fn is_interrupted(&self) -> bool {
+        matches!(
+            self,
+            Error::Geodesic(ich::Error::Interrupted) | Error::Diagram(gvd::Error::Interrupted)
         )
     }
 }

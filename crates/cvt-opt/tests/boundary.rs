@@ -1,7 +1,9 @@
 //! Boundary-conforming runs (`cvt_opt::boundary`): the loops and corners found, the sites
 //! placed on them, the optimiser leaving them in place, and the dual closed onto them.
 
-use cvt_opt::boundary::{Boundary, Motion, close_boundary_gaps, starting_sites};
+use cvt_opt::boundary::{
+    Boundary, Creases, Features, Motion, close_boundary_gaps, starting_sites, starting_sites_with,
+};
 use cvt_opt::init::{Init, edge_length_for_sites};
 use cvt_opt::{Method, Options, optimize};
 use halfedge::Location;
@@ -145,4 +147,114 @@ fn closing_the_gaps_fans_the_interior_vertices_off_the_boundary_chain() {
     let mut t = vec![[0, 1, 3], [1, 2, 3]];
     assert_eq!(close_boundary_gaps(&mut t, &[true; 4]), 0);
     assert_eq!(t.len(), 2);
+}
+
+/// The vertex positions of a fixture, as `[x, y, z]`.
+fn positions(name: &str) -> Vec<[f64; 3]> {
+    let (soup, _, _) = fixture_soup(name);
+    soup.positions().iter().map(|p| p.to_array()).collect()
+}
+
+#[test]
+fn creases_of_the_box_are_its_twelve_edges_with_eight_corners_and_the_capped_cylinders_its_two_rims()
+ {
+    let (mesh, geometry) = fixture("box_jittered.obj");
+    let pos = positions("box_jittered.obj");
+    let plain = Boundary::new(&mesh, &geometry, 0.1, 45.0);
+    let b = plain
+        .clone()
+        .with_creases(&mesh, &geometry, &pos, 60.0, 0.0);
+    assert_eq!(b.n_loops(), 0);
+    assert_eq!((b.n_creases(), b.n_crease_edges()), (12, 144));
+    let corners: Vec<[f64; 3]> = b.crease_corners().map(|v| pos[v.idx()]).collect();
+    assert_eq!(corners.len(), 8);
+    assert!(
+        corners
+            .iter()
+            .all(|c| c.iter().all(|&x| x == 0.0 || x == 1.0)),
+        "{corners:?}"
+    );
+    // Above 90 degrees there is no crease; curves shorter than the minimum are dropped.
+    let none = plain
+        .clone()
+        .with_creases(&mesh, &geometry, &pos, 95.0, 0.0);
+    assert!(none.is_empty() && none.n_creases() == 0);
+    let short = plain.with_creases(&mesh, &geometry, &pos, 60.0, 1.5);
+    assert_eq!(short.n_creases(), 0, "every box edge is 1 long");
+
+    let (mesh, geometry) = fixture("capped_cylinder.obj");
+    let pos = positions("capped_cylinder.obj");
+    let b =
+        Boundary::new(&mesh, &geometry, 0.1, 45.0).with_creases(&mesh, &geometry, &pos, 60.0, 0.0);
+    assert_eq!((b.n_creases(), b.n_crease_edges()), (2, 64));
+    assert_eq!(b.crease_corners().count(), 0, "closed rims have no corner");
+    // A smooth surface has none.
+    let (torus, tg) = fixture("torus.obj");
+    let tpos = positions("torus.obj");
+    let t = Boundary::new(&torus, &tg, 0.1, 45.0).with_creases(&torus, &tg, &tpos, 60.0, 0.0);
+    assert!(t.is_empty(), "a smooth torus has no crease at 60 degrees");
+}
+
+#[test]
+fn crease_sites_lie_on_the_creases_equally_spaced_and_stay_put_in_a_run() {
+    let (mesh, geometry) = fixture("box_jittered.obj");
+    let pos = positions("box_jittered.obj");
+    let features = Features {
+        loops: true,
+        creases: Some(Creases {
+            positions: &pos,
+            angle_deg: 60.0,
+        }),
+    };
+    let start =
+        starting_sites_with(&mesh, &geometry, 300, Init::Random, 5, None, features).unwrap();
+    let b = start.boundary.clone().expect("the box has creases");
+    let on = b.on_creases(&mesh, &start.sites);
+    let spacing = edge_length_for_sites(300.0, geometry.total_area());
+    let per_edge = (1.0 / spacing).round() as usize;
+    // Eight corners, then per_edge − 1 points inside each of the twelve edges.
+    assert_eq!(
+        on.iter().filter(|&&x| x).count(),
+        8 + 12 * (per_edge - 1),
+        "spacing {spacing}"
+    );
+    assert!(on[..8 + 12 * (per_edge - 1)].iter().all(|&x| x));
+    assert!(b.on_loops(&mesh, &start.sites).iter().all(|&x| !x));
+    // Along the edge y = z = 0, the sites are equally spaced from x = 0 to x = 1.
+    let (soup, _, _) = fixture_soup("box_jittered.obj");
+    let p = soup.positions();
+    let mut xs: Vec<f64> = start
+        .sites
+        .iter()
+        .map(|s| s.position(&mesh, &p))
+        .filter(|q| q.y.abs() < 1e-12 && q.z.abs() < 1e-12)
+        .map(|q| q.x)
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    assert_eq!(xs.len(), per_edge + 1);
+    for (i, x) in xs.iter().enumerate() {
+        let want = i as f64 / per_edge as f64;
+        assert!((x - want).abs() < 1e-9, "{xs:?}");
+    }
+    for method in [Method::Lloyd, Method::Lbfgs] {
+        let options = Options {
+            method,
+            max_iterations: 10,
+            boundary: start.boundary.clone(),
+            ..Options::default()
+        };
+        let out = optimize(&mesh, &geometry, &start.sites, &options, |_| {}).unwrap();
+        for (i, (a, z)) in start.sites.iter().zip(&out.sites).enumerate() {
+            if on[i] {
+                assert_eq!(a, z, "{method:?}: crease site {i} moved");
+            }
+        }
+        let moved = start
+            .sites
+            .iter()
+            .zip(&out.sites)
+            .filter(|(a, z)| a != z)
+            .count();
+        assert!(moved > 150, "{method:?}: only {moved} free sites moved");
+    }
 }

@@ -565,6 +565,26 @@ fn degree_two_energy_rule_agrees_with_a_refined_integration_of_the_exact_cells()
     }
 }
 
+/// An evaluation whose interrupt (`gvd::Options::interrupt`, which reaches the propagation
+/// too) was triggered is given up with an error that `Error::is_interrupted` tells from a
+/// failure and from a deadline. This is how a cancel token or the memory guard cuts an
+/// evaluation under way.
+#[test]
+fn an_evaluation_whose_interrupt_was_triggered_is_given_up_not_failed() {
+    let (mesh, geom) = fixture("spring.obj");
+    let sites = test_support::uniform_by_area(&mesh, &geom, 300, 9);
+    let mut solver = ich::GeodesicSolver::new(&mesh, &geom);
+    let interrupt = ich::Interrupt::new();
+    interrupt.trigger();
+    let stopped = gvd::Options {
+        interrupt: Some(interrupt),
+        ..gvd::Options::default()
+    };
+    let err = cvt_opt::evaluate(&mesh, &geom, &mut solver, &sites, None, &stopped).unwrap_err();
+    assert!(err.is_interrupted() && !err.is_deadline(), "{err:?}");
+    assert!(!cvt_opt::Error::NoSites.is_interrupted());
+}
+
 /// An evaluation whose deadline (`gvd::Options::deadline`, which bounds the propagation
 /// too) has passed is given up with an error that `Error::is_deadline` tells from a
 /// failure; one whose deadline is far gives the same energy and cells as none. This is how

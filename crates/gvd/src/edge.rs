@@ -20,6 +20,8 @@ pub(crate) struct Scratch {
     /// Give up (leaving the output empty) once this instant has passed: the caller then
     /// discards the whole diagram. Checked every few thousand steps.
     pub deadline: Option<std::time::Instant>,
+    /// Give up the same way once this token is triggered (looked at as often).
+    pub interrupt: Option<ich::Interrupt>,
 }
 
 /// Steps of [`switches`] between two looks at the clock.
@@ -63,16 +65,21 @@ pub(crate) fn switches(
         sites,
         values,
         deadline,
+        interrupt,
     } = scratch;
     let deadline = *deadline;
+    let interrupt = interrupt.as_ref();
     let mut steps = 0usize;
-    // Counts one step; true once the deadline has passed (looked at every few thousand).
-    let mut late = move || match deadline {
-        None => false,
-        Some(d) => {
-            steps += 1;
-            steps.is_multiple_of(DEADLINE_STRIDE) && std::time::Instant::now() >= d
+    // Counts one step; true once the deadline has passed or the interrupt was triggered
+    // (looked at every few thousand).
+    let mut late = move || {
+        if deadline.is_none() && interrupt.is_none() {
+            return false;
         }
+        steps += 1;
+        steps.is_multiple_of(DEADLINE_STRIDE)
+            && (interrupt.is_some_and(ich::Interrupt::is_triggered)
+                || deadline.is_some_and(|d| std::time::Instant::now() >= d))
     };
     // An upper bound of the envelope: the least whole-edge piece at each end, continued
     // 1-Lipschitz towards the other.

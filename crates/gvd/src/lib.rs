@@ -97,6 +97,9 @@ pub struct Options {
     /// Give up at this instant with [`Error::Deadline`] (checked before each edge and
     /// face): a bound on the work of one call. `None` (the default): no limit.
     pub deadline: Option<std::time::Instant>,
+    /// Give up with [`Error::Interrupted`] once this token is triggered (looked at as often
+    /// as the deadline). `None` (the default): never.
+    pub interrupt: Option<ich::Interrupt>,
 }
 
 impl Default for Options {
@@ -106,6 +109,7 @@ impl Default for Options {
             edge_samples: 7,
             max_depth: 6,
             deadline: None,
+            interrupt: None,
         }
     }
 }
@@ -133,6 +137,10 @@ pub enum Error {
     /// returned).
     #[error("stopped at the deadline before the diagram was complete")]
     Deadline,
+    /// [`Options::interrupt`] was triggered before the extraction was complete (nothing
+    /// is returned).
+    #[error("interrupted before the diagram was complete")]
+    Interrupted,
 }
 
 /// A triangle inside one face and one cell: the unit the later stages integrate over.
@@ -309,14 +317,15 @@ pub fn compute(
         located: &located,
         tolerances,
         deadline: options.deadline,
+        interrupt: options.interrupt.as_ref(),
     };
     let edge_switches = edge_switches(&input);
     if input.past_deadline() {
-        return Err(Error::Deadline);
+        return Err(input.given_up());
     }
     let outs = face_outs(&input, &edge_switches, options.max_depth);
     if input.past_deadline() {
-        return Err(Error::Deadline);
+        return Err(input.given_up());
     }
 
     let switch_counts: Vec<usize> = edge_switches.iter().map(Vec::len).collect();
@@ -441,6 +450,8 @@ struct Input<'a> {
     tolerances: Tolerances,
     /// [`Options::deadline`].
     deadline: Option<std::time::Instant>,
+    /// [`Options::interrupt`].
+    interrupt: Option<&'a ich::Interrupt>,
 }
 
 impl<'a> Input<'a> {
@@ -449,11 +460,22 @@ impl<'a> Input<'a> {
         Eval::new(self.mesh, self.geometry, self.field)
     }
 
-    /// Whether the deadline has passed (the edges and faces left are then skipped, and
-    /// `compute` gives up).
+    /// Whether the deadline has passed or the interrupt was triggered (the edges and
+    /// faces left are then skipped, and `compute` gives up).
     fn past_deadline(&self) -> bool {
-        self.deadline
-            .is_some_and(|d| std::time::Instant::now() >= d)
+        self.interrupt.is_some_and(ich::Interrupt::is_triggered)
+            || self
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+    }
+
+    /// Why `compute` gave up: the interrupt, else the deadline.
+    fn given_up(&self) -> Error {
+        if self.interrupt.is_some_and(ich::Interrupt::is_triggered) {
+            Error::Interrupted
+        } else {
+            Error::Deadline
+        }
     }
 }
 
@@ -479,6 +501,7 @@ fn edge_switches(input: &Input<'_>) -> Vec<Vec<(f64, u32, u32)>> {
             || {
                 let mut scratch = edge::Scratch::default();
                 scratch.deadline = input.deadline;
+                scratch.interrupt = input.interrupt.cloned();
                 (input.evaluator(), Vec::new(), scratch)
             },
             |(ev, paths, scratch), e| {

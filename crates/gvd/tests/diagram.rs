@@ -249,3 +249,36 @@ fn a_past_deadline_gives_no_diagram_and_a_far_one_the_same_diagram() {
     assert_eq!(a.pieces, b.pieces);
     assert_eq!(a.branch_points, b.branch_points);
 }
+
+/// `Options::interrupt`: a token already triggered gives `Error::Interrupted` and no
+/// diagram; one never triggered gives the same diagram as none.
+#[test]
+fn a_triggered_interrupt_gives_no_diagram_and_an_idle_one_the_same_diagram() {
+    let (mesh, geom) = test_support::fixture("spring.obj");
+    let sites = test_support::uniform_by_area(&mesh, &geom, 300, 5);
+    let options = ich::Options {
+        keep_windows: true,
+        ..ich::Options::default()
+    };
+    let field = ich::GeodesicSolver::new(&mesh, &geom)
+        .solve(&sites, &options)
+        .unwrap();
+    let triggered = ich::Interrupt::new();
+    triggered.trigger();
+    let stopped = gvd::Options {
+        interrupt: Some(triggered),
+        ..gvd::Options::default()
+    };
+    assert_eq!(
+        gvd::compute(&mesh, &geom, &field, &stopped).err(),
+        Some(gvd::Error::Interrupted)
+    );
+    let idle = gvd::Options {
+        interrupt: Some(ich::Interrupt::new()),
+        ..gvd::Options::default()
+    };
+    let a = gvd::compute(&mesh, &geom, &field, &gvd::Options::default()).unwrap();
+    let b = gvd::compute(&mesh, &geom, &field, &idle).unwrap();
+    assert_eq!(a.pieces, b.pieces);
+    assert_eq!(a.branch_points, b.branch_points);
+}

@@ -44,6 +44,40 @@ pub enum Error {
     /// a partial field would hold upper bounds only).
     #[error("stopped at the deadline before the propagation was complete")]
     Deadline,
+    /// [`Options::interrupt`] was triggered before the run was complete (nothing is
+    /// returned).
+    #[error("interrupted before the propagation was complete")]
+    Interrupted,
+}
+
+/// A token that stops work under way from another thread (a watchdog of the memory, a
+/// Ctrl-C handler): cheap to clone (all clones are the same token), never reset. A run
+/// holding it looks at it as often as at its deadline and gives up once it is triggered.
+/// Two tokens are equal when they are the same token.
+#[derive(Clone, Debug, Default)]
+pub struct Interrupt(std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl Interrupt {
+    /// A token not yet triggered.
+    pub fn new() -> Self {
+        Interrupt::default()
+    }
+
+    /// Triggers the token: every run holding it gives up soon after.
+    pub fn trigger(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Whether the token was triggered.
+    pub fn is_triggered(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl PartialEq for Interrupt {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 /// Options of one propagation.
@@ -82,6 +116,9 @@ pub struct Options {
     /// windows, so a run overruns it by a few milliseconds at most): a bound on the work
     /// of one call, for callers that must answer in time. `None` (the default): no limit.
     pub deadline: Option<std::time::Instant>,
+    /// Give up with [`Error::Interrupted`] once this token is triggered (looked at as
+    /// often as the deadline). `None` (the default): never.
+    pub interrupt: Option<Interrupt>,
 }
 
 /// Parts that [`Options::parts`] = 0 splits a run into: measured best on two cores
@@ -110,6 +147,7 @@ impl Default for Options {
             target_faces: Vec::new(),
             parts: 0,
             deadline: None,
+            interrupt: None,
         }
     }
 }

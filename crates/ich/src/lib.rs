@@ -74,7 +74,8 @@ mod split;
 mod window;
 
 pub use api::{
-    AUTO_PARTS, AUTO_SPLIT_KEPT_SOURCES, AUTO_SPLIT_SOURCES, Error, MAX_PARTS, Options, Stats,
+    AUTO_PARTS, AUTO_SPLIT_KEPT_SOURCES, AUTO_SPLIT_SOURCES, Error, Interrupt, MAX_PARTS, Options,
+    Stats,
 };
 pub use field::DistanceField;
 pub use query::{Candidate, EdgePath, FaceCandidates, FaceLog, GeodesicPath, LogQuery, PointQuery};

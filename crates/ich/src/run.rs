@@ -4,7 +4,7 @@
 
 use halfedge::{HalfedgeId, SurfacePoint, VertexId};
 
-use crate::api::{Options, Stats};
+use crate::api::{Interrupt, Options, Stats};
 use crate::field::{DistanceField, Slots, Via};
 use crate::queue::BucketQueue;
 use crate::solver::{MeshTables, RunLists, Scratch, UNSAVED, Work};
@@ -70,12 +70,16 @@ pub(crate) fn run_part(
             }
         }
     }
-    // Every this many seeds or popped windows the deadline is checked.
+    // Every this many seeds or popped windows the deadline and the interrupt are checked.
     const DEADLINE_STRIDE: usize = 4096;
     let past_deadline = || {
         options
-            .deadline
-            .is_some_and(|d| std::time::Instant::now() >= d)
+            .interrupt
+            .as_ref()
+            .is_some_and(Interrupt::is_triggered)
+            || options
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
     };
     let mut late = false;
     for (i, &k) in own.iter().enumerate() {

@@ -309,7 +309,7 @@ impl<'a> GeodesicSolver<'a> {
                 None,
                 options,
             )
-            .ok_or(Error::Deadline);
+            .ok_or_else(|| given_up(options));
         }
         let (bound, groups) =
             split::split_sources(&self.tables, &mut self.work[0].buckets, &checked, parts);
@@ -320,8 +320,17 @@ impl<'a> GeodesicSolver<'a> {
             .zip(groups.par_iter())
             .map(|(work, own)| run_part(tables, work, &checked, own, Some(&bound), options))
             .collect();
-        let fields = fields.ok_or(Error::Deadline)?;
+        let fields = fields.ok_or_else(|| given_up(options))?;
         Ok(DistanceField::nearest_of(mesh, checked, fields))
+    }
+}
+
+/// Why a run gave up: its interrupt, else its deadline.
+fn given_up(options: &Options) -> Error {
+    if options.interrupt.as_ref().is_some_and(|i| i.is_triggered()) {
+        Error::Interrupted
+    } else {
+        Error::Deadline
     }
 }
 

@@ -241,3 +241,38 @@ fn a_past_deadline_stops_the_run_and_a_far_one_changes_nothing() {
         assert_eq!(a.distances(), b.distances(), "keep {keep}, parts {parts}");
     }
 }
+
+/// `Options::interrupt`: a token already triggered stops the run with
+/// `Error::Interrupted` (unsplit and split, windows kept or not), and one never triggered
+/// changes nothing (the same distances to the bit as without a token).
+#[test]
+fn a_triggered_interrupt_stops_the_run_and_an_idle_one_changes_nothing() {
+    let (mesh, geom) = test_support::fixture("spring.obj");
+    let sites = test_support::uniform_by_area(&mesh, &geom, 300, 5);
+    let mut solver = ich::GeodesicSolver::new(&mesh, &geom);
+    let triggered = ich::Interrupt::new();
+    triggered.trigger();
+    for (keep, parts) in [(false, 1), (true, 1), (true, 2)] {
+        let plain = ich::Options {
+            keep_windows: keep,
+            parts,
+            ..ich::Options::default()
+        };
+        let stopped = ich::Options {
+            interrupt: Some(triggered.clone()),
+            ..plain.clone()
+        };
+        assert_eq!(
+            solver.solve(&sites, &stopped).err(),
+            Some(ich::Error::Interrupted),
+            "keep {keep}, parts {parts}"
+        );
+        let idle = ich::Options {
+            interrupt: Some(ich::Interrupt::new()),
+            ..plain.clone()
+        };
+        let a = solver.solve(&sites, &plain).unwrap();
+        let b = solver.solve(&sites, &idle).unwrap();
+        assert_eq!(a.distances(), b.distances(), "keep {keep}, parts {parts}");
+    }
+}

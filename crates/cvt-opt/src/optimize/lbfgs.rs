@@ -70,8 +70,9 @@ pub(super) fn run<'a>(
                 .map(|(s, u)| ctx.step(s, [alpha * u[0], alpha * u[1]]))
                 .collect();
             let trial: Vec<SurfacePoint> = traces.iter().map(Step::end).collect();
-            let Some(ev2) = ctx.step_evaluate(state.solver, &trial)? else {
-                return Ok(StopReason::TimeBudget);
+            let ev2 = match ctx.step_evaluate(state.solver, &trial)? {
+                Ok(ev) => ev,
+                Err(stop) => return Ok(stop),
             };
             state.evaluations += 1;
             time += ev2.time;

@@ -51,8 +51,9 @@ pub(super) fn run<'a>(
                 })
                 .collect(),
         };
-        let Some(ev) = ctx.step_evaluate(state.solver, &moved)? else {
-            return Ok(StopReason::TimeBudget);
+        let ev = match ctx.step_evaluate(state.solver, &moved)? {
+            Ok(ev) => ev,
+            Err(stop) => return Ok(stop),
         };
         state.sites = moved;
         state.ev = ev;

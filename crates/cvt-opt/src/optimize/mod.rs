@@ -70,19 +70,24 @@ pub struct Options {
     /// can overrun by those. `None` for no budget. Lloyd and L-BFGS only.
     pub time_budget: Option<std::time::Duration>,
     /// A token another thread (a Ctrl-C handler, a GUI, a Python caller) can trigger: no
-    /// iteration starts after it was, and the run ends with the sites so far
-    /// ([`StopReason::Cancelled`]). Lloyd and L-BFGS only.
+    /// iteration starts after it was, an evaluation under way then is given up (its step
+    /// dropped; a watchdog thread looks at the token every [`WATCH_PERIOD`]), and the run
+    /// ends with the sites so far ([`StopReason::Cancelled`]). The first evaluation and
+    /// the exact one after the coarse phase are always finished. Lloyd and L-BFGS only.
     pub cancel: Option<Cancel>,
     /// Memory guard: no iteration starts once the process's resident set size
-    /// ([`crate::memory::resident_bytes`], read before each iteration) exceeds this many
-    /// bytes, and the run ends with the sites so far ([`StopReason::MemoryLimit`]). `None`
-    /// for no limit; never triggers where the resident size cannot be read. Lloyd and
-    /// L-BFGS only.
+    /// ([`crate::memory::resident_bytes`]) exceeds this many bytes, and an evaluation under
+    /// way is given up once it does (a watchdog thread reads the resident size every
+    /// [`WATCH_PERIOD`]); the run ends with the sites so far ([`StopReason::MemoryLimit`]).
+    /// The first evaluation and the exact one after the coarse phase are always finished
+    /// (the result needs them). `None` for no limit; never triggers where the resident
+    /// size cannot be read. Lloyd and L-BFGS only.
     pub max_resident: Option<u64>,
     /// Per-vertex density (linear on faces); `None` for uniform.
     pub density: Option<Vec<f64>>,
-    /// Boundary-conforming run ([`crate::boundary`]): sites on these boundary loops stay
-    /// where they are, and a free site whose step meets the boundary goes half way there.
+    /// Boundary-conforming run ([`crate::boundary`]): sites on these boundary loops and
+    /// crease curves stay where they are, and a free site whose step meets the boundary
+    /// goes half way there (a crease does not stop it).
     /// `None`: every site is free (a site on the boundary may leave it). Lloyd and L-BFGS
     /// only.
     pub boundary: Option<Boundary>,
@@ -112,10 +117,19 @@ impl Options {
     /// ([`StopReason::TimeBudget`]) or the resident size passed its limit
     /// ([`StopReason::MemoryLimit`]).
     pub(crate) fn interruption(&self, started: std::time::Instant) -> Option<StopReason> {
+        if self.time_budget.is_some_and(|b| started.elapsed() >= b) {
+            Some(StopReason::TimeBudget)
+        } else {
+            self.watched_stop()
+        }
+    }
+
+    /// The stops a watchdog looks for during an evaluation: the token triggered
+    /// ([`StopReason::Cancelled`]) or the resident size above its limit
+    /// ([`StopReason::MemoryLimit`]).
+    fn watched_stop(&self) -> Option<StopReason> {
         if self.cancel.as_ref().is_some_and(Cancel::is_cancelled) {
             Some(StopReason::Cancelled)
-        } else if self.time_budget.is_some_and(|b| started.elapsed() >= b) {
-            Some(StopReason::TimeBudget)
         } else if self
             .max_resident
             .is_some_and(|limit| crate::memory::resident_bytes().is_some_and(|rss| rss > limit))
@@ -125,7 +139,39 @@ impl Options {
             None
         }
     }
+
+    /// Runs `work` (an evaluation holding `interrupt`) while a watchdog thread looks at
+    /// [`Options::cancel`] and [`Options::max_resident`] every [`WATCH_PERIOD`] and
+    /// triggers `interrupt` when either says stop; returns `work`'s result and the stop
+    /// the watchdog saw, if any.
+    fn watched<T>(
+        &self,
+        interrupt: &ich::Interrupt,
+        work: impl FnOnce() -> T,
+    ) -> (T, Option<StopReason>) {
+        let done = std::sync::atomic::AtomicBool::new(false);
+        std::thread::scope(|scope| {
+            let watcher = scope.spawn(|| {
+                while !done.load(std::sync::atomic::Ordering::Relaxed) {
+                    if let Some(stop) = self.watched_stop() {
+                        interrupt.trigger();
+                        return Some(stop);
+                    }
+                    std::thread::park_timeout(WATCH_PERIOD);
+                }
+                None
+            });
+            let out = work();
+            done.store(true, std::sync::atomic::Ordering::Relaxed);
+            watcher.thread().unpark();
+            (out, watcher.join().ok().flatten())
+        })
+    }
 }
+
+/// How often the watchdog of an evaluation ([`Options::cancel`], [`Options::max_resident`])
+/// looks at the token and reads the resident size.
+pub const WATCH_PERIOD: std::time::Duration = std::time::Duration::from_millis(20);
 
 impl Default for Options {
     fn default() -> Self {
@@ -261,8 +307,8 @@ pub struct Checkpoint {
 impl Checkpoint {
     /// A hash of what a run's trajectory depends on: the mesh (its triangles and edge
     /// lengths, to the bit) and the settings (method, centre, tolerance, plateau, coarse
-    /// chord, memory, diagram chord, density, boundary loops and corners), but not the
-    /// iteration cap or the time budget, which a resumed run may change.
+    /// chord, memory, diagram chord, density, boundary loops and corners, crease curves),
+    /// but not the iteration cap or the time budget, which a resumed run may change.
     pub fn fingerprint(mesh: &Mesh, geometry: &IntrinsicGeometry, options: &Options) -> u64 {
         // FNV-1a over the little-endian bytes: stable across builds and versions, so a
         // checkpoint file stays readable.
@@ -305,6 +351,13 @@ impl Checkpoint {
             eat(0xB0);
             eat(b.n_loops() as u64);
             b.corners().for_each(|v| eat(u64::from(v.0)));
+            // Only with creases, so that the fingerprints of runs without stay as they were.
+            if b.n_creases() > 0 {
+                eat(0xC5);
+                eat(b.n_creases() as u64);
+                eat(b.n_crease_edges() as u64);
+                b.crease_corners().for_each(|v| eat(u64::from(v.0)));
+            }
         }
         h
     }
@@ -700,15 +753,17 @@ impl<'a> Context<'a> {
         solver: &mut GeodesicSolver<'_>,
         sites: &[SurfacePoint],
     ) -> Result<Evaluation, Error> {
-        self.evaluate_until(solver, sites, None)
+        self.evaluate_until(solver, sites, None, None)
     }
 
-    /// [`Context::evaluate`] given up at `deadline` (`None`: the diagram options' own).
+    /// [`Context::evaluate`] given up at `deadline` (`None`: the diagram options' own) or
+    /// once `interrupt` is triggered.
     fn evaluate_until(
         &self,
         solver: &mut GeodesicSolver<'_>,
         sites: &[SurfacePoint],
         deadline: Option<std::time::Instant>,
+        interrupt: Option<&ich::Interrupt>,
     ) -> Result<Evaluation, Error> {
         let chord_tolerance = match self.options.coarse_chord {
             Some(c) if self.is_coarse() => c,
@@ -717,6 +772,9 @@ impl<'a> Context<'a> {
         let diagram = gvd::Options {
             chord_tolerance,
             deadline: deadline.or(self.options.diagram.deadline),
+            interrupt: interrupt
+                .cloned()
+                .or(self.options.diagram.interrupt.clone()),
             ..self.options.diagram.clone()
         };
         evaluate(
@@ -729,25 +787,33 @@ impl<'a> Context<'a> {
         )
     }
 
-    /// [`Context::evaluate`] for a step of a method, bounded by the time budget: `None`
-    /// when the budget ran out during it (the step is dropped, and the run ends with the
-    /// sites so far, [`StopReason::TimeBudget`]). The first evaluation and the exact one
-    /// after the coarse phase are never cut: the run's result needs them.
+    /// [`Context::evaluate`] for a step of a method, bounded by the time budget, the
+    /// cancel token and the memory limit: `Err(reason)` inside when one of them stopped it
+    /// (the step is dropped, and the run ends with the sites so far). The first
+    /// evaluation and the exact one after the coarse phase are never cut: the run's
+    /// result needs them.
     fn step_evaluate(
         &self,
         solver: &mut GeodesicSolver<'_>,
         sites: &[SurfacePoint],
-    ) -> Result<Option<Evaluation>, Error> {
-        let Some(deadline) = self
+    ) -> Result<Result<Evaluation, StopReason>, Error> {
+        let deadline = self
             .options
             .time_budget
-            .and_then(|b| self.started.checked_add(b))
-        else {
-            return self.evaluate(solver, sites).map(Some);
+            .and_then(|b| self.started.checked_add(b));
+        let watch = self.options.cancel.is_some() || self.options.max_resident.is_some();
+        let (result, seen) = if watch {
+            let interrupt = ich::Interrupt::new();
+            self.options.watched(&interrupt, || {
+                self.evaluate_until(solver, sites, deadline, Some(&interrupt))
+            })
+        } else {
+            (self.evaluate_until(solver, sites, deadline, None), None)
         };
-        match self.evaluate_until(solver, sites, Some(deadline)) {
-            Ok(ev) => Ok(Some(ev)),
-            Err(e) if e.is_deadline() => Ok(None),
+        match result {
+            Ok(ev) => Ok(Ok(ev)),
+            Err(e) if e.is_interrupted() => Ok(Err(seen.unwrap_or(StopReason::Cancelled))),
+            Err(e) if e.is_deadline() => Ok(Err(StopReason::TimeBudget)),
             Err(e) => Err(e),
         }
     }
@@ -832,5 +898,63 @@ impl State<'_, '_> {
             self.iterations[self.iterations.len() - 1].energy,
         );
         before > 0.0 && (before - now) < eps * before
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Waits (at most 10 s) until `interrupt` is triggered; whether it was.
+    fn wait_for(interrupt: &ich::Interrupt) -> bool {
+        let t0 = std::time::Instant::now();
+        while !interrupt.is_triggered() && t0.elapsed().as_secs() < 10 {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        interrupt.is_triggered()
+    }
+
+    #[test]
+    fn the_watchdog_triggers_the_interrupt_on_a_cancel_or_a_passed_memory_limit_only() {
+        // Cancelled during the work: the watchdog sees it within its period.
+        let cancel = Cancel::new();
+        let options = Options {
+            cancel: Some(cancel.clone()),
+            ..Options::default()
+        };
+        let interrupt = ich::Interrupt::new();
+        let (seen_trigger, stop) = options.watched(&interrupt, || {
+            std::thread::sleep(3 * WATCH_PERIOD);
+            cancel.cancel();
+            wait_for(&interrupt)
+        });
+        assert!(seen_trigger);
+        assert_eq!(stop, Some(StopReason::Cancelled));
+
+        // A memory limit the process is already above (Linux, where it can be read).
+        if crate::memory::resident_bytes().is_some() {
+            let options = Options {
+                max_resident: Some(1),
+                ..Options::default()
+            };
+            let interrupt = ich::Interrupt::new();
+            let (seen_trigger, stop) = options.watched(&interrupt, || wait_for(&interrupt));
+            assert!(seen_trigger);
+            assert_eq!(stop, Some(StopReason::MemoryLimit));
+        }
+
+        // Neither: the work runs to its end untouched, and the watchdog ends with it.
+        let options = Options {
+            cancel: Some(Cancel::new()),
+            max_resident: Some(u64::MAX),
+            ..Options::default()
+        };
+        let interrupt = ich::Interrupt::new();
+        let (value, stop) = options.watched(&interrupt, || {
+            std::thread::sleep(3 * WATCH_PERIOD);
+            42
+        });
+        assert_eq!((value, stop), (42, None));
+        assert!(!interrupt.is_triggered());
     }
 }
