@@ -372,6 +372,63 @@ impl FaceCtx<'_, '_> {
         bisect(|t| self.ev.label(f, lerp(a, b, t)), lo, hi, la, lb)
     }
 
+    /// Stretches of the face's sides where the edge's cell ties with the cell just inside
+    /// this face: a bisector lying on the mesh edge itself (two sites mirror images across
+    /// it, as at a symmetric corner of a flat grid). The edge's envelope gives such a stretch
+    /// to one of the two (the other's distance equals it to rounding), which is right for
+    /// the face on that one's side and leaves the other face a cell of zero width along its
+    /// side that no split can separate. Each stretch between two bisector points of one side
+    /// whose cell `x` differs from the nearest site `y` just inside the face (probed at a
+    /// step of 1e-4 of the way from the stretch's middle to the opposite corner), with `x`
+    /// and `y` tied to the tie tolerance at the stretch's middle and quarters, is given to
+    /// `y` here; its two ends are then Voronoi vertices on the edge (`x` across it, `y` on
+    /// this side), added as branch points when their three cells differ. Called once, on
+    /// the whole face (its sides are mesh edges); the neighbour across keeps `x`. A bisector
+    /// point left with the same cell on both sides (a stretch ending in a switch at a
+    /// vertex) stays a point of this face's boundary, so that the pieces on both sides of
+    /// the edge share it.
+    pub fn resolve_edge_ties(
+        &mut self,
+        corners: &[FacePoint; 3],
+        edges: &mut [Vec<SiteSwitch>; 3],
+    ) {
+        for k in 0..3 {
+            let opposite = corners[(k + 2) % 3].bary;
+            for i in 1..edges[k].len() {
+                let (p, q) = (edges[k][i - 1], edges[k][i]);
+                let x = p.after;
+                if x != q.before || x == crate::UNREACHED || p.pt.key == q.pt.key {
+                    continue;
+                }
+                let mid = lerp(p.pt.bary, q.pt.bary, 0.5);
+                let y = self.label(lerp(mid, opposite, 1e-4));
+                if y == x || y == crate::UNREACHED {
+                    continue;
+                }
+                let tied = [0.25, 0.5, 0.75].iter().all(|&t| {
+                    let d = self
+                        .ev
+                        .difference(self.f, lerp(p.pt.bary, q.pt.bary, t), x, y);
+                    d.abs() <= self.tie_tol && self.ev.last_is_tie(self.tie_tol)
+                });
+                if !tied {
+                    continue;
+                }
+                edges[k][i - 1].after = y;
+                edges[k][i].before = y;
+                for (pt, ring) in [(p.pt, [p.before, x, y]), (q.pt, [q.after, y, x])] {
+                    if ring[0] != ring[1] && ring[0] != ring[2] && ring[0] != crate::UNREACHED {
+                        self.out.branches.push(RawBranch {
+                            pt,
+                            sites: ring.to_vec(),
+                            exact: true,
+                        });
+                    }
+                }
+            }
+        }
+    }
+
     /// Solves one triangle of the face: `corners` counter-clockwise with their labels,
     /// `edges[k]` the bisector points of the side `corners[k] -> corners[k+1]`.
     pub fn triangle(
@@ -393,7 +450,9 @@ impl FaceCtx<'_, '_> {
                 if w.before != cur {
                     consistent = false;
                 }
-                items.push((w.pt, w.after, true));
+                // A bisector point with the same cell on both sides (left so by
+                // `resolve_edge_ties`) is a point of the boundary, not a switch.
+                items.push((w.pt, w.after, w.before != w.after));
                 cur = w.after;
             }
             if cur != labels[(k + 1) % 3] {

@@ -595,7 +595,7 @@ fn face_outs(
                         key: PointId::Vertex(corners_v[k].0),
                     };
                 }
-                let edges: [Vec<SiteSwitch>; 3] =
+                let mut edges: [Vec<SiteSwitch>; 3] =
                     std::array::from_fn(|k| side_switches(mesh, f, k, edge_switches));
                 let mut ctx = FaceCtx {
                     ev,
@@ -608,6 +608,7 @@ fn face_outs(
                     sites_inside: located.faces.get(&f.0).cloned().unwrap_or_default(),
                     out: FaceOut::default(),
                 };
+                ctx.resolve_edge_ties(&corners, &mut edges);
                 ctx.triangle(corners, labels, edges, 0);
                 ctx.out
             },
