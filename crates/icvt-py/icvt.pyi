@@ -167,6 +167,7 @@ def remesh(
     threads: Optional[int] = None,
     progress: bool = False,
     boundary: Literal["keep", "free"] = "keep",
+    creases: Optional[float] = None,
 ) -> Tuple[_FloatArray, _IntArray, dict[str, Any]]:
     """The remesh ``icvt remesh`` makes, with its defaults: ``(V2, F2, report)``, ``V2`` the
     final sites' positions, ``F2`` the dual triangles, ``report`` the run (sites, energy,
@@ -175,8 +176,11 @@ def remesh(
     an array of one value per vertex, ``"curvature"`` or ``"curvature:EXP"``. On an open
     surface ``boundary="keep"`` keeps the boundary loops as ``icvt remesh --boundary`` does
     (``report["boundary"]`` says what was placed; a warning and a free run when the loops
-    would take every site), ``"free"`` lets every site move. Ctrl-C stops it with
-    ``KeyboardInterrupt``.
+    would take every site), ``"free"`` lets every site move. ``creases=ANGLE`` (degrees,
+    strictly between 0 and 180) keeps the edges whose dihedral angle exceeds it as edge
+    chains of the output, as ``icvt remesh --creases ANGLE`` does (``report["creases"]``:
+    ``angle_deg``, ``edges``, ``curves``, ``corners``, ``sites``; ``None`` when off, the
+    default). Ctrl-C stops it with ``KeyboardInterrupt``.
 
     >>> V2, F2, r = icvt.remesh(V, F, n_sites=600)
     >>> r["quality"]["q_avg"] > 0.9

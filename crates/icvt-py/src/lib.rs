@@ -1056,15 +1056,16 @@ fn density_of(m: &Prepared, density: Option<&Bound<'_, PyAny>>) -> PyResult<Opti
 
 /// `remesh(V, F, n_sites=None, sites=None, edge_length=None, method="lbfgs", seed=0,
 /// max_iter=None, tol=None, density=None, fix_topology=False, threads=None,
-/// progress=False, boundary="keep") -> (V2, F2, report)`: the remesh `icvt remesh` makes, with its
-/// defaults: the dual of the intrinsic CVT of the sites (vertices at the final sites, in
-/// the input's units) and a report dict. A run whose estimated memory is above 90% of
+/// progress=False, boundary="keep", creases=None) -> (V2, F2, report)`: the remesh `icvt remesh`
+/// makes, with its defaults: the dual of the intrinsic CVT of the sites (vertices at the
+/// final sites, in the input's units) and a report dict. `creases=ANGLE` keeps the edges
+/// whose dihedral angle exceeds ANGLE degrees as edge chains, as `--creases ANGLE` does. A run whose estimated memory is above 90% of
 /// the machine's is refused before any work (`IcvtError`), as the CLI does.
 #[pyfunction]
 #[pyo3(signature = (
     V, F, n_sites=None, sites=None, edge_length=None, method="lbfgs", seed=0,
     max_iter=None, tol=None, density=None, fix_topology=false, threads=None, progress=false,
-    boundary="keep"
+    boundary="keep", creases=None
 ))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn remesh<'py>(
@@ -1083,6 +1084,7 @@ fn remesh<'py>(
     threads: Option<usize>,
     progress: bool,
     boundary: &str,
+    creases: Option<f64>,
 ) -> PyResult<(
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray2<i64>>,
@@ -1098,7 +1100,23 @@ fn remesh<'py>(
             )));
         }
     };
+    if let Some(a) = creases
+        && !(a > 0.0 && a < 180.0)
+    {
+        return Err(ArrayError::new_err(format!(
+            "creases {a}: the dihedral angle must be strictly between 0 and 180 degrees"
+        )));
+    }
     let m = prepare(V, F)?;
+    let corners: Vec<[f64; 3]> = m.positions().iter().map(|p| p.to_array()).collect();
+    let features = cvt_opt::boundary::Features {
+        loops: keep,
+        creases: creases.map(|angle_deg| cvt_opt::boundary::Creases {
+            positions: &corners,
+            angle_deg,
+        }),
+    };
+    let kept = keep || creases.is_some();
     let n_sites = match (n_sites, edge_length) {
         (Some(_), Some(_)) => {
             return Err(ArrayError::new_err("give n_sites or edge_length, not both"));
@@ -1147,16 +1165,23 @@ fn remesh<'py>(
         )));
     }
     let (start, loops) = match (sites, n_sites) {
-        (None, Some(n)) if keep && (2..=MAX_SITES).contains(&n) => {
-            let st = cvt_opt::boundary::starting_sites(
+        (None, Some(n)) if kept && (2..=MAX_SITES).contains(&n) => {
+            let st = cvt_opt::boundary::starting_sites_with(
                 &m.mesh,
                 &m.geometry,
                 n as usize,
                 cvt_opt::init::Init::Random,
                 seed,
                 density.as_deref(),
+                features,
             )
             .map_err(computation)?;
+            if let (Some(k), Some(_)) = (st.too_few, creases) {
+                return Err(ArrayError::new_err(format!(
+                    "n_sites {n}: the boundary loops and creases take {k} sites at this \
+                     spacing; ask for more sites, or give creases=None"
+                )));
+            }
             if let Some(k) = st.too_few {
                 PyErr::warn(
                     py,
@@ -1174,8 +1199,8 @@ fn remesh<'py>(
         }
         _ => {
             let s = sites_of(&m, sites, n_sites, seed, Placement::Remesh, 2)?;
-            let b = keep
-                .then(|| cvt_opt::boundary::for_sites(&m.mesh, &m.geometry, &s))
+            let b = kept
+                .then(|| cvt_opt::boundary::for_sites_with(&m.mesh, &m.geometry, &s, features))
                 .flatten();
             (s, b)
         }
@@ -1296,7 +1321,8 @@ fn remesh<'py>(
         .collect();
     let q = halfedge::quality::mesh_quality(&site_pos, &dual.triangles);
     let report = report_dict(py, &m, &remeshed, &dual, &q, &site_pos, t0)?;
-    match &loops {
+    // As the CLI's report: no "boundary" on a closed mesh whose creases alone are kept.
+    match loops.as_ref().filter(|b| b.n_loops() > 0) {
         Some(b) => {
             let bd = PyDict::new(py);
             bd.set_item("loops", b.n_loops())?;
@@ -1308,6 +1334,26 @@ fn remesh<'py>(
             report.set_item("boundary", bd)?;
         }
         None => report.set_item("boundary", py.None())?,
+    }
+    match (creases, &loops) {
+        (None, _) => report.set_item("creases", py.None())?,
+        (Some(angle), b) => {
+            let cd = PyDict::new(py);
+            cd.set_item("angle_deg", angle)?;
+            cd.set_item("edges", b.as_ref().map_or(0, |b| b.n_crease_edges()))?;
+            cd.set_item("curves", b.as_ref().map_or(0, |b| b.n_creases()))?;
+            cd.set_item(
+                "corners",
+                b.as_ref().map_or(0, |b| b.crease_corners().count()),
+            )?;
+            cd.set_item(
+                "sites",
+                b.as_ref().map_or(0, |b| {
+                    b.on_creases(&m.mesh, &start).iter().filter(|&&x| x).count()
+                }),
+            )?;
+            report.set_item("creases", cd)?;
+        }
     }
     Ok((
         rows_f64(py, &site_pos),

@@ -392,6 +392,32 @@ def test_an_open_surface_keeps_its_boundary_as_the_cli_does(tmp_path: Path) -> N
         icvt.remesh(V, F, n_sites=6, max_iter=2)
 
 
+def test_creases_are_kept_as_the_cli_keeps_them(tmp_path: Path) -> None:
+    exe = cli()
+    out, report = tmp_path / "o.obj", tmp_path / "r.json"
+    box = FIXTURES / "box_jittered.obj"
+    done = subprocess.run(
+        [exe, "remesh", box, "--sites", "200", "--max-iter", "10", "--creases", "60",
+         "--out", out, "--report", report, "--quiet"],
+        check=False,
+    )
+    assert done.returncode in (0, 3)
+    V, F = icvt.read_mesh(box)
+    V2, F2, r = icvt.remesh(V, F, n_sites=200, max_iter=10, creases=60)
+    CV, CF = icvt.read_mesh(out)
+    assert np.array_equal(V2, CV) and np.array_equal(F2, CF)
+    theirs = json.loads(report.read_text())
+    assert r["creases"] == theirs["creases"]
+    assert r["boundary"] is None and theirs["boundary"] is None
+    # The box's 12 edges, its 8 corners fixed.
+    assert r["creases"]["corners"] == 8 and r["creases"]["curves"] == 12
+    _, _, off = icvt.remesh(V, F, n_sites=200, max_iter=2)
+    assert off["creases"] is None
+    for bad in (0.0, 180.0, float("nan")):
+        with pytest.raises(icvt.ArrayError, match="creases"):
+            icvt.remesh(V, F, n_sites=200, creases=bad)
+
+
 def test_remesh_report_and_threads() -> None:
     V, F = icvt.read_mesh(FIXTURES / "icosphere.obj")
     V1, F1, r1 = icvt.remesh(V, F, n_sites=200, max_iter=20, threads=1)
