@@ -1,8 +1,9 @@
 //! Hostile meshes and sites that must succeed (a correct result, not an error): slivers with
 //! angles below 1e-6 rad, an edge 1e-12 of the mean, a needle fan of valence 2000, sites
-//! exactly on vertices and edges, all sites in one face. Each runs the remesh library entry
-//! point and checks what a correct result must satisfy: the cells cover the mesh (areas sum
-//! to its area), the energy is finite and does not rise, the sites are valid surface points.
+//! exactly on vertices and edges, all sites in one face, many sites per face (upsampling).
+//! Each runs the remesh library entry point and checks what a correct result must satisfy:
+//! the cells cover the mesh (areas sum to its area), the energy is finite and does not
+//! rise, the sites are valid surface points.
 
 use cvt_opt::{Method, Options, Remesher, evaluate};
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint, TriangleSoup, VertexId};
@@ -298,4 +299,42 @@ fn a_mesh_of_a_thousand_closed_components_gets_at_least_four_sites_in_each() {
         Method::Lloyd,
         3,
     );
+}
+
+#[test]
+fn upsampling_a_twelve_triangle_cube_to_600_sites_gives_a_closed_genus_0_remesh() {
+    // 50 sites per face: every face holds many cells, most of them whole.
+    let positions: Vec<[f64; 3]> = (0..8)
+        .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64])
+        .collect();
+    let faces = vec![
+        [0, 3, 1],
+        [0, 2, 3],
+        [4, 5, 7],
+        [4, 7, 6],
+        [0, 1, 5],
+        [0, 5, 4],
+        [1, 3, 7],
+        [1, 7, 5],
+        [3, 2, 6],
+        [3, 6, 7],
+        [2, 0, 4],
+        [2, 4, 6],
+    ];
+    let (mesh, geometry) = build(&positions, faces);
+    assert_eq!(mesh.n_faces(), 12);
+    assert_eq!(mesh.n_vertices(), 8);
+    let sites = random_face_points(&mesh, 600, 5);
+    let remesh = remesh_and_check("cube", &mesh, &geometry, &sites, Method::Lloyd, 20);
+    let out = remesh.outcome();
+    assert_eq!(out.sites.len(), 600);
+    assert!(
+        out.last.diagram.cells.iter().all(|c| c.area > 0.0),
+        "an empty cell"
+    );
+    assert_eq!(out.last.diagram.stats.approximate_triangles, 0);
+    let dual = out.last.diagram.dual();
+    assert!(dual.problems.is_empty(), "{:?}", dual.problems);
+    assert_eq!(dual.genus, Some(0));
+    assert_eq!(dual.triangles.len(), 2 * 600 - 4);
 }

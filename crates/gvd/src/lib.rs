@@ -92,7 +92,10 @@ pub struct Options {
     /// points come exactly from the candidate paths along them.)
     pub edge_samples: usize,
     /// How many times a face may be split at a centroid before its remaining triangles are
-    /// labelled by their centroid (counted in [`Stats::approximate_triangles`]).
+    /// labelled by their centroid (counted in [`Stats::approximate_triangles`]). Default 9:
+    /// only a triangle that fits no pattern splits again, so a deeper limit costs nothing
+    /// where the diagram is solved sooner (most faces need no split); 6 left triangles
+    /// unsolved with several hundred sites in one face (10,000 sites on a 12-triangle cube).
     pub max_depth: u32,
     /// Give up at this instant with [`Error::Deadline`] (checked before each edge and
     /// face): a bound on the work of one call. `None` (the default): no limit.
@@ -107,7 +110,7 @@ impl Default for Options {
         Options {
             chord_tolerance: 1e-6,
             edge_samples: 7,
-            max_depth: 6,
+            max_depth: 9,
             deadline: None,
             interrupt: None,
         }
