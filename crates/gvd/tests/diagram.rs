@@ -4,21 +4,16 @@
 
 use glam::DVec3;
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint, VertexId};
-use ich::{GeodesicSolver, Options};
 use test_support::{SplitMix64, fixture, fixture_positions};
+
+mod common;
 
 fn diagram(
     mesh: &Mesh,
     geom: &IntrinsicGeometry,
     sites: &[SurfacePoint],
 ) -> (ich::DistanceField, gvd::Diagram) {
-    let options = Options {
-        keep_windows: true,
-        ..Options::default()
-    };
-    let field = GeodesicSolver::new(mesh, geom)
-        .solve(sites, &options)
-        .unwrap();
+    let field = common::kept_field(mesh, geom, sites);
     let d = gvd::compute(mesh, geom, &field, &gvd::Options::default()).unwrap();
     (field, d)
 }
@@ -225,13 +220,7 @@ fn too_few_sites_on_genus_three_name_the_non_disk_cells() {
 fn a_past_deadline_gives_no_diagram_and_a_far_one_the_same_diagram() {
     let (mesh, geom) = test_support::fixture("spring.obj");
     let sites = test_support::uniform_by_area(&mesh, &geom, 300, 5);
-    let options = ich::Options {
-        keep_windows: true,
-        ..ich::Options::default()
-    };
-    let field = ich::GeodesicSolver::new(&mesh, &geom)
-        .solve(&sites, &options)
-        .unwrap();
+    let field = common::kept_field(&mesh, &geom, &sites);
     let past = gvd::Options {
         deadline: Some(std::time::Instant::now()),
         ..gvd::Options::default()
@@ -256,13 +245,7 @@ fn a_past_deadline_gives_no_diagram_and_a_far_one_the_same_diagram() {
 fn a_triggered_interrupt_gives_no_diagram_and_an_idle_one_the_same_diagram() {
     let (mesh, geom) = test_support::fixture("spring.obj");
     let sites = test_support::uniform_by_area(&mesh, &geom, 300, 5);
-    let options = ich::Options {
-        keep_windows: true,
-        ..ich::Options::default()
-    };
-    let field = ich::GeodesicSolver::new(&mesh, &geom)
-        .solve(&sites, &options)
-        .unwrap();
+    let field = common::kept_field(&mesh, &geom, &sites);
     let triggered = ich::Interrupt::new();
     triggered.trigger();
     let stopped = gvd::Options {

@@ -6,17 +6,12 @@
 
 use glam::{DVec2, DVec3};
 use halfedge::{FaceId, IntrinsicGeometry, Mesh, SurfacePoint};
-use ich::{GeodesicSolver, Options};
 use test_support::{fixture, fixture_positions};
 
+mod common;
+
 fn diagram(mesh: &Mesh, geom: &IntrinsicGeometry, sites: &[SurfacePoint]) -> gvd::Diagram {
-    let options = Options {
-        keep_windows: true,
-        ..Options::default()
-    };
-    let field = GeodesicSolver::new(mesh, geom)
-        .solve(sites, &options)
-        .unwrap();
+    let field = common::kept_field(mesh, geom, sites);
     gvd::compute(mesh, geom, &field, &gvd::Options::default()).unwrap()
 }
 

@@ -1,6 +1,6 @@
-//! Helpers shared by the `gvd` integration tests that read `../shared` (its folder and the
-//! site generators come from `test-support`): the field with kept windows, and the probe
-//! that finds pieces nearer to another site.
+//! Helpers shared by the `gvd` integration tests (the folder of `../shared` and the site
+//! generators come from `test-support`): the field with kept windows, and the probe that
+//! finds pieces nearer to another site.
 #![allow(dead_code)] // each test file uses some of them
 
 use halfedge::{IntrinsicGeometry, Mesh, SurfacePoint};
