@@ -35,6 +35,10 @@ const DEADLINE_STRIDE: usize = 4096;
 /// crossing counts where the two pieces are their sites' least and equal to rounding
 /// (1e-13 relative).
 ///
+/// Returns whether two sites have pieces of the same function (to `tol`) over a common
+/// stretch: sources that are mirror images across the edge's line, whose bisector runs
+/// along the edge there (the faces resolve such ties, `FaceCtx::resolve_edge_ties`).
+///
 /// Pieces that cannot reach the envelope are dropped first: a piece's least value on its
 /// stretch (`σ` plus the distance from its point to the stretch) above an upper bound of
 /// the envelope (from the pieces reaching the whole edge, each 1-Lipschitz along it).
@@ -52,10 +56,10 @@ pub(crate) fn switches(
     unreached: u32,
     scratch: &mut Scratch,
     out: &mut Vec<(f64, u32, u32)>,
-) {
+) -> bool {
     out.clear();
     if !(length > 0.0) {
-        return;
+        return false;
     }
     let Scratch {
         pieces,
@@ -133,11 +137,12 @@ pub(crate) fn switches(
     breaks.dedup();
     // Every crossing of two sites' pieces inside both stretches.
     events.clear();
+    let mut tied = false;
     for i in 0..pieces.len() {
         for j in i + 1..pieces.len() {
             if late() {
                 out.clear();
-                return;
+                return false;
             }
             let (a, b) = (&pieces[i], &pieces[j]);
             if a.source == b.source {
@@ -147,6 +152,9 @@ pub(crate) fn switches(
             if !(lo < hi) {
                 continue;
             }
+            tied |= (a.sigma - b.sigma).abs() <= tol
+                && (a.p - b.p).abs() <= tol
+                && (a.q - b.q).abs() <= tol;
             // The difference is 2-Lipschitz: of one sign at both ends and farther from 0
             // than it can travel between them, it has no root.
             let (hl, hh) = (
@@ -180,7 +188,7 @@ pub(crate) fn switches(
     for w in 0..breaks.len() - 1 {
         if late() {
             out.clear();
-            return;
+            return false;
         }
         let (t0, t1) = (breaks[w], breaks[w + 1]);
         while e < events.len() && events[e].0 <= t0 {
@@ -294,6 +302,7 @@ pub(crate) fn switches(
             k += 1;
         }
     }
+    tied
 }
 
 /// A piece's distance and its derivative along the edge at `t`, with one square root (the
@@ -415,6 +424,53 @@ mod tests {
         let gap = paths[0].distance_at(t) - paths[1].distance_at(t);
         assert!(gap.abs() < 1e-15, "{t} {gap}");
         assert!(t > 0.5);
+    }
+
+    #[test]
+    fn mirror_sources_across_the_edge_are_reported_as_tied_and_others_are_not() {
+        let mut out = Vec::new();
+        let mut scratch = Scratch::default();
+        // The same foot and height on both sides of the edge (q of either sign).
+        let paths = [
+            path(3, 0.0, 0.4, 0.3, 0.0, 1.0),
+            path(7, 0.0, 0.4, -0.3, 0.0, 1.0),
+        ];
+        assert!(switches(
+            &paths,
+            1.0,
+            [3, 3],
+            1e-12,
+            u32::MAX,
+            &mut scratch,
+            &mut out
+        ));
+        // A foot 1e-9 along, or the same site twice: no tie.
+        let paths = [
+            path(3, 0.0, 0.4, 0.3, 0.0, 1.0),
+            path(7, 0.0, 0.4 + 1e-9, -0.3, 0.0, 1.0),
+        ];
+        assert!(!switches(
+            &paths,
+            1.0,
+            [3, 7],
+            1e-12,
+            u32::MAX,
+            &mut scratch,
+            &mut out
+        ));
+        let paths = [
+            path(3, 0.0, 0.4, 0.3, 0.0, 1.0),
+            path(3, 0.0, 0.4, -0.3, 0.0, 1.0),
+        ];
+        assert!(!switches(
+            &paths,
+            1.0,
+            [3, 3],
+            1e-12,
+            u32::MAX,
+            &mut scratch,
+            &mut out
+        ));
     }
 
     #[test]

@@ -373,58 +373,111 @@ impl FaceCtx<'_, '_> {
     }
 
     /// Stretches of the face's sides where the edge's cell ties with the cell just inside
-    /// this face: a bisector lying on the mesh edge itself (two sites mirror images across
-    /// it, as at a symmetric corner of a flat grid). The edge's envelope gives such a stretch
-    /// to one of the two (the other's distance equals it to rounding), which is right for
-    /// the face on that one's side and leaves the other face a cell of zero width along its
-    /// side that no split can separate. Each stretch between two bisector points of one side
-    /// whose cell `x` differs from the nearest site `y` just inside the face (probed at a
-    /// step of 1e-4 of the way from the stretch's middle to the opposite corner), with `x`
-    /// and `y` tied to the tie tolerance at the stretch's middle and quarters, is given to
-    /// `y` here; its two ends are then Voronoi vertices on the edge (`x` across it, `y` on
-    /// this side), added as branch points when their three cells differ. Called once, on
-    /// the whole face (its sides are mesh edges); the neighbour across keeps `x`. A bisector
-    /// point left with the same cell on both sides (a stretch ending in a switch at a
-    /// vertex) stays a point of this face's boundary, so that the pieces on both sides of
-    /// the edge share it.
+    /// this face: a bisector lying on mesh edges (two sites mirror images across their
+    /// line, as at a symmetric corner of a flat grid, or along a chain of grid diagonals).
+    /// The edge's envelope gives such a stretch to one of the two (the other's distance
+    /// equals it to rounding), which is right for the face on that one's side and leaves
+    /// the other face a cell of zero width along its side that no split can separate.
+    ///
+    /// Every arc of a side (between two consecutive points of it: corners and bisector
+    /// points) whose cell `x` differs from the nearest site `y` just inside the face
+    /// (probed 1e-4 of the way from the arc's middle to the face's centroid), with `x` and
+    /// `y` tied to the tie tolerance at the arc's middle and quarters, is given to `y`
+    /// here; the neighbour across keeps `x`. Then each bisector point of a side separates
+    /// its new cells in this face and its old ones across the edge: where those are three
+    /// or more, it is a Voronoi vertex on the edge (a branch point, the cells in
+    /// counter-clockwise order); where it is left with one cell on both sides here, it
+    /// stays a point of this face's boundary (shared with the pieces across). A corner
+    /// takes the cell of the arc after it; where the arc before it now ends in another,
+    /// the bisector between the two leaves the edge at that vertex, and a bisector point
+    /// at the corner is added to the end of the side before it. Called once, on the whole
+    /// face (its sides are mesh edges) with a corner on an edge where two sites have paths
+    /// of the same function ([`crate::edge::switches`]), which a tie needs; every arc of
+    /// its three sides is looked at (a tie along one edge reaches the faces around its
+    /// ends).
     pub fn resolve_edge_ties(
         &mut self,
         corners: &[FacePoint; 3],
+        labels: &mut [u32; 3],
         edges: &mut [Vec<SiteSwitch>; 3],
     ) {
+        let centre = centroid(corners);
+        let mut changed = false;
+        let mut new: [Vec<u32>; 3] = Default::default();
         for k in 0..3 {
-            let opposite = corners[(k + 2) % 3].bary;
-            for i in 1..edges[k].len() {
-                let (p, q) = (edges[k][i - 1], edges[k][i]);
-                let x = p.after;
-                if x != q.before || x == crate::UNREACHED || p.pt.key == q.pt.key {
-                    continue;
-                }
-                let mid = lerp(p.pt.bary, q.pt.bary, 0.5);
-                let y = self.label(lerp(mid, opposite, 1e-4));
-                if y == x || y == crate::UNREACHED {
-                    continue;
-                }
-                let tied = [0.25, 0.5, 0.75].iter().all(|&t| {
-                    let d = self
-                        .ev
-                        .difference(self.f, lerp(p.pt.bary, q.pt.bary, t), x, y);
-                    d.abs() <= self.tie_tol && self.ev.last_is_tie(self.tie_tol)
-                });
-                if !tied {
-                    continue;
-                }
-                edges[k][i - 1].after = y;
-                edges[k][i].before = y;
-                for (pt, ring) in [(p.pt, [p.before, x, y]), (q.pt, [q.after, y, x])] {
-                    if ring[0] != ring[1] && ring[0] != ring[2] && ring[0] != crate::UNREACHED {
-                        self.out.branches.push(RawBranch {
-                            pt,
-                            sites: ring.to_vec(),
-                            exact: true,
-                        });
+            let side = &edges[k];
+            let n = side.len();
+            let point = |j: usize| match j {
+                0 => corners[k].bary,
+                j if j > n => corners[(k + 1) % 3].bary,
+                j => side[j - 1].pt.bary,
+            };
+            for j in 0..=n {
+                let x = if j == 0 { labels[k] } else { side[j - 1].after };
+                let (a, b) = (point(j), point(j + 1));
+                let mut cell = x;
+                if x != crate::UNREACHED {
+                    let mid = lerp(a, b, 0.5);
+                    let y = self.ev.label(self.f, lerp(mid, centre, 1e-4));
+                    if y != x
+                        && y != crate::UNREACHED
+                        && [0.25, 0.5, 0.75].iter().all(|&t| {
+                            let d = self.ev.difference(self.f, lerp(a, b, t), x, y);
+                            d.abs() <= self.tie_tol && self.ev.last_is_tie(self.tie_tol)
+                        })
+                    {
+                        cell = y;
+                        changed = true;
                     }
                 }
+                new[k].push(cell);
+            }
+        }
+        if !changed {
+            return;
+        }
+        for k in 0..3 {
+            for (i, w) in edges[k].iter_mut().enumerate() {
+                let (na, nb) = (new[k][i], new[k][i + 1]);
+                if (na, nb) == (w.before, w.after) {
+                    continue;
+                }
+                // Counter-clockwise around the point, from straight ahead along the side:
+                // this face's cell after it, before it, then across the edge before, after.
+                let mut ring = vec![nb, na, w.before, w.after];
+                ring.dedup();
+                while ring.len() > 1 && ring.first() == ring.last() {
+                    ring.pop();
+                }
+                let mut distinct = ring.clone();
+                distinct.sort_unstable();
+                distinct.dedup();
+                if ring.len() >= 3
+                    && distinct.len() == ring.len()
+                    && !ring.contains(&crate::UNREACHED)
+                {
+                    self.out.branches.push(RawBranch {
+                        pt: w.pt,
+                        sites: ring,
+                        exact: true,
+                    });
+                }
+                (w.before, w.after) = (na, nb);
+            }
+        }
+        for k in 0..3 {
+            labels[k] = new[k][0];
+        }
+        for k in 0..3 {
+            let prev = (k + 2) % 3;
+            let arriving = new[prev][new[prev].len() - 1];
+            if arriving != labels[k] {
+                edges[prev].push(SiteSwitch {
+                    s: 1.0,
+                    pt: corners[k],
+                    before: arriving,
+                    after: labels[k],
+                });
             }
         }
     }
@@ -891,7 +944,10 @@ impl FaceCtx<'_, '_> {
             // same orientation tests, which keeps every vertex.
             tris = ear_clip(&xy);
             if !valid_triangulation(&tris, &xy) {
-                self.out.approximate += 1;
+                match merged_triangulation(&xy) {
+                    Some(t) => tris = t,
+                    None => self.out.approximate += 1,
+                }
             }
         }
         self.out.pieces.reserve(tris.len() / 3);
@@ -2159,6 +2215,55 @@ fn valid_triangulation(tris: &[usize], xy: &[[f64; 2]]) -> bool {
 
 /// Largest polygon whose triangulation [`valid_triangulation`] checks in a bit matrix.
 const SMALL_POLYGON: usize = 64;
+
+/// A triangulation of the polygon `xy` whose consecutive corners may coincide (to 1e-13 of
+/// its size: distinct points at one place, such as a bisector point at a mesh vertex kept
+/// beside the vertex): the polygon without the repeats, triangulated by ear clipping and
+/// checked, then one sliver of no area per repeat, `(kept, repeat, next)`, so that every
+/// corner stays a corner of a piece (the pieces across the edge share them). `None` when
+/// there is no repeat or the reduced polygon does not triangulate either.
+fn merged_triangulation(xy: &[[f64; 2]]) -> Option<Vec<usize>> {
+    let n = xy.len();
+    let size = xy
+        .iter()
+        .flat_map(|p| [p[0].abs(), p[1].abs()])
+        .fold(0.0, f64::max);
+    let near = |a: [f64; 2], b: [f64; 2]| norm(a[0] - b[0], a[1] - b[1]) <= 1e-13 * size;
+    // The first corner of the reduced polygon: one not repeating its predecessor.
+    let first = (0..n).find(|&i| !near(xy[(i + n - 1) % n], xy[i]))?;
+    let mut kept: Vec<usize> = Vec::with_capacity(n);
+    // (kept corner, its repeats) in boundary order.
+    let mut riders: Vec<(usize, Vec<usize>)> = Vec::new();
+    for step in 0..n {
+        let i = (first + step) % n;
+        match kept.last() {
+            Some(&k) if near(xy[k], xy[i]) => match riders.last_mut() {
+                Some((owner, list)) if *owner == k => list.push(i),
+                _ => riders.push((k, vec![i])),
+            },
+            _ => kept.push(i),
+        }
+    }
+    if riders.is_empty() || kept.len() < 3 {
+        return None;
+    }
+    let small: Vec<[f64; 2]> = kept.iter().map(|&i| xy[i]).collect();
+    let t = ear_clip(&small);
+    if !valid_triangulation(&t, &small) {
+        return None;
+    }
+    let mut out: Vec<usize> = t.iter().map(|&i| kept[i]).collect();
+    for (owner, list) in &riders {
+        let at = kept.iter().position(|k| k == owner)?;
+        let next = kept[(at + 1) % kept.len()];
+        let mut prev = *owner;
+        for &r in list {
+            out.extend([prev, r, next]);
+            prev = r;
+        }
+    }
+    Some(out)
+}
 
 /// Ear clipping of a simple counter-clockwise polygon, keeping every vertex: repeatedly
 /// cut a convex corner whose triangle holds no other remaining vertex (collinear corners

@@ -322,11 +322,18 @@ pub fn compute(
         deadline: options.deadline,
         interrupt: options.interrupt.as_ref(),
     };
-    let edge_switches = edge_switches(&input);
+    let (edge_switches, edge_ties) = edge_switches(&input);
+    // The vertices of those edges: a tie along an edge reaches the faces around its ends.
+    let mut vertex_ties = vec![false; mesh.n_vertices()];
+    for e in mesh.edges().filter(|e| edge_ties[e.idx()]) {
+        for v in mesh.edge_vertices(e) {
+            vertex_ties[v.idx()] = true;
+        }
+    }
     if input.past_deadline() {
         return Err(input.given_up());
     }
-    let outs = face_outs(&input, &edge_switches, options.max_depth);
+    let outs = face_outs(&input, &edge_switches, &vertex_ties, options.max_depth);
     if input.past_deadline() {
         return Err(input.given_up());
     }
@@ -482,12 +489,17 @@ impl<'a> Input<'a> {
     }
 }
 
+/// One edge's bisector points: `(parameter, site before, site after)` along its canonical
+/// half-edge.
+type EdgeSwitches = Vec<(f64, u32, u32)>;
+
 /// Bisector points on every edge next to a mixed face, along its canonical half-edge:
 /// the site changes of the lower envelope of the candidate paths along it, exactly
 /// (`edge.rs`), as `(parameter, site before, site after)`. Evaluators live per worker
 /// across items: their cached face candidates (a function of the face alone) serve the
-/// next edge or face of the same face.
-fn edge_switches(input: &Input<'_>) -> Vec<Vec<(f64, u32, u32)>> {
+/// next edge or face of the same face. With them, per edge, whether two sites have paths
+/// of the same function along it (a bisector on the edge, [`edge::switches`]).
+fn edge_switches(input: &Input<'_>) -> (Vec<EdgeSwitches>, Vec<bool>) {
     let Input {
         mesh,
         geometry,
@@ -512,12 +524,12 @@ fn edge_switches(input: &Input<'_>) -> Vec<Vec<(f64, u32, u32)>> {
                 let h = mesh.edge_halfedge(e);
                 let twin = mesh.twin(h);
                 if input.past_deadline() {
-                    return Vec::new();
+                    return (Vec::new(), false);
                 }
                 let any_mixed =
                     mixed[h.face().idx()] || twin.is_some_and(|t| mixed[t.face().idx()]);
                 if !any_mixed {
-                    return Vec::new();
+                    return (Vec::new(), false);
                 }
                 let la = vertex_cell[mesh.tail(h).idx()];
                 let lb = vertex_cell[mesh.tip(h).idx()];
@@ -527,12 +539,12 @@ fn edge_switches(input: &Input<'_>) -> Vec<Vec<(f64, u32, u32)>> {
                     && !located.edges.contains(&e.0)
                     && ev.edge_in_one_cell(h, twin, la, tolerances.bound_margin)
                 {
-                    return Vec::new();
+                    return (Vec::new(), false);
                 }
                 let length = geometry.halfedge_length(mesh, h);
                 field.edge_paths(mesh, geometry, h, paths);
                 let mut out = Vec::new();
-                edge::switches(
+                let tied = edge::switches(
                     paths,
                     length,
                     [la, lb],
@@ -541,10 +553,10 @@ fn edge_switches(input: &Input<'_>) -> Vec<Vec<(f64, u32, u32)>> {
                     scratch,
                     &mut out,
                 );
-                out
+                (out, tied)
             },
         )
-        .collect()
+        .unzip()
 }
 
 /// Every face cut into pieces, in order: a face with no bisector point on its sides, one
@@ -553,6 +565,7 @@ fn edge_switches(input: &Input<'_>) -> Vec<Vec<(f64, u32, u32)>> {
 fn face_outs(
     input: &Input<'_>,
     edge_switches: &[Vec<(f64, u32, u32)>],
+    vertex_ties: &[bool],
     max_depth: u32,
 ) -> Vec<FaceOut> {
     let Input {
@@ -611,7 +624,10 @@ fn face_outs(
                     sites_inside: located.faces.get(&f.0).cloned().unwrap_or_default(),
                     out: FaceOut::default(),
                 };
-                ctx.resolve_edge_ties(&corners, &mut edges);
+                let mut labels = labels;
+                if corners_v.iter().any(|v| vertex_ties[v.idx()]) {
+                    ctx.resolve_edge_ties(&corners, &mut labels, &mut edges);
+                }
                 ctx.triangle(corners, labels, edges, 0);
                 ctx.out
             },
