@@ -2,7 +2,8 @@
 //!
 //! Each picture is one `icvt` command line (printed as it runs, and listed in
 //! docs/gallery/README.md). The CVT cells and the remeshed dual use the shared mesh
-//! `bunny.obj` when `<workspace>/../shared/meshes` exists, else the `genus3` fixture.
+//! `bunny.obj` when `<workspace>/../shared/meshes` exists, else the `genus3` fixture; the
+//! open scan is the shared `face_open.obj`, left out where it is missing.
 
 use anyhow::{Context, Result, bail, ensure};
 use std::path::{Path, PathBuf};
@@ -217,6 +218,33 @@ pub fn run(out: &Path, meshes: Option<PathBuf>) -> Result<()> {
             ],
         ),
     ];
+    // The open scan, a shared mesh: left out (with a note) where the folder is missing.
+    let face = shared.join("face_open.obj");
+    if face.is_file() {
+        steps.insert(
+            4,
+            step(
+                "an open scan keeps its jagged border",
+                &[
+                    "remesh",
+                    &face.display().to_string(),
+                    "--sites",
+                    "500",
+                    "--out",
+                    "{tmp}/face_dual.obj",
+                    "--preview",
+                    "{out}/open_scan.png",
+                    "--view",
+                    "200,15",
+                    "--size",
+                    "480x480",
+                    "--quiet",
+                ],
+            ),
+        );
+    } else {
+        eprintln!("note: {} not found: no open_scan.png", face.display());
+    }
     for s in &mut steps {
         for a in &mut s.args {
             *a = a
