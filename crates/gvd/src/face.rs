@@ -258,6 +258,15 @@ fn norm(x: f64, y: f64) -> f64 {
     (x * x + y * y).sqrt()
 }
 
+/// Removes repeats of a cyclic sequence: consecutive equal entries, and the last entries
+/// equal to the first.
+fn dedup_cyclic(seq: &mut Vec<u32>) {
+    seq.dedup();
+    while seq.len() > 1 && seq.first() == seq.last() {
+        seq.pop();
+    }
+}
+
 fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
@@ -418,7 +427,7 @@ impl FaceCtx<'_, '_> {
                 let mut cell = x;
                 if x != crate::UNREACHED {
                     let mid = lerp(a, b, 0.5);
-                    let y = self.ev.label(self.f, lerp(mid, centre, 1e-4));
+                    let y = self.label(lerp(mid, centre, 1e-4));
                     if y != x
                         && y != crate::UNREACHED
                         && [0.25, 0.5, 0.75].iter().all(|&t| {
@@ -445,10 +454,7 @@ impl FaceCtx<'_, '_> {
                 // Counter-clockwise around the point, from straight ahead along the side:
                 // this face's cell after it, before it, then across the edge before, after.
                 let mut ring = vec![nb, na, w.before, w.after];
-                ring.dedup();
-                while ring.len() > 1 && ring.first() == ring.last() {
-                    ring.pop();
-                }
+                dedup_cyclic(&mut ring);
                 let mut distinct = ring.clone();
                 distinct.sort_unstable();
                 distinct.dedup();
@@ -470,7 +476,7 @@ impl FaceCtx<'_, '_> {
         }
         for k in 0..3 {
             let prev = (k + 2) % 3;
-            let arriving = new[prev][new[prev].len() - 1];
+            let arriving = new[prev].last().copied().unwrap_or(labels[k]);
             if arriving != labels[k] {
                 edges[prev].push(SiteSwitch {
                     s: 1.0,
@@ -570,10 +576,7 @@ impl FaceCtx<'_, '_> {
             });
         }
         let mut seq: Vec<u32> = items.iter().map(|it| it.1).collect();
-        seq.dedup();
-        while seq.len() > 1 && seq.first() == seq.last() {
-            seq.pop();
-        }
+        dedup_cyclic(&mut seq);
         if seq.len() >= 3 {
             self.out.branches.push(RawBranch {
                 pt: FacePoint {
@@ -2232,15 +2235,18 @@ fn merged_triangulation(xy: &[[f64; 2]]) -> Option<Vec<usize>> {
     // The first corner of the reduced polygon: one not repeating its predecessor.
     let first = (0..n).find(|&i| !near(xy[(i + n - 1) % n], xy[i]))?;
     let mut kept: Vec<usize> = Vec::with_capacity(n);
-    // (kept corner, its repeats) in boundary order.
+    // (position in `kept` of the corner repeated, its repeats) in boundary order.
     let mut riders: Vec<(usize, Vec<usize>)> = Vec::new();
     for step in 0..n {
         let i = (first + step) % n;
         match kept.last() {
-            Some(&k) if near(xy[k], xy[i]) => match riders.last_mut() {
-                Some((owner, list)) if *owner == k => list.push(i),
-                _ => riders.push((k, vec![i])),
-            },
+            Some(&k) if near(xy[k], xy[i]) => {
+                let at = kept.len() - 1;
+                match riders.last_mut() {
+                    Some((owner, list)) if *owner == at => list.push(i),
+                    _ => riders.push((at, vec![i])),
+                }
+            }
             _ => kept.push(i),
         }
     }
@@ -2253,10 +2259,9 @@ fn merged_triangulation(xy: &[[f64; 2]]) -> Option<Vec<usize>> {
         return None;
     }
     let mut out: Vec<usize> = t.iter().map(|&i| kept[i]).collect();
-    for (owner, list) in &riders {
-        let at = kept.iter().position(|k| k == owner)?;
+    for (at, list) in &riders {
         let next = kept[(at + 1) % kept.len()];
-        let mut prev = *owner;
+        let mut prev = kept[*at];
         for &r in list {
             out.extend([prev, r, next]);
             prev = r;

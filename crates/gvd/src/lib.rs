@@ -564,7 +564,7 @@ fn edge_switches(input: &Input<'_>) -> (Vec<EdgeSwitches>, Vec<bool>) {
 /// refined from its corners and the switches on its sides.
 fn face_outs(
     input: &Input<'_>,
-    edge_switches: &[Vec<(f64, u32, u32)>],
+    edge_switches: &[EdgeSwitches],
     vertex_ties: &[bool],
     max_depth: u32,
 ) -> Vec<FaceOut> {
@@ -590,7 +590,7 @@ fn face_outs(
                     bary: [0.0; 3],
                     key: PointId::Vertex(0),
                 }; 3];
-                let labels = corners_v.map(|v| vertex_cell[v.idx()]);
+                let mut labels = corners_v.map(|v| vertex_cell[v.idx()]);
                 let no_switch =
                     (0..3).all(|k| edge_switches[mesh.edge(f.halfedge(k)).idx()].is_empty());
                 if no_switch
@@ -624,7 +624,6 @@ fn face_outs(
                     sites_inside: located.faces.get(&f.0).cloned().unwrap_or_default(),
                     out: FaceOut::default(),
                 };
-                let mut labels = labels;
                 if corners_v.iter().any(|v| vertex_ties[v.idx()]) {
                     ctx.resolve_edge_ties(&corners, &mut labels, &mut edges);
                 }
@@ -642,7 +641,7 @@ fn side_switches(
     mesh: &Mesh,
     f: FaceId,
     k: usize,
-    edge_switches: &[Vec<(f64, u32, u32)>],
+    edge_switches: &[EdgeSwitches],
 ) -> Vec<SiteSwitch> {
     let h = f.halfedge(k);
     let e = mesh.edge(h);
