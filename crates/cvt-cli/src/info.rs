@@ -37,9 +37,13 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<ExitCode> {
         (args.creases.0, &loaded.mesh, &loaded.soup)
         && let Some(r) = report.as_object_mut()
     {
-        let positions: Vec<[f64; 3]> = soup.positions().iter().map(|p| p.to_array()).collect();
-        let b = cvt_opt::boundary::Boundary::new(mesh, geometry, 0.0, 180.0)
-            .with_creases(mesh, geometry, &positions, angle, 0.0);
+        let b = cvt_opt::boundary::Boundary::new(mesh, geometry, 0.0, 180.0).with_creases(
+            mesh,
+            geometry,
+            &soup.positions(),
+            angle,
+            0.0,
+        );
         r.insert(
             "creases".into(),
             serde_json::json!({"angle_deg": angle, "edges": b.n_crease_edges(),

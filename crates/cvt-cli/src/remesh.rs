@@ -355,8 +355,8 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         .as_deref()
         .map(|d| density(d, &mesh, &geometry))
         .transpose()?;
-    let corners: Vec<[f64; 3]> = soup.positions().iter().map(|p| p.to_array()).collect();
-    let features = features(args, &corners);
+    let positions = soup.positions();
+    let features = features(args, &positions);
     let (sites, boundary) = match &resume {
         Some(c) => (
             c.sites.clone(),
@@ -389,13 +389,13 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
         })
         .methods(&methods)
         .fix_topology(args.fix_topology);
-    let plot_positions = args.plot.as_ref().map(|_| soup.positions());
+    let plot_positions = args.plot.as_ref().map(|_| &positions[..]);
     let optimised = optimise(
         &remesher,
         methods.len(),
         &sites,
         &mesh,
-        plot_positions.as_deref(),
+        plot_positions,
         bar.as_ref(),
         args,
         resume.as_ref(),
@@ -414,7 +414,6 @@ pub fn run(args: &RemeshArgs) -> anyhow::Result<ExitCode> {
             .collect(),
         None => vec![false; out.sites.len()],
     };
-    let positions = soup.positions();
     let site_pos: Vec<glam::DVec3> = out
         .sites
         .iter()
@@ -655,7 +654,10 @@ fn starting_sites(
 
 /// What the run keeps: the loops unless `--boundary free`, the creases of `--creases`
 /// (read on `positions`, per vertex).
-fn features<'p>(args: &RemeshArgs, positions: &'p [[f64; 3]]) -> cvt_opt::boundary::Features<'p> {
+fn features<'p>(
+    args: &RemeshArgs,
+    positions: &'p [glam::DVec3],
+) -> cvt_opt::boundary::Features<'p> {
     cvt_opt::boundary::Features {
         loops: args.boundary != Some(BoundaryArg::Free),
         creases: args.creases.0.map(|angle_deg| cvt_opt::boundary::Creases {

@@ -14,6 +14,7 @@
 //! fixtures; docs/BENCHMARKS.md, "Open surfaces"). [`close_boundary_gaps`] then makes the
 //! dual's boundary the chain of consecutive boundary sites.
 
+use glam::DVec3;
 use halfedge::{HalfedgeId, IntrinsicGeometry, Location, Mesh, SurfacePoint, VertexId};
 use std::f64::consts::PI;
 
@@ -48,6 +49,13 @@ struct Chain {
     closed: bool,
 }
 
+/// The vertices whose flag is set, in order.
+fn flagged(flags: &[bool]) -> impl Iterator<Item = VertexId> + '_ {
+    (0..flags.len())
+        .filter(|&v| flags[v])
+        .map(|v| VertexId(v as u32))
+}
+
 /// One boundary loop.
 #[derive(Clone, Debug, PartialEq)]
 struct Curve {
@@ -57,6 +65,16 @@ struct Curve {
 }
 
 impl Curve {
+    /// The curve along `halfedges`, with the arc length at the start of each.
+    fn new(mesh: &Mesh, geometry: &IntrinsicGeometry, halfedges: Vec<HalfedgeId>) -> Self {
+        let mut start = Vec::with_capacity(halfedges.len() + 1);
+        start.push(0.0);
+        for &h in &halfedges {
+            start.push(start[start.len() - 1] + geometry.halfedge_length(mesh, h));
+        }
+        Curve { halfedges, start }
+    }
+
     fn length(&self) -> f64 {
         self.start[self.start.len() - 1]
     }
@@ -154,12 +172,10 @@ impl Boundary {
                 continue;
             }
             let mut halfedges = Vec::new();
-            let mut start = vec![0.0];
             let mut h = h0;
             loop {
                 on_loop[h.idx()] = true;
                 halfedges.push(h);
-                start.push(start[start.len() - 1] + geometry.halfedge_length(mesh, h));
                 let Some(next) = next_boundary(mesh, h) else {
                     break;
                 };
@@ -168,7 +184,7 @@ impl Boundary {
                 }
                 h = next;
             }
-            loops.push(Curve { halfedges, start });
+            loops.push(Curve::new(mesh, geometry, halfedges));
         }
         let mut corner = vec![false; mesh.n_vertices()];
         let limit = corner_angle_deg.to_radians();
@@ -215,23 +231,13 @@ impl Boundary {
         mut self,
         mesh: &Mesh,
         geometry: &IntrinsicGeometry,
-        positions: &[[f64; 3]],
+        positions: &[DVec3],
         angle_deg: f64,
         min_length: f64,
     ) -> Self {
-        let cross = |u: [f64; 3], w: [f64; 3]| {
-            [
-                u[1] * w[2] - u[2] * w[1],
-                u[2] * w[0] - u[0] * w[2],
-                u[0] * w[1] - u[1] * w[0],
-            ]
-        };
         let normal = |f: halfedge::FaceId| {
             let [a, b, c] = mesh.face_vertices(f).map(|v| positions[v.idx()]);
-            cross(
-                std::array::from_fn(|i| b[i] - a[i]),
-                std::array::from_fn(|i| c[i] - a[i]),
-            )
+            (b - a).cross(c - a)
         };
         let mut crease = vec![false; mesh.n_halfedges()];
         for h in mesh.halfedges() {
@@ -240,9 +246,7 @@ impl Boundary {
                 continue;
             }
             let (n1, n2) = (normal(h.face()), normal(t.face()));
-            let sin = cross(n1, n2).iter().map(|x| x * x).sum::<f64>().sqrt();
-            let cos: f64 = (0..3).map(|i| n1[i] * n2[i]).sum();
-            let angle = sin.atan2(cos).to_degrees();
+            let angle = n1.cross(n2).length().atan2(n1.dot(n2)).to_degrees();
             if angle > angle_deg {
                 crease[h.idx()] = true;
                 crease[t.idx()] = true;
@@ -293,14 +297,7 @@ impl Boundary {
             }
         }
         for hs in chains {
-            let mut start = vec![0.0];
-            for &h in &hs {
-                start.push(start[start.len() - 1] + geometry.halfedge_length(mesh, h));
-            }
-            let curve = Curve {
-                halfedges: hs,
-                start,
-            };
+            let curve = Curve::new(mesh, geometry, hs);
             if curve.length() < min_length {
                 continue;
             }
@@ -341,9 +338,7 @@ impl Boundary {
 
     /// The crease corners (ends of crease curves), in vertex order.
     pub fn crease_corners(&self) -> impl Iterator<Item = VertexId> + '_ {
-        (0..self.crease_corner.len())
-            .filter(|&v| self.crease_corner[v])
-            .map(|v| VertexId(v as u32))
+        flagged(&self.crease_corner)
     }
 
     /// Whether the run keeps anything: a loop or a crease curve.
@@ -409,9 +404,7 @@ impl Boundary {
 
     /// The corners, in vertex order.
     pub fn corners(&self) -> impl Iterator<Item = VertexId> + '_ {
-        (0..self.corner.len())
-            .filter(|&v| self.corner[v])
-            .map(|v| VertexId(v as u32))
+        flagged(&self.corner)
     }
 
     /// Per site, whether it lies on a loop.
@@ -677,7 +670,7 @@ pub const MIN_CREASE_EDGES: f64 = 3.0;
 #[derive(Clone, Copy, Debug)]
 pub struct Creases<'p> {
     /// Per vertex, its position.
-    pub positions: &'p [[f64; 3]],
+    pub positions: &'p [DVec3],
     /// Dihedral angle (degrees) above which an edge is a crease edge.
     pub angle_deg: f64,
 }

@@ -150,9 +150,9 @@ fn closing_the_gaps_fans_the_interior_vertices_off_the_boundary_chain() {
 }
 
 /// The vertex positions of a fixture, as `[x, y, z]`.
-fn positions(name: &str) -> Vec<[f64; 3]> {
+fn positions(name: &str) -> Vec<glam::DVec3> {
     let (soup, _, _) = fixture_soup(name);
-    soup.positions().iter().map(|p| p.to_array()).collect()
+    soup.positions()
 }
 
 #[test]
@@ -166,7 +166,10 @@ fn creases_of_the_box_are_its_twelve_edges_with_eight_corners_and_the_capped_cyl
         .with_creases(&mesh, &geometry, &pos, 60.0, 0.0);
     assert_eq!(b.n_loops(), 0);
     assert_eq!((b.n_creases(), b.n_crease_edges()), (12, 144));
-    let corners: Vec<[f64; 3]> = b.crease_corners().map(|v| pos[v.idx()]).collect();
+    let corners: Vec<[f64; 3]> = b
+        .crease_corners()
+        .map(|v| pos[v.idx()].to_array())
+        .collect();
     assert_eq!(corners.len(), 8);
     assert!(
         corners

@@ -1108,11 +1108,11 @@ fn remesh<'py>(
         )));
     }
     let m = prepare(V, F)?;
-    let corners: Vec<[f64; 3]> = m.positions().iter().map(|p| p.to_array()).collect();
+    let positions = m.positions();
     let features = cvt_opt::boundary::Features {
         loops: keep,
         creases: creases.map(|angle_deg| cvt_opt::boundary::Creases {
-            positions: &corners,
+            positions: &positions,
             angle_deg,
         }),
     };
@@ -1313,7 +1313,6 @@ fn remesh<'py>(
             &b.on_loops(&m.mesh, &out.sites),
         );
     }
-    let positions = m.positions();
     let site_pos: Vec<[f64; 3]> = out
         .sites
         .iter()
